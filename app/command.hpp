@@ -1,0 +1,37 @@
+#pragma once
+// The CLI is thin: each subcommand file registers itself, parses its options,
+// calls one library entry point and writes. See main.cpp for the error policy.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "hinflow/io/config.hpp"
+#include "hinflow/io/json.hpp"
+
+namespace hinflow::app {
+
+/// setup() adds the subcommand's options and returns the function that runs it.
+using Setup = std::function<std::function<int()>(CLI::App&)>;
+
+struct Command {
+  std::string name, help;
+  Setup setup;
+};
+std::vector<Command>& registry();
+
+struct Register {
+  Register(std::string name, std::string help, Setup setup);
+};
+
+/// Loads CONFIG (or an empty configuration when path is empty) and applies --set overrides.
+io::Config load_config(const std::string& path, const std::vector<std::string>& sets);
+
+/// Every top-level section any stage knows; check_unknown rejects the others.
+const std::vector<std::string>& known_sections();
+
+/// Prints JSON to stdout.
+void print_json(const io::Json& j);
+
+}  // namespace hinflow::app

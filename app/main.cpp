@@ -1,0 +1,49 @@
+// hinflow — command-line front end.
+//
+// Exit status: 0 success; 1 command-line usage error; 2 bad input (InputError:
+// one message naming the key, value or file); 3 internal error (a bug: please report).
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <map>
+
+#include <CLI/CLI.hpp>
+
+#include "command.hpp"
+#include "hinflow/io/error.hpp"
+#include "hinflow/io/h5.hpp"
+#include "hinflow/io/progress.hpp"
+#include "hinflow/io/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace hinflow;
+  io::set_command_line(argc, argv);
+  CLI::App app{"hinflow — robust H-infinity feedback control of spatially developing 2-D channel flow\n"
+               "(Baramov, Tutty & Rogers, IEEE TCST 2004). Run 'hinflow <command> --help' for details."};
+  app.set_version_flag("--version", io::version_string());
+  bool quiet = false;
+  app.add_flag("-q,--quiet", quiet, "no progress bars");
+  app.require_subcommand(1);
+  std::map<CLI::App*, std::function<int()>> runs;
+  for (auto& cmd : app::registry()) {
+    CLI::App* sub = app.add_subcommand(cmd.name, cmd.help);
+    runs[sub] = cmd.setup(*sub);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  io::Progress::set_quiet(quiet);
+  try {
+    for (auto& [sub, run] : runs)
+      if (sub->parsed()) return run();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "hinflow: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hinflow: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

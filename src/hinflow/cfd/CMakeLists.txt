@@ -1,0 +1,12 @@
+# Stage library hinflow::cfd — links only to the stages before it.
+file(GLOB HINFLOW_cfd_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(HINFLOW_cfd_SOURCES)
+  add_library(hinflow_cfd ${HINFLOW_cfd_SOURCES})
+  set(scope PUBLIC)
+else()  # headers only so far
+  add_library(hinflow_cfd INTERFACE)
+  set(scope INTERFACE)
+endif()
+add_library(hinflow::cfd ALIAS hinflow_cfd)
+target_include_directories(hinflow_cfd ${scope} ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(hinflow_cfd ${scope} hinflow_options hinflow::control hinflow::channel hinflow::stability hinflow::numerics hinflow::io OpenMP::OpenMP_CXX)

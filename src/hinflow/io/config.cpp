@@ -1,0 +1,303 @@
+#include "hinflow/io/config.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+namespace hinflow::io {
+namespace {
+
+struct Segment {
+  std::string name;
+  int index = -1;  // >= 0 for "name[i]"
+};
+
+std::vector<Segment> split_path(std::string_view key) {
+  std::vector<Segment> out;
+  std::size_t start = 0;
+  while (start <= key.size()) {
+    std::size_t dot = key.find('.', start);
+    std::string_view part = key.substr(start, dot == std::string_view::npos ? key.size() - start : dot - start);
+    Segment s;
+    auto br = part.find('[');
+    if (br != std::string_view::npos && part.back() == ']') {
+      s.name = std::string(part.substr(0, br));
+      s.index = std::stoi(std::string(part.substr(br + 1, part.size() - br - 2)));
+    } else {
+      s.name = std::string(part);
+    }
+    if (s.name.empty()) throw InputError("malformed key '" + std::string(key) + "'");
+    out.push_back(std::move(s));
+    if (dot == std::string_view::npos) break;
+    start = dot + 1;
+  }
+  return out;
+}
+
+// Inserts value at a dotted path (with optional [i] segments), creating tables as needed.
+void insert_at(toml::table& root, std::string_view key, toml::node&& value) {
+  auto segs = split_path(key);
+  toml::table* t = &root;
+  for (std::size_t i = 0; i + 1 < segs.size(); ++i) {
+    const auto& s = segs[i];
+    if (s.index < 0) {
+      auto* child = t->get(s.name);
+      if (!child || !child->is_table()) {
+        t->insert_or_assign(s.name, toml::table{});
+        child = t->get(s.name);
+      }
+      t = child->as_table();
+    } else {
+      auto* child = t->get(s.name);
+      if (!child || !child->is_array()) {
+        t->insert_or_assign(s.name, toml::array{});
+        child = t->get(s.name);
+      }
+      auto* arr = child->as_array();
+      while (static_cast<int>(arr->size()) <= s.index) arr->push_back(toml::table{});
+      t = (*arr)[static_cast<std::size_t>(s.index)].as_table();
+    }
+  }
+  const auto& last = segs.back();
+  if (last.index >= 0) throw InputError("cannot assign to array element '" + std::string(key) + "'");
+  t->insert_or_assign(last.name, std::move(value));
+}
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date/time";
+  }
+}
+
+[[noreturn]] void wrong_type(std::string_view key, const std::string& expected, const toml::node& got) {
+  throw InputError(std::string(key) + ": expected " + expected + ", got " + type_name(got));
+}
+
+void collect_leaf_keys(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
+  for (auto&& [k, v] : t) {
+    std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (auto* sub = v.as_table()) {
+      collect_leaf_keys(*sub, key, out);
+    } else if (auto* arr = v.as_array(); arr && !arr->empty() && arr->is_array_of_tables()) {
+      for (std::size_t i = 0; i < arr->size(); ++i)
+        collect_leaf_keys(*(*arr)[i].as_table(), key + "[" + std::to_string(i) + "]", out);
+    } else {
+      out.push_back(key);
+    }
+  }
+}
+
+std::string strip_indices(const std::string& key) {
+  std::string out;
+  bool skip = false;
+  for (char c : key) {
+    if (c == '[') skip = true;
+    if (!skip) out += c;
+    if (c == ']') skip = false;
+  }
+  return out;
+}
+
+}  // namespace
+
+int edit_distance(std::string_view a, std::string_view b) {
+  std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = static_cast<int>(i);
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+Config Config::from_string(std::string_view text, std::string_view source) {
+  Config c;
+  c.source_ = std::string(source);
+  try {
+    c.table_ = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& r = e.source().begin;
+    std::ostringstream os;
+    os << source << ":" << r.line << ":" << r.column << ": TOML syntax error: " << e.description();
+    throw InputError(os.str());
+  }
+  return c;
+}
+
+Config Config::from_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("cannot read configuration file '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return from_string(ss.str(), path);
+}
+
+void Config::set(std::string_view assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string_view::npos || eq == 0)
+    throw InputError("--set '" + std::string(assignment) + "': expected key=value");
+  std::string key(assignment.substr(0, eq));
+  std::string value(assignment.substr(eq + 1));
+  key.erase(0, key.find_first_not_of(" \t"));
+  key.erase(key.find_last_not_of(" \t") + 1);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"v", value}};  // a bare word: take it as a string
+  }
+  insert_at(table_, key, std::move(*parsed.get("v")));
+}
+
+const toml::node* Config::find(std::string_view key) const {
+  auto view = table_.at_path(key);
+  return view.node();
+}
+
+bool Config::has(std::string_view key) const { return find(key) != nullptr; }
+
+void Config::record(std::string_view key, toml::node&& value) {
+  used_.insert(std::string(key));
+  insert_at(resolved_, key, std::move(value));
+}
+
+double Config::get(std::string_view key, double def) {
+  double v = def;
+  if (auto* n = find(key)) {
+    if (auto i = n->value_exact<int64_t>()) v = static_cast<double>(*i);
+    else if (auto d = n->value_exact<double>()) v = *d;
+    else wrong_type(key, "a number", *n);
+  }
+  record(key, toml::value<double>(v));
+  return v;
+}
+
+int Config::get(std::string_view key, int def) {
+  int64_t v = def;
+  if (auto* n = find(key)) {
+    if (auto i = n->value_exact<int64_t>()) v = *i;
+    else wrong_type(key, "an integer", *n);
+  }
+  record(key, toml::value<int64_t>(v));
+  return static_cast<int>(v);
+}
+
+bool Config::get(std::string_view key, bool def) {
+  bool v = def;
+  if (auto* n = find(key)) {
+    if (auto b = n->value_exact<bool>()) v = *b;
+    else wrong_type(key, "a boolean (true/false)", *n);
+  }
+  record(key, toml::value<bool>(v));
+  return v;
+}
+
+std::string Config::get(std::string_view key, const std::string& def) {
+  std::string v = def;
+  if (auto* n = find(key)) {
+    if (auto s = n->value_exact<std::string>()) v = *s;
+    else wrong_type(key, "a string", *n);
+  }
+  record(key, toml::value<std::string>(v));
+  return v;
+}
+
+std::vector<double> Config::get(std::string_view key, const std::vector<double>& def) {
+  std::vector<double> v = def;
+  if (auto* n = find(key)) {
+    auto* arr = n->as_array();
+    if (!arr) wrong_type(key, "an array of numbers", *n);
+    v.clear();
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const auto& e = (*arr)[i];
+      if (auto iv = e.value_exact<int64_t>()) v.push_back(static_cast<double>(*iv));
+      else if (auto dv = e.value_exact<double>()) v.push_back(*dv);
+      else wrong_type(std::string(key) + "[" + std::to_string(i) + "]", "a number", e);
+    }
+  }
+  toml::array out;
+  for (double d : v) out.push_back(d);
+  record(key, std::move(out));
+  return v;
+}
+
+std::vector<std::string> Config::get(std::string_view key, const std::vector<std::string>& def) {
+  std::vector<std::string> v = def;
+  if (auto* n = find(key)) {
+    auto* arr = n->as_array();
+    if (!arr) wrong_type(key, "an array of strings", *n);
+    v.clear();
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const auto& e = (*arr)[i];
+      if (auto s = e.value_exact<std::string>()) v.push_back(*s);
+      else wrong_type(std::string(key) + "[" + std::to_string(i) + "]", "a string", e);
+    }
+  }
+  toml::array out;
+  for (auto& s : v) out.push_back(s);
+  record(key, std::move(out));
+  return v;
+}
+
+int Config::table_array_size(std::string_view key) {
+  auto* n = find(key);
+  if (!n) return 0;
+  auto* arr = n->as_array();
+  if (!arr || !(arr->empty() || arr->is_array_of_tables()))
+    wrong_type(key, "an array of tables ([[" + std::string(key) + "]])", *n);
+  used_.insert(std::string(key));
+  return static_cast<int>(arr->size());
+}
+
+void Config::invalid(std::string_view key, std::string_view what) {
+  throw InputError(std::string(key) + ": " + std::string(what));
+}
+
+void Config::check_unknown(const std::vector<std::string>& sections,
+                           const std::vector<std::string>& known_sections) const {
+  for (auto&& [k, v] : table_) {
+    std::string name(k.str());
+    if (std::find(known_sections.begin(), known_sections.end(), name) != known_sections.end()) continue;
+    std::string best;
+    int bestd = 3;
+    for (const auto& s : known_sections)
+      if (int d = edit_distance(name, s); d < bestd) bestd = d, best = s;
+    std::string msg = source_ + ": unknown section or key '" + name + "'";
+    if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+    throw InputError(msg);
+  }
+  std::vector<std::string> keys;
+  collect_leaf_keys(table_, "", keys);
+  std::vector<std::string> used_plain;
+  for (const auto& u : used_) used_plain.push_back(strip_indices(u));
+  for (const auto& key : keys) {
+    std::string top = key.substr(0, key.find_first_of(".["));
+    if (std::find(sections.begin(), sections.end(), top) == sections.end()) continue;
+    if (used_.count(key)) continue;
+    std::string plain = strip_indices(key);
+    if (std::find(used_plain.begin(), used_plain.end(), plain) != used_plain.end()) continue;
+    std::string best;
+    int bestd = 4;
+    for (const auto& u : used_plain)
+      if (int d = edit_distance(plain, u); d < bestd) bestd = d, best = u;
+    std::string msg = source_ + ": unknown key '" + key + "'";
+    if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+    throw InputError(msg);
+  }
+}
+
+std::string Config::resolved_toml() const {
+  std::ostringstream os;
+  os << toml::toml_formatter(resolved_);
+  return os.str();
+}
+
+}  // namespace hinflow::io

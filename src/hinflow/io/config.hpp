@@ -1,0 +1,78 @@
+#pragma once
+// hinflow::io::Config — TOML configuration with strict checking.
+//
+// Purpose
+//   Every stage reads its parameters through Config::get(key, default). Each read
+//   records the value actually used, so that resolved_toml() gives the complete
+//   resolved configuration (defaults included) that every output file stores.
+//   After a subcommand has read its sections, check_unknown(sections) rejects any
+//   key in those sections that nobody read, with a "did you mean" suggestion.
+//
+// Errors (all InputError, message names the key or the file)
+//   - file missing/unreadable, TOML syntax error (with line and column);
+//   - a value of the wrong type ("channel.re: expected a number, got string");
+//   - an unknown key or section;
+//   - a malformed --set assignment.
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "hinflow/io/error.hpp"
+
+namespace hinflow::io {
+
+class Config {
+ public:
+  Config() = default;
+  /// Parses a TOML file. Throws InputError naming the file on any problem.
+  static Config from_file(const std::string& path);
+  /// Parses TOML text; source names it in messages.
+  static Config from_string(std::string_view text, std::string_view source = "<string>");
+
+  /// Applies one "--set key=value" override. The value is parsed as a TOML value
+  /// (number, bool, string, array); a bare word that is not valid TOML is taken as a string.
+  void set(std::string_view assignment);
+
+  /// True when the key is present in the file or an override.
+  bool has(std::string_view key) const;
+
+  /// Reads a value, or the default when absent; records the resolved value.
+  double get(std::string_view key, double def);
+  int get(std::string_view key, int def);
+  bool get(std::string_view key, bool def);
+  std::string get(std::string_view key, const std::string& def);
+  std::string get(std::string_view key, const char* def) { return get(key, std::string(def)); }
+  std::vector<double> get(std::string_view key, const std::vector<double>& def);
+  std::vector<std::string> get(std::string_view key, const std::vector<std::string>& def);
+  /// Number of entries of an array of tables (e.g. [[channel.panel]]), 0 when absent.
+  int table_array_size(std::string_view key);
+
+  /// Throws InputError("<key>: <what>") — for non-physical values.
+  [[noreturn]] static void invalid(std::string_view key, std::string_view what);
+
+  /// Rejects keys under the given top-level sections that were never read, and any
+  /// top-level section that is not in known_sections.
+  void check_unknown(const std::vector<std::string>& sections,
+                     const std::vector<std::string>& known_sections) const;
+
+  /// The resolved configuration (every key read, with the value used) as TOML text.
+  std::string resolved_toml() const;
+  const std::string& source() const { return source_; }
+
+ private:
+  const toml::node* find(std::string_view key) const;
+  void record(std::string_view key, toml::node&& value);
+  toml::table table_;
+  toml::table resolved_;
+  std::set<std::string, std::less<>> used_;
+  std::string source_;
+};
+
+/// Levenshtein distance, used for "did you mean" suggestions.
+int edit_distance(std::string_view a, std::string_view b);
+
+}  // namespace hinflow::io

@@ -1,0 +1,22 @@
+#pragma once
+// hinflow::io — errors shared by every stage.
+//
+// InputError is what a user can fix: a bad key, a bad value, a missing file, a
+// plant that breaks an assumption. The CLI prints its message (one line, naming
+// the culprit) and exits with status 2. Anything else is a bug and exits with 3.
+#include <stdexcept>
+#include <string>
+
+namespace hinflow {
+
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Throws InputError(message) unless cond holds.
+inline void require(bool cond, const std::string& message) {
+  if (!cond) throw InputError(message);
+}
+
+}  // namespace hinflow

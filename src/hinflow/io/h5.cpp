@@ -1,0 +1,271 @@
+#include "hinflow/io/h5.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+
+#include "hinflow/io/atomic.hpp"
+#include "hinflow/io/error.hpp"
+#include "hinflow/io/version.hpp"
+
+namespace hinflow::io {
+namespace {
+
+struct Complex {
+  double r, i;
+};
+
+hid_t complex_type() {
+  hid_t t = H5Tcreate(H5T_COMPOUND, sizeof(Complex));
+  H5Tinsert(t, "r", HOFFSET(Complex, r), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t, "i", HOFFSET(Complex, i), H5T_NATIVE_DOUBLE);
+  return t;
+}
+
+void check(herr_t status, const std::string& what) {
+  if (status < 0) throw std::runtime_error("HDF5 error: " + what);
+}
+
+void ensure_parents(hid_t file, const std::string& name) {
+  std::size_t pos = 1;
+  while ((pos = name.find('/', pos)) != std::string::npos) {
+    std::string g = name.substr(0, pos);
+    if (H5Lexists(file, g.c_str(), H5P_DEFAULT) <= 0) {
+      hid_t gid = H5Gcreate2(file, g.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      check(static_cast<herr_t>(gid), "create group " + g);
+      H5Gclose(gid);
+    }
+    ++pos;
+  }
+}
+
+std::string abs_name(const std::string& n) { return n.empty() || n[0] != '/' ? "/" + n : n; }
+
+std::string g_command_line;
+
+}  // namespace
+
+void set_command_line(int argc, char** argv) {
+  g_command_line.clear();
+  for (int i = 0; i < argc; ++i) {
+    if (i) g_command_line += ' ';
+    g_command_line += argv[i];
+  }
+}
+const std::string& command_line() { return g_command_line; }
+
+H5Writer::H5Writer(const std::string& path) : path_(path), tmp_(temporary_name(path)) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  file_ = H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file_ < 0) throw InputError("cannot create output file '" + path + "'");
+}
+
+H5Writer::~H5Writer() {
+  if (file_ >= 0) H5Fclose(file_);
+  if (!committed_) std::remove(tmp_.c_str());
+}
+
+void H5Writer::write(const std::string& name_in, const std::vector<double>& data,
+                     const std::vector<std::size_t>& dims) {
+  std::string name = abs_name(name_in);
+  ensure_parents(file_, name);
+  std::vector<hsize_t> d(dims.begin(), dims.end());
+  hid_t space = H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr);
+  hid_t ds = H5Dcreate2(file_, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  check(static_cast<herr_t>(ds), "create " + name);
+  check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + name);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+void H5Writer::write(const std::string& name, const Eigen::MatrixXd& m) {
+  std::vector<double> buf(static_cast<std::size_t>(m.size()));
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) buf[static_cast<std::size_t>(i * m.cols() + j)] = m(i, j);
+  write(name, buf, {static_cast<std::size_t>(m.rows()), static_cast<std::size_t>(m.cols())});
+}
+
+void H5Writer::write(const std::string& name_in, const std::vector<std::complex<double>>& data,
+                     const std::vector<std::size_t>& dims) {
+  std::string name = abs_name(name_in);
+  ensure_parents(file_, name);
+  std::vector<hsize_t> d(dims.begin(), dims.end());
+  hid_t space = H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr);
+  hid_t t = complex_type();
+  hid_t ds = H5Dcreate2(file_, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  check(static_cast<herr_t>(ds), "create " + name);
+  check(H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + name);
+  H5Dclose(ds);
+  H5Tclose(t);
+  H5Sclose(space);
+}
+
+void H5Writer::write(const std::string& name, const Eigen::MatrixXcd& m) {
+  std::vector<std::complex<double>> buf(static_cast<std::size_t>(m.size()));
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) buf[static_cast<std::size_t>(i * m.cols() + j)] = m(i, j);
+  write(name, buf, {static_cast<std::size_t>(m.rows()), static_cast<std::size_t>(m.cols())});
+}
+
+void H5Writer::write_scalar(const std::string& name, double value) {
+  std::string n = abs_name(name);
+  ensure_parents(file_, n);
+  hid_t space = H5Screate(H5S_SCALAR);
+  hid_t ds = H5Dcreate2(file_, n.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  check(static_cast<herr_t>(ds), "create " + n);
+  check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value), "write " + n);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+void H5Writer::group(const std::string& name) { ensure_parents(file_, abs_name(name) + "/"); }
+
+void H5Writer::attr(const std::string& object, const std::string& name, const std::string& value) {
+  hid_t obj = H5Oopen(file_, object.c_str(), H5P_DEFAULT);
+  check(static_cast<herr_t>(obj), "open " + object);
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, value.size() + 1);
+  H5Tset_strpad(t, H5T_STR_NULLTERM);
+  hid_t space = H5Screate(H5S_SCALAR);
+  if (H5Aexists(obj, name.c_str()) > 0) H5Adelete(obj, name.c_str());
+  hid_t a = H5Acreate2(obj, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, t, value.c_str()), "attribute " + name);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(t);
+  H5Oclose(obj);
+}
+
+void H5Writer::attr(const std::string& object, const std::string& name, double value) {
+  hid_t obj = H5Oopen(file_, object.c_str(), H5P_DEFAULT);
+  check(static_cast<herr_t>(obj), "open " + object);
+  hid_t space = H5Screate(H5S_SCALAR);
+  if (H5Aexists(obj, name.c_str()) > 0) H5Adelete(obj, name.c_str());
+  hid_t a = H5Acreate2(obj, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, H5T_NATIVE_DOUBLE, &value), "attribute " + name);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Oclose(obj);
+}
+
+void H5Writer::commit() {
+  if (committed_) return;
+  H5Fclose(file_);
+  file_ = -1;
+  commit_temporary(tmp_, path_);
+  committed_ = true;
+}
+
+void write_provenance(H5Writer& w, const std::string& resolved_toml) {
+  w.attr("/", "hinflow_version", version());
+  w.attr("/", "git_revision", git_revision());
+  w.attr("/", "configuration", resolved_toml);
+  w.attr("/", "created_utc", utc_timestamp());
+  w.attr("/", "command", command_line());
+}
+
+H5Reader::H5Reader(const std::string& path) : path_(path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (!std::filesystem::exists(path)) throw InputError("file not found: '" + path + "'");
+  file_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file_ < 0) throw InputError("cannot read HDF5 file '" + path + "'");
+}
+
+H5Reader::~H5Reader() {
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+bool H5Reader::exists(const std::string& name) const {
+  std::string n = abs_name(name);
+  std::size_t pos = 1;
+  while ((pos = n.find('/', pos)) != std::string::npos) {
+    if (H5Lexists(file_, n.substr(0, pos).c_str(), H5P_DEFAULT) <= 0) return false;
+    ++pos;
+  }
+  return H5Lexists(file_, n.c_str(), H5P_DEFAULT) > 0;
+}
+
+std::vector<std::size_t> H5Reader::dims(const std::string& name) const {
+  if (!exists(name)) throw InputError(path_ + ": no dataset '" + name + "'");
+  hid_t ds = H5Dopen2(file_, abs_name(name).c_str(), H5P_DEFAULT);
+  hid_t space = H5Dget_space(ds);
+  int nd = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> d(static_cast<std::size_t>(std::max(nd, 0)));
+  H5Sget_simple_extent_dims(space, d.data(), nullptr);
+  H5Sclose(space);
+  H5Dclose(ds);
+  return {d.begin(), d.end()};
+}
+
+std::vector<double> H5Reader::read(const std::string& name) const {
+  auto d = dims(name);
+  std::size_t n = 1;
+  for (auto v : d) n *= v;
+  std::vector<double> out(n);
+  hid_t ds = H5Dopen2(file_, abs_name(name).c_str(), H5P_DEFAULT);
+  check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name);
+  H5Dclose(ds);
+  return out;
+}
+
+Eigen::MatrixXd H5Reader::read_matrix(const std::string& name) const {
+  auto d = dims(name);
+  auto v = read(name);
+  Eigen::Index r = d.size() > 0 ? static_cast<Eigen::Index>(d[0]) : 1;
+  Eigen::Index c = d.size() > 1 ? static_cast<Eigen::Index>(d[1]) : 1;
+  Eigen::MatrixXd m(r, c);
+  for (Eigen::Index i = 0; i < r; ++i)
+    for (Eigen::Index j = 0; j < c; ++j) m(i, j) = v[static_cast<std::size_t>(i * c + j)];
+  return m;
+}
+
+std::vector<std::complex<double>> H5Reader::read_complex(const std::string& name) const {
+  auto d = dims(name);
+  std::size_t n = 1;
+  for (auto v : d) n *= v;
+  std::vector<std::complex<double>> out(n);
+  hid_t ds = H5Dopen2(file_, abs_name(name).c_str(), H5P_DEFAULT);
+  hid_t t = complex_type();
+  check(H5Dread(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name);
+  H5Tclose(t);
+  H5Dclose(ds);
+  return out;
+}
+
+Eigen::MatrixXcd H5Reader::read_complex_matrix(const std::string& name) const {
+  auto d = dims(name);
+  auto v = read_complex(name);
+  Eigen::Index r = d.size() > 0 ? static_cast<Eigen::Index>(d[0]) : 1;
+  Eigen::Index c = d.size() > 1 ? static_cast<Eigen::Index>(d[1]) : 1;
+  Eigen::MatrixXcd m(r, c);
+  for (Eigen::Index i = 0; i < r; ++i)
+    for (Eigen::Index j = 0; j < c; ++j) m(i, j) = v[static_cast<std::size_t>(i * c + j)];
+  return m;
+}
+
+std::string H5Reader::attr_string(const std::string& object, const std::string& name) const {
+  hid_t obj = H5Oopen(file_, object.c_str(), H5P_DEFAULT);
+  if (obj < 0 || H5Aexists(obj, name.c_str()) <= 0) {
+    if (obj >= 0) H5Oclose(obj);
+    throw InputError(path_ + ": no attribute '" + name + "' on '" + object + "'");
+  }
+  hid_t a = H5Aopen(obj, name.c_str(), H5P_DEFAULT);
+  hid_t t = H5Aget_type(a);
+  std::size_t n = H5Tget_size(t);
+  std::string s(n, '\0');
+  hid_t mt = H5Tcopy(H5T_C_S1);
+  H5Tset_size(mt, n);
+  H5Aread(a, mt, s.data());
+  H5Tclose(mt);
+  H5Tclose(t);
+  H5Aclose(a);
+  H5Oclose(obj);
+  if (auto z = s.find('\0'); z != std::string::npos) s.resize(z);
+  return s;
+}
+
+}  // namespace hinflow::io
