@@ -1,0 +1,299 @@
+// Verification of the Orr–Sommerfeld solver against published eigenvalues
+// (/work/shared/REFERENCES.md, "Orr–Sommerfeld, temporal" and "spatial"), against
+// the paper's statements (Baramov, Tutty & Rogers 2004, sec. on eqs. (31)-(32)),
+// and against itself only through independent paths (temporal vs spatial solver,
+// spectrum criterion vs continuation from the temporal mode, resolution study).
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "hinflow/io/error.hpp"
+#include "hinflow/stability/orr_sommerfeld.hpp"
+
+using hinflow::InputError;
+using hinflow::stability::cdouble;
+using hinflow::stability::OrrSommerfeld;
+using hinflow::stability::OrrSommerfeldOptions;
+using hinflow::stability::OsMode;
+
+namespace {
+
+// Nearest element of a spectrum to z.
+cdouble nearest(const std::vector<cdouble>& spec, cdouble z) {
+  cdouble best = spec.at(0);
+  for (cdouble s : spec)
+    if (std::abs(s - z) < std::abs(best - z)) best = s;
+  return best;
+}
+
+}  // namespace
+
+// REFERENCES.md: Orszag (1971), Re = 1e4, alpha = 1, c = 0.23752649 + 0.00373967i (8 decimals).
+TEST(OrrSommerfeldTemporal, Orszag1971LeastStable) {
+  OrrSommerfeld os(1e4);
+  OsMode m = os.temporal_mode(1.0);
+  const cdouble c = m.omega / m.alpha;
+  std::printf("Re=1e4 alpha=1: c = %.12f %+.12fi (Orszag 0.23752649 + 0.00373967i)\n", c.real(), c.imag());
+  EXPECT_NEAR(c.real(), 0.23752649, 1e-8);
+  EXPECT_NEAR(c.imag(), 0.00373967, 1e-8);
+  EXPECT_GT(c.imag(), 0.0);  // unstable
+}
+
+// REFERENCES.md: Orszag (1971) table 5, the next three modes at Re = 1e4, alpha = 1.
+TEST(OrrSommerfeldTemporal, Orszag1971NextModes) {
+  OrrSommerfeld os(1e4);
+  const auto spec = os.temporal_spectrum(1.0);  // omega = c for alpha = 1
+  const cdouble ref[] = {{0.96463092, -0.03516728}, {0.96464251, -0.03518658}, {0.27720434, -0.05089873}};
+  for (cdouble r : ref) {
+    const cdouble c = nearest(spec, r);
+    std::printf("  c = %.10f %+.10fi (Orszag %.8f %+.8fi)\n", c.real(), c.imag(), r.real(), r.imag());
+    EXPECT_NEAR(c.real(), r.real(), 1e-8);
+    EXPECT_NEAR(c.imag(), r.imag(), 1e-8);
+  }
+  // The least stable is the TS mode, the others lie below it.
+  EXPECT_NEAR(spec.front().imag(), 0.00373967, 1e-8);
+}
+
+// REFERENCES.md: Channelflow dnsOrrsommTest, Re = 7500, alpha = 1 (11 decimals). Our value is
+// converged to ~1e-12 (n = 64..200 agree) and reproduces Nek5000's Re = 7000 value to 1e-12; it
+// differs from this reference by 8e-11 (real) and 1.0e-10 (imag), so the reference itself
+// carries ~1e-10 error (Channelflow's eigenfunction file is computed on 65 points). The test
+// uses the project's accuracy target, 1e-8, tightened to 1e-9.
+TEST(OrrSommerfeldTemporal, Channelflow7500) {
+  OrrSommerfeld os(7500);
+  const cdouble w = os.temporal_mode(1.0).omega;
+  std::printf("Re=7500: omega = %.13f %+.13fi (ref 0.24989153647 + 0.00223497575i), diff %.2e\n", w.real(),
+              w.imag(), std::abs(w - cdouble(0.24989153647, 0.00223497575)));
+  EXPECT_NEAR(w.real(), 0.24989153647, 1e-9);
+  EXPECT_NEAR(w.imag(), 0.00223497575, 1e-9);
+}
+
+// REFERENCES.md: Nek5000 os7000, Re = 7000, alpha = 1.
+TEST(OrrSommerfeldTemporal, Nek5000Re7000) {
+  OrrSommerfeld os(7000);
+  const cdouble w = os.temporal_mode(1.0).omega;
+  std::printf("Re=7000: omega = %.13f %+.13fi (ref 0.25292936546 + 0.00171539180i)\n", w.real(), w.imag());
+  EXPECT_NEAR(w.real(), 0.25292936546, 1e-10);
+  EXPECT_NEAR(w.imag(), 0.00171539180, 1e-10);
+}
+
+// REFERENCES.md: spectralDNS demo, Re = 8000, alpha = 1, c = 0.2470750606 + 0.0026644127i.
+// The demo's value differs from our converged one by 2.3e-9 in Im c (a demo resolution);
+// the test uses the project's accuracy target 1e-8.
+TEST(OrrSommerfeldTemporal, SpectralDns8000) {
+  OrrSommerfeld os(8000);
+  const cdouble c = os.temporal_mode(1.0).omega;
+  std::printf("Re=8000: c = %.12f %+.12fi (ref 0.2470750606 + 0.0026644127i), diff %.2e\n", c.real(), c.imag(),
+              std::abs(c - cdouble(0.2470750606, 0.0026644127)));
+  EXPECT_NEAR(c.real(), 0.2470750606, 1e-8);
+  EXPECT_NEAR(c.imag(), 0.0026644127, 1e-8);
+}
+
+// REFERENCES.md: Orszag (1971) critical point Re = 5772.22, alpha = 1.02056, Im c = 0, c = 0.264002.
+TEST(OrrSommerfeldTemporal, NeutralPoint) {
+  OrrSommerfeld os(5772.22);
+  const cdouble c = os.temporal_mode(1.02056).omega / 1.02056;
+  std::printf("Re=5772.22 alpha=1.02056: c = %.9f %+.3ei\n", c.real(), c.imag());
+  // Rounding of the published Re (0.005) moves Im c by ~2e-9; 1e-7 is a clear "neutral".
+  EXPECT_NEAR(c.imag(), 0.0, 1e-7);
+  EXPECT_NEAR(c.real(), 0.264002, 1e-6);
+  // Slightly below/above the critical Re the mode is stable/unstable.
+  EXPECT_LT(OrrSommerfeld(5700).temporal_mode(1.02056).omega.imag(), 0.0);
+  EXPECT_GT(OrrSommerfeld(5850).temporal_mode(1.02056).omega.imag(), 0.0);
+}
+
+// Eigenfunction: boundary conditions, normalisation, symmetry, and the ODE (32) residual
+// at random points (seed printed).
+TEST(OrrSommerfeldTemporal, EigenfunctionSolvesOdeAndBcs) {
+  const double re = 1e4;
+  OrrSommerfeld os(re);
+  const OsMode m = os.temporal_mode(1.0);
+  for (double y : {-1.0, 1.0}) {
+    EXPECT_LT(std::abs(m.phi(y, 0)), 1e-12) << "phi(" << y << ")";
+    EXPECT_LT(std::abs(m.phi(y, 1)), 1e-11) << "phi'(" << y << ")";
+  }
+  // normalisation: max |phi'| = 1 and phase: phi''(-1) real positive
+  double mx = 0.0;
+  for (int k = 0; k <= 4000; ++k) mx = std::max(mx, std::abs(m.phi(-1.0 + k / 2000.0, 1)));
+  EXPECT_NEAR(mx, 1.0, 1e-6);
+  const cdouble w = m.phi(-1.0, 2);
+  EXPECT_GT(w.real(), 0.0);
+  EXPECT_LT(std::abs(w.imag()), 1e-12 * std::abs(w));
+  // TS mode: phi even in y
+  EXPECT_LT(std::abs(m.phi(0.3) - m.phi(-0.3)), 1e-10);
+  const unsigned seed = std::random_device{}();
+  std::printf("EigenfunctionSolvesOdeAndBcs: seed %u\n", seed);
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  const cdouble a = m.alpha, om = m.omega, i(0, 1);
+  for (int k = 0; k < 20; ++k) {
+    const double y = uni(gen), U = 1 - y * y, Upp = -2;
+    const cdouble p0 = m.phi(y, 0), p2 = m.phi(y, 2), p4 = m.phi(y, 4);
+    const cdouble visc = (p4 - 2.0 * a * a * p2 + a * a * a * a * p0) / re;
+    const cdouble conv = i * (a * U - om) * (p2 - a * a * p0);
+    const cdouble res = visc - conv + i * a * Upp * p0;
+    const double scale = std::abs(visc) + std::abs(conv) + std::abs(a * Upp * p0);
+    EXPECT_LT(std::abs(res), 1e-8 * scale) << "y = " << y;
+  }
+}
+
+// REFERENCES.md self-check: omega(alpha = 1) fed as a complex frequency returns alpha = 1.
+TEST(OrrSommerfeldSpatial, RoundTripTemporalToSpatial) {
+  OrrSommerfeld os(1e4);
+  const cdouble w = os.temporal_mode(1.0).omega;
+  const OsMode s = os.spatial_mode(w);
+  std::printf("round trip: alpha = %.14f %+.3ei\n", s.alpha.real(), s.alpha.imag());
+  EXPECT_NEAR(s.alpha.real(), 1.0, 1e-9);
+  EXPECT_NEAR(s.alpha.imag(), 0.0, 1e-9);
+}
+
+// Resolution study: alpha_TS(omega = 0.22) changes < 1e-10 between n and n + 20.
+TEST(OrrSommerfeldSpatial, ConvergenceInN) {
+  cdouble prev;
+  for (int n = 60; n <= 140; n += 20) {
+    const cdouble a = OrrSommerfeld(1e4, {n}).spatial_mode(0.22).alpha;
+    std::printf("n = %3d: alpha = %.14f %+.14fi\n", n, a.real(), a.imag());
+    if (n > 60) {
+      EXPECT_LT(std::abs(a - prev), 1e-10) << "n = " << n;
+    }
+    prev = a;
+  }
+}
+
+// The companion linearisation (second discretisation: phi and chi collocated separately)
+// agrees with the polished Newton root on the temporal discretisation.
+TEST(OrrSommerfeldSpatial, SpectrumAgreesWithPolishedMode) {
+  OrrSommerfeld os(1e4);
+  for (double w : {0.15, 0.22, 0.30}) {
+    const cdouble a = os.spatial_mode(w).alpha;
+    const cdouble b = nearest(os.spatial_spectrum(w), a);
+    std::printf("omega = %.2f: polished %.12f %+.12fi, companion differs by %.2e\n", w, a.real(), a.imag(),
+                std::abs(a - b));
+    EXPECT_LT(std::abs(a - b), 1e-8);
+  }
+}
+
+// Paper (text after Fig. 3 / REFERENCES.md): Re = 1e4, omega = 0.22: growth about 1.08 per 2 pi,
+// a phase change of about 9240 degrees over x = 170.
+TEST(OrrSommerfeldSpatial, PaperGrowthAtOmega022) {
+  OrrSommerfeld os(1e4);
+  const OsMode m = os.spatial_mode(0.22);
+  const double phase_deg = m.alpha.real() * 170.0 * 180.0 / M_PI;
+  std::printf("omega=0.22: alpha = %.12f %+.12fi, growth/2pi = %.6f, phase over 170 = %.1f deg\n", m.alpha.real(),
+              m.alpha.imag(), m.growth_per_2pi(), phase_deg);
+  EXPECT_NEAR(m.growth_per_2pi(), 1.08, 0.005);
+  EXPECT_NEAR(phase_deg, 9240.0, 20.0);
+  EXPECT_LT(m.alpha.imag(), 0.0);
+  // spatial eigenfunction also satisfies the BCs
+  EXPECT_LT(std::abs(m.phi(-1.0, 1)), 1e-11);
+  EXPECT_LT(std::abs(m.phi(1.0, 0)), 1e-12);
+}
+
+// spatial_mode_for_alpha_r (inlet disturbances, eq. (31)): the mode has Re alpha = alpha_r and a
+// real omega; checked by the other solvers: the spatial solver at that omega returns the same
+// alpha, the companion spectrum contains it, and the temporal solver (ZGEEV) at that complex
+// alpha has omega in its spectrum. Also Gaster's relation alpha_i ~ -omega_i,T / c_g.
+TEST(OrrSommerfeldSpatial, ModeForAlphaR) {
+  OrrSommerfeld os(1e4);
+  for (double ar : {0.6, 0.8, 1.0, 1.2, 1.3}) {
+    const OsMode c = os.spatial_mode_for_alpha_r(ar);
+    EXPECT_NEAR(c.alpha.real(), ar, 1e-12);
+    EXPECT_EQ(c.omega.imag(), 0.0);
+    const OsMode s = os.spatial_mode(c.omega);
+    const cdouble e = nearest(os.spatial_spectrum(c.omega), s.alpha);
+    const cdouble wt = nearest(os.temporal_spectrum(c.alpha), c.omega);
+    std::printf("alpha_r = %.1f: omega = %.12f, alpha = %.12f %+.12fi; spatial %.1e, companion %.1e, temporal %.1e\n",
+                ar, c.omega.real(), c.alpha.real(), c.alpha.imag(), std::abs(s.alpha - c.alpha), std::abs(e - s.alpha),
+                std::abs(wt - c.omega));
+    EXPECT_LT(std::abs(s.alpha - c.alpha), 1e-9) << "alpha_r = " << ar;
+    EXPECT_LT(std::abs(e - s.alpha), 1e-8) << "alpha_r = " << ar;
+    EXPECT_LT(std::abs(wt - c.omega), 1e-9) << "alpha_r = " << ar;
+  }
+  // Gaster (1962): at alpha_r = 1 the temporal growth rate over the group velocity.
+  const OsMode t = os.temporal_mode(1.0);
+  const double cg = (os.temporal_mode(1.0 + 1e-4).omega.real() - os.temporal_mode(1.0 - 1e-4).omega.real()) / 2e-4;
+  EXPECT_NEAR(os.spatial_mode_for_alpha_r(1.0).alpha.imag(), -t.omega.imag() / cg, 2e-4);
+}
+
+// The simple criterion "smallest Im alpha among Re alpha > 0, 0 < c_r < 1" picks the TS mode
+// inside the unstable band but not outside it (a centre mode is less damped at omega = 0.30),
+// which is why spatial_mode continues from the temporal TS mode instead.
+TEST(OrrSommerfeldSpatial, SimpleCriterionOnlyInsideUnstableBand) {
+  OrrSommerfeld os(1e4);
+  auto simple = [&](double w) {
+    cdouble best(0, 1e300);
+    for (cdouble a : os.spatial_spectrum(w)) {
+      const double cr = (w / a).real();
+      if (a.real() > 0 && cr > 0 && cr < 1 && std::abs(a.imag()) < a.real() && a.imag() < best.imag()) best = a;
+    }
+    return best;
+  };
+  for (double w : {0.18, 0.22, 0.26}) EXPECT_LT(std::abs(simple(w) - os.spatial_mode(w).alpha), 1e-8) << w;
+  const cdouble ts = os.spatial_mode(0.30).alpha, other = simple(0.30);
+  std::printf("omega = 0.30: TS alpha = %.8f %+.8fi, least damped candidate %.8f %+.8fi (c_r = %.3f)\n", ts.real(),
+              ts.imag(), other.real(), other.imag(), (0.30 / other).real());
+  EXPECT_GT(std::abs(other - ts), 0.1);
+  EXPECT_GT((0.30 / other).real(), 0.8);  // a centre mode
+}
+
+// Briggs–Bers: the TS branch is downstream-travelling, Im alpha increases with Im omega.
+TEST(OrrSommerfeldSpatial, TsBranchIsDownstream) {
+  OrrSommerfeld os(1e4);
+  double prev = -1e300;
+  for (double s : {0.0, 0.02, 0.04, 0.08}) {
+    const double ai = os.spatial_mode(cdouble(0.22, s)).alpha.imag();
+    std::printf("omega = 0.22 + %.2fi: Im alpha = %.6f\n", s, ai);
+    EXPECT_GT(ai, prev);
+    prev = ai;
+  }
+  EXPECT_GT(prev, 0.0);
+}
+
+// Neutral frequencies at Re = 1e4 (paper: instability for omega in about [0.17, 0.27]).
+TEST(OrrSommerfeldSpatial, NeutralFrequenciesRe1e4) {
+  OrrSommerfeld os(1e4);
+  const auto nf = os.neutral_frequencies();
+  std::printf("neutral frequencies at Re = 1e4:");
+  for (double w : nf) std::printf(" %.10f", w);
+  std::printf("\n");
+  ASSERT_EQ(nf.size(), 2u);
+  EXPECT_NEAR(nf[0], 0.17, 0.01);
+  EXPECT_NEAR(nf[1], 0.27, 0.01);
+  // each is neutral for the TS mode found by the spectrum criterion, unstable between, stable outside
+  for (double w : nf) EXPECT_LT(std::abs(os.spatial_mode(w).alpha.imag()), 1e-9);
+  EXPECT_LT(os.spatial_mode(0.5 * (nf[0] + nf[1])).alpha.imag(), 0.0);
+  EXPECT_GT(os.spatial_mode(nf[0] - 0.01).alpha.imag(), 0.0);
+  EXPECT_GT(os.spatial_mode(nf[1] + 0.01).alpha.imag(), 0.0);
+  // below the critical Reynolds number there is none
+  EXPECT_TRUE(OrrSommerfeld(5000).neutral_frequencies().empty());
+}
+
+TEST(OrrSommerfeldInput, BadInputNamesParameter) {
+  auto expect_error = [](auto f, const std::string& name) {
+    try {
+      f();
+      ADD_FAILURE() << "no InputError for " << name;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  expect_error([] { OrrSommerfeld(0.0); }, "re");
+  expect_error([] { OrrSommerfeld(-5.0); }, "re");
+  expect_error([] { OrrSommerfeld(std::nan("")); }, "re");
+  expect_error([] { OrrSommerfeld(1e4, {19}); }, "n");
+  OrrSommerfeld os(1e4, {40});
+  const double nan = std::nan("");
+  expect_error([&] { os.temporal_mode(cdouble(nan, 0)); }, "alpha");
+  expect_error([&] { os.temporal_spectrum(cdouble(1, nan)); }, "alpha");
+  expect_error([&] { os.spatial_mode(nan); }, "omega");
+  expect_error([&] { os.spatial_spectrum(nan); }, "omega");
+  expect_error([&] { os.spatial_mode(-0.2); }, "omega");
+  expect_error([&] { os.spatial_mode_for_alpha_r(nan); }, "alpha_r");
+  expect_error([&] { os.neutral_frequencies(0.3, 0.2); }, "omega_min");
+  const OsMode m = os.temporal_mode(1.0);
+  expect_error([&] { m.phi(1.5); }, "y");
+  expect_error([&] { m.phi(0.0, 5); }, "deriv");
+}
