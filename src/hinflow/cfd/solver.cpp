@@ -1,0 +1,308 @@
+// hinflow::cfd::ChannelDns — implementation. See solver.hpp for the formulation.
+//
+// Notes on the choices made here
+//   * Why Fourier + fringe instead of finite differences in x with inflow/outflow
+//     boundaries: the y-direction operators are the same for every x and the x-direction
+//     is diagonalised exactly by the FFT, so the implicit 4th-order problem splits into
+//     Nx/3 independent Ny x Ny problems whose inverses are precomputed. A finite-difference
+//     x-direction cannot be diagonalised cheaply (non-periodic) and would need a 2-D sparse
+//     factorisation (the baseline measured in bench/bench_cfd.cpp). The fringe region is
+//     the standard non-periodic treatment for Fourier DNS of spatially developing flows.
+//   * Why psi–zeta with a coupled (psi, zeta) collocation system per mode: it imposes the
+//     two wall conditions on psi (psi, psi_y) exactly, has no spurious eigenvalues (the
+//     Helmholtz and Poisson operators are both second order with Dirichlet/Neumann rows),
+//     and eq. (29) enters as a plain boundary value.
+//   * De-aliasing: 2/3 rule in x (modes |m| > Nx/3 are kept at zero; the nonlinear and
+//     fringe terms and the wall values are truncated there). No de-aliasing in y.
+//   * Explicit terms (advection, fringe forcing) use the SBDF2 extrapolation 2 N^n - N^{n-1};
+//     the advective CFL limit is dt < ~ dx / max(U) (dx = Lx/Nx), the fringe limit
+//     strength * dt < ~ 1.
+#include "hinflow/cfd/solver.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <unsupported/Eigen/FFT>
+
+#include "hinflow/io/error.hpp"
+#include "hinflow/numerics/chebyshev.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace hinflow::cfd {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Smooth step of Nordström et al. (1999), eq. (2.3): 0 for a <= 0, 1 for a >= 1.
+double smooth_step(double a) {
+  if (a <= 0) return 0;
+  if (a >= 1) return 1;
+  return 1.0 / (1.0 + std::exp(1.0 / (a - 1.0) + 1.0 / a));
+}
+
+Eigen::FFT<double>& thread_fft() {
+  thread_local Eigen::FFT<double> fft = [] {
+    Eigen::FFT<double> f;
+    f.SetFlag(Eigen::FFT<double>::HalfSpectrum);
+    return f;
+  }();
+  return fft;
+}
+
+}  // namespace
+
+ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
+  require(std::isfinite(opt.re) && opt.re > 0, "cfd.re: must be a positive number");
+  require(std::isfinite(opt.dt) && opt.dt > 0, "cfd.dt: must be a positive number");
+  require(std::isfinite(opt.length) && opt.length > 0, "cfd.length: must be positive");
+  require(opt.nx >= 8 && opt.nx % 2 == 0, "cfd.grid.nx: must be an even number >= 8");
+  require(opt.ny >= 9 && opt.ny <= 513, "cfd.grid.ny: must be in [9, 513]");
+  const auto& f = opt.fringe;
+  if (f.enabled) {
+    require(std::isfinite(f.length) && f.length > 0, "cfd.fringe.length: must be positive");
+    require(f.rise > 0 && f.fall > 0 && f.rise + f.fall <= 1.0,
+            "cfd.fringe.rise/fall: must be positive with rise + fall <= 1");
+    require(std::isfinite(f.strength) && f.strength > 0, "cfd.fringe.strength: must be positive");
+    require(f.strength * opt.dt < 1.0, "cfd.fringe.strength: strength * dt must be < 1 (explicit fringe)");
+  }
+#ifdef _OPENMP
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+#endif
+  nx_ = opt.nx;
+  ny_ = opt.ny;
+  nk_ = nx_ / 2 + 1;
+  kmax_ = nx_ / 3;  // 2/3 rule
+  lx_ = opt.length + (f.enabled ? f.length : 0.0);
+  x_.resize(nx_);
+  for (int i = 0; i < nx_; ++i) x_(i) = lx_ * i / nx_;
+  k_.resize(nk_);
+  for (int m = 0; m < nk_; ++m) k_(m) = 2.0 * kPi * m / lx_;
+  y_ = numerics::chebyshev_lobatto(ny_ - 1);
+  d1_ = numerics::chebyshev_diff(ny_ - 1);
+  d2_ = d1_ * d1_;
+  d1t_ = d1_.transpose();
+  d2t_ = d2_.transpose();
+  ubase_ = (1.0 - y_.array().square()).matrix();
+  lam_ = Eigen::VectorXd::Zero(nx_);
+  if (f.enabled) {
+    for (int i = 0; i < nx_; ++i) {
+      if (x_(i) < opt.length) continue;
+      const double xi = (x_(i) - opt.length) / f.length;
+      lam_(i) = f.strength * (smooth_step(xi / f.rise) - smooth_step((xi - 1.0) / f.fall + 1.0));
+    }
+  }
+  build_operators(1.5 / opt.dt, s2_);
+  build_operators(1.0 / opt.dt, s1_);
+  psih_ = Eigen::MatrixXcd::Zero(nk_, ny_);
+  zetah_prev_ = psih_;
+  nh_prev_ = psih_;
+  g_ = Eigen::VectorXd::Zero(nx_);
+  gh_ = Eigen::VectorXcd::Zero(nk_);
+}
+
+// Solution operator of [lambda L_k - nu L_k^2] psi = r (interior rows), psi(1) = b_0,
+// psi(-1) = b_{Ny-1}, psi_y(+-1) = 0, via the coupled (psi, zeta) collocation system.
+void ChannelDns::build_operators(double lambda, std::vector<Eigen::MatrixXd>& s) const {
+  const int n = ny_;
+  const double nu = 1.0 / opt_.re;
+  s.assign(kmax_ + 1, Eigen::MatrixXd());
+#pragma omp parallel for schedule(dynamic)
+  for (int m = 0; m <= kmax_; ++m) {
+    const double k2 = k_(m) * k_(m);
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+    for (int j = 1; j < n - 1; ++j) {
+      // Helmholtz row for zeta: lambda zeta - nu (D2 - k^2) zeta = r_j
+      M.block(j, n, 1, n) = -nu * d2_.row(j);
+      M(j, n + j) += lambda + nu * k2;
+      // Poisson row: (D2 - k^2) psi - zeta = 0
+      M.block(n + j, 0, 1, n) = d2_.row(j);
+      M(n + j, j) -= k2;
+      M(n + j, n + j) = -1.0;
+    }
+    M(0, 0) = 1.0;                          // psi(1) = b_0          (eq. (30))
+    M(n - 1, n - 1) = 1.0;                  // psi(-1) = b_{Ny-1}    (eq. (29))
+    M.block(n, 0, 1, n) = d1_.row(0);       // psi_y(1) = 0          (eq. (30))
+    M.block(2 * n - 1, 0, 1, n) = d1_.row(n - 1);  // psi_y(-1) = 0  (eq. (29))
+    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(2 * n, n);
+    rhs.topRows(n).setIdentity();
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
+    s[m] = lu.solve(rhs).topRows(n);
+  }
+}
+
+void ChannelDns::fft_forward(const Eigen::MatrixXd& phys, Eigen::MatrixXcd& spec) const {
+  spec.resize(nk_, phys.cols());
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < static_cast<int>(phys.cols()); ++j) {
+    thread_fft().fwd(spec.col(j).data(), phys.col(j).data(), nx_);
+    spec.col(j).tail(nk_ - kmax_ - 1).setZero();
+  }
+}
+
+void ChannelDns::fft_inverse(const Eigen::MatrixXcd& spec, Eigen::MatrixXd& phys) const {
+  phys.resize(nx_, spec.cols());
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < static_cast<int>(spec.cols()); ++j) {
+    Eigen::VectorXcd c = spec.col(j);
+    thread_fft().inv(phys.col(j).data(), c.data(), nx_);
+  }
+}
+
+// fh * dT for a complex (Nk x Ny) matrix and a real (Ny x Ny) one, as one real GEMM on the
+// interleaved (2 Nk x Ny) view.
+Eigen::MatrixXcd ChannelDns::apply_y(const Eigen::MatrixXcd& fh, const Eigen::MatrixXd& dT) const {
+  Eigen::MatrixXcd out(fh.rows(), dT.cols());
+  Eigen::Map<const Eigen::MatrixXd> a(reinterpret_cast<const double*>(fh.data()), 2 * fh.rows(), fh.cols());
+  Eigen::Map<Eigen::MatrixXd> b(reinterpret_cast<double*>(out.data()), 2 * out.rows(), out.cols());
+  b.noalias() = a * dT;
+  return out;
+}
+
+void ChannelDns::nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const {
+  const Eigen::VectorXcd ik = cdouble(0, 1) * k_.cast<cdouble>();
+  zetah = apply_y(psih_, d2t_);
+  zetah -= k_.array().square().matrix().asDiagonal() * psih_;
+  Eigen::MatrixXcd uh = apply_y(psih_, d1t_);
+  Eigen::MatrixXcd vh = -(ik.asDiagonal() * psih_);
+  Eigen::MatrixXcd zxh = ik.asDiagonal() * zetah;
+  Eigen::MatrixXd u, v, z, zx;
+  fft_inverse(uh, u);
+  fft_inverse(vh, v);
+  fft_inverse(zetah, z);
+  fft_inverse(zxh, zx);
+  Eigen::MatrixXd zy = z * d1t_;
+  Eigen::MatrixXd nl(nx_, ny_);
+  const bool fringe = opt_.fringe.enabled;
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < ny_; ++j) {
+    for (int i = 0; i < nx_; ++i) {
+      double val = -(ubase_(j) + u(i, j)) * zx(i, j) - v(i, j) * (zy(i, j) - 2.0);
+      if (fringe && lam_(i) > 0) {
+        double target = 0;
+        const double xr = x_(i) - lx_;  // upstream of the inlet x = 0 (= Lx)
+        for (const auto& md : inflow_) {
+          const cdouble zi = md.phi2(j) - md.alpha * md.alpha * md.phi(j);
+          target += std::real(md.amplitude * zi * std::exp(cdouble(0, 1) * (md.alpha * xr - md.omega * t_)));
+        }
+        val += lam_(i) * (target - z(i, j));
+      }
+      nl(i, j) = val;
+    }
+  }
+  fft_forward(nl, nh);
+}
+
+void ChannelDns::step() {
+  Eigen::MatrixXcd nh, zetah;
+  nonlinear(nh, zetah);
+  const double dt = opt_.dt;
+  const bool bdf2 = have_prev_;
+  Eigen::MatrixXcd next = Eigen::MatrixXcd::Zero(nk_, ny_);
+#pragma omp parallel for schedule(static)
+  for (int m = 0; m <= kmax_; ++m) {
+    Eigen::MatrixXd b(ny_, 2);
+    for (int j = 1; j < ny_ - 1; ++j) {
+      const cdouble r = bdf2 ? (4.0 * zetah(m, j) - zetah_prev_(m, j)) / (2.0 * dt) + 2.0 * nh(m, j) - nh_prev_(m, j)
+                             : zetah(m, j) / dt + nh(m, j);
+      b(j, 0) = r.real();
+      b(j, 1) = r.imag();
+    }
+    b(0, 0) = b(0, 1) = 0.0;
+    b(ny_ - 1, 0) = gh_(m).real();
+    b(ny_ - 1, 1) = gh_(m).imag();
+    const Eigen::MatrixXd sol = (bdf2 ? s2_[m] : s1_[m]) * b;
+    for (int j = 0; j < ny_; ++j) next(m, j) = cdouble(sol(j, 0), sol(j, 1));
+  }
+  psih_ = std::move(next);
+  zetah_prev_ = std::move(zetah);
+  nh_prev_ = std::move(nh);
+  have_prev_ = true;
+  ++step_;
+  t_ += dt;
+}
+
+void ChannelDns::set_state(const Eigen::MatrixXd& psi, double t) {
+  require(psi.rows() == nx_ && psi.cols() == ny_, "cfd: initial state has the wrong size");
+  fft_forward(psi, psih_);
+  g_ = psi.col(ny_ - 1);
+  Eigen::MatrixXcd gh;
+  fft_forward(Eigen::MatrixXd(g_), gh);
+  gh_ = gh.col(0);
+  t_ = t;
+  have_prev_ = false;
+}
+
+Eigen::MatrixXd ChannelDns::psi() const {
+  Eigen::MatrixXd p;
+  fft_inverse(psih_, p);
+  return p;
+}
+
+void ChannelDns::set_lower_wall(const Eigen::VectorXd& g) {
+  require(g.size() == nx_, "cfd: lower-wall values have the wrong size");
+  g_ = g;
+  Eigen::MatrixXcd gh;
+  fft_forward(Eigen::MatrixXd(g), gh);
+  gh_ = gh.col(0);
+}
+
+Eigen::VectorXd ChannelDns::wall_shear() const {
+  Eigen::MatrixXcd th = psih_ * d2_.row(ny_ - 1).transpose().cast<cdouble>();
+  Eigen::MatrixXd t;
+  fft_inverse(th, t);
+  return t.col(0);
+}
+
+double ChannelDns::wall_shear_at(double x) const {
+  const Eigen::VectorXcd th = psih_ * d2_.row(ny_ - 1).transpose().cast<cdouble>();
+  double sum = th(0).real();
+  for (int m = 1; m <= kmax_; ++m) sum += 2.0 * std::real(th(m) * std::exp(cdouble(0, k_(m) * x)));
+  return sum / nx_;
+}
+
+Eigen::VectorXd ChannelDns::wall_velocity() const {
+  Eigen::MatrixXcd vh = (cdouble(0, -1) * k_.cast<cdouble>()).asDiagonal() * gh_;
+  Eigen::MatrixXd v;
+  fft_inverse(vh, v);
+  return v.col(0);
+}
+
+Eigen::MatrixXd ChannelDns::u_field() const {
+  Eigen::MatrixXd u;
+  fft_inverse(apply_y(psih_, d1t_), u);
+  return u;
+}
+
+Eigen::MatrixXd ChannelDns::v_field() const {
+  Eigen::MatrixXd v;
+  fft_inverse((cdouble(0, -1) * k_.cast<cdouble>()).asDiagonal() * psih_, v);
+  return v;
+}
+
+Eigen::MatrixXd ChannelDns::zeta_field() const {
+  Eigen::MatrixXcd zh = apply_y(psih_, d2t_);
+  zh -= k_.array().square().matrix().asDiagonal() * psih_;
+  Eigen::MatrixXd z;
+  fft_inverse(zh, z);
+  return z;
+}
+
+ChannelDns::State ChannelDns::state() const {
+  return State{t_, step_, have_prev_, psih_, zetah_prev_, nh_prev_, g_};
+}
+
+void ChannelDns::restore(const State& s) {
+  require(s.psih.rows() == nk_ && s.psih.cols() == ny_, "cfd: checkpoint grid does not match the configuration");
+  t_ = s.t;
+  step_ = s.step;
+  have_prev_ = s.have_prev;
+  psih_ = s.psih;
+  zetah_prev_ = s.zetah_prev;
+  nh_prev_ = s.nh_prev;
+  set_lower_wall(s.g);
+}
+
+}  // namespace hinflow::cfd

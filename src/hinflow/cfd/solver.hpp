@@ -1,0 +1,169 @@
+#pragma once
+// hinflow::cfd::ChannelDns — nonlinear 2-D Navier–Stokes solver of the channel
+// (paper Section III-C, eqs. (27)–(30)).
+//
+// Purpose
+//   Integrates the streamfunction form of the 2-D incompressible Navier–Stokes
+//   equations, eq. (27),
+//       d/dt lap(psi) + u d/dx lap(psi) + v d/dy lap(psi) = (1/Re) lap^2(psi),
+//       (u, v) = (dpsi/dy, -dpsi/dx)                                           eq. (28)
+//   on x in [0, Lx), y in [-1, 1], written for the perturbation psi' = psi - psi_B of
+//   plane Poiseuille flow psi_B = y - y^3/3 (U = 1 - y^2, lap psi_B = -2y):
+//       d zeta/dt = -(U + u) zeta_x - v (zeta_y - 2) + (1/Re) lap(zeta) + F,
+//       zeta = lap(psi'),
+//   with the wall conditions psi' = g(x, t), psi'_y = 0 at y = -1 (transpiration,
+//   eq. (29): g = sum q_p(t) l_p(x), or -int v_w dx for the proportional law) and
+//   psi' = psi'_y = 0 at y = 1 (eq. (30)). Since psi' is the perturbation, the
+//   undisturbed Poiseuille flow is the exact discrete steady state (psi' = 0).
+//
+// Formulation and discretisation (design choices, see solver.cpp for details)
+//   - x: Fourier collocation (spectral, Nx points, 2/3 de-aliasing). The NON-PERIODIC
+//     channel is obtained with a fringe region (Spalart 1988; Nordström, Nordin &
+//     Henningson, SIAM J. Sci. Comput. 20, 1999): the physical channel is x in [0, L];
+//     on [L, Lx) a forcing F = lambda(x) (zeta_in - zeta) damps everything leaving the
+//     channel and imposes the inflow state (Poiseuille plus the inlet Orr–Sommerfeld
+//     modes of eq. (31)) at x = 0 = Lx. This is the outflow treatment (no reflection
+//     at an artificial boundary; the residual reflection is measured in the tests) and
+//     the inflow condition at once. With the fringe switched off the solver is the
+//     periodic-in-x verification mode.
+//   - y: Chebyshev collocation on Ny Gauss–Lobatto points (spectral).
+//   - time: IMEX SBDF2 (second-order backward differentiation for the implicit
+//     viscous term, second-order extrapolation of the explicit advection and fringe
+//     terms; Ascher, Ruuth & Wetton, SIAM J. Numer. Anal. 32, 1995); the first step is
+//     SBDF1. Second order in time.
+//   - implicit solve: for every Fourier mode k the 4th-order problem
+//       [3/(2dt) L_k - (1/Re) L_k^2] psi = r,  L_k = D^2 - k^2,  4 wall conditions,
+//     is written as the coupled collocation system in (psi, zeta) (Helmholtz for zeta at
+//     the interior nodes, Poisson zeta = L_k psi at the interior nodes, psi and psi_y at
+//     both walls — the influence-matrix idea without a separate tau correction) and its
+//     solution operator S_k (Ny x Ny, real) is precomputed once. A step costs a few FFTs,
+//     a few GEMMs with the Chebyshev matrices and one Ny x Ny matrix-vector product per
+//     mode: O(Nx Ny^2), no sparse factorisation, no iteration.
+//
+// Errors
+//   InputError for non-physical options (names the option); the step never throws:
+//   use finite() / max_abs() to detect divergence.
+//
+// References
+//   Baramov, Tutty & Rogers, IEEE TCST 12(5), 2004, eqs. (27)–(31).
+//   Nordström, Nordin & Henningson, SIAM J. Sci. Comput. 20 (1999) 1365–1393 (fringe).
+//   Ascher, Ruuth & Wetton, SIAM J. Numer. Anal. 32 (1995) 797–823 (SBDF2).
+#include <complex>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace hinflow::cfd {
+
+using cdouble = std::complex<double>;
+
+/// The fringe (buffer) region that makes the Fourier domain non-periodic.
+struct FringeOptions {
+  bool enabled = true;     ///< false: periodic channel (verification mode)
+  double length = 8.0 * 3.14159265358979323846;  ///< fringe length appended after x = L
+  double rise = 0.6;       ///< fraction of the fringe over which lambda rises (smooth step)
+  double fall = 0.2;       ///< fraction over which lambda falls back to 0 before x = Lx
+  double strength = 1.0;   ///< lambda_max (1/time); explicit: strength * dt must be < ~1
+};
+
+struct DnsOptions {
+  double re = 1.0e4;   ///< Reynolds number (centre-line velocity, half height)
+  double dt = 0.025;   ///< time step
+  double length = 60.0 * 3.14159265358979323846;  ///< physical channel length L (fringe excluded)
+  int nx = 1536;       ///< Fourier points over Lx = L + fringe length (even)
+  int ny = 65;         ///< Chebyshev–Lobatto points in y (odd or even, >= 9)
+  FringeOptions fringe;
+  int threads = 0;     ///< OpenMP threads, 0: default
+};
+
+/// One inlet disturbance mode of eq. (31): psi_1 = Re[amplitude phi(y) exp(i(alpha x - omega t))].
+/// phi and its second derivative are given at the solver's Chebyshev nodes (ChannelDns::y()).
+struct InflowMode {
+  cdouble alpha;          ///< complex wavenumber (spatial mode)
+  double omega = 0;       ///< real frequency
+  cdouble amplitude{1, 0};
+  Eigen::VectorXcd phi;   ///< phi(y_j)
+  Eigen::VectorXcd phi2;  ///< phi''(y_j)
+};
+
+class ChannelDns {
+ public:
+  /// Purpose: set up grids, operators and the per-mode solution operators.
+  /// Errors: InputError naming the option (re, dt, nx, ny, length, fringe.*).
+  explicit ChannelDns(const DnsOptions& opt);
+
+  const DnsOptions& options() const { return opt_; }
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  int nk() const { return nk_; }
+  double lx() const { return lx_; }              ///< Fourier period (L + fringe)
+  const Eigen::VectorXd& x() const { return x_; }  ///< x_i = i Lx/Nx
+  const Eigen::VectorXd& y() const { return y_; }  ///< y_j = cos(pi j/(Ny-1)), y_0 = 1
+  const Eigen::VectorXd& fringe_lambda() const { return lam_; }
+  double time() const { return t_; }
+  long step_count() const { return step_; }
+
+  /// Inlet disturbances imposed by the fringe (ignored when the fringe is off).
+  void set_inflow(std::vector<InflowMode> modes) { inflow_ = std::move(modes); }
+
+  /// Sets psi' (Nx x Ny, physical, column j = y_j) at time t; restarts the time stepping (SBDF1 next).
+  void set_state(const Eigen::MatrixXd& psi, double t);
+  /// psi' on the grid (Nx x Ny).
+  Eigen::MatrixXd psi() const;
+  /// Fourier coefficients of psi' (Nk x Ny), unnormalised FFT convention.
+  const Eigen::MatrixXcd& psi_hat() const { return psih_; }
+
+  /// Lower-wall value g(x_i) of psi' (Nx) for the NEXT step (eq. (29), psi = q l(x)).
+  void set_lower_wall(const Eigen::VectorXd& g);
+  const Eigen::VectorXd& lower_wall() const { return g_; }
+
+  /// Advances one step dt.
+  void step();
+
+  /// Lower-wall shear perturbation d u'/dy(x_i, -1) = psi'_yy (Nx).
+  Eigen::VectorXd wall_shear() const;
+  /// Same at arbitrary x (spectral interpolation), for point sensors.
+  double wall_shear_at(double x) const;
+  /// Wall-normal velocity at the lower wall, v_w = -dg/dx (Nx).
+  Eigen::VectorXd wall_velocity() const;
+  /// Velocity perturbation fields (Nx x Ny) for output.
+  Eigen::MatrixXd u_field() const;
+  Eigen::MatrixXd v_field() const;
+  Eigen::MatrixXd zeta_field() const;
+
+  /// True when every coefficient of the state is finite.
+  bool finite() const { return psih_.allFinite(); }
+
+  /// Complete time-stepping state, for bit-identical checkpoints.
+  struct State {
+    double t = 0;
+    long step = 0;
+    bool have_prev = false;
+    Eigen::MatrixXcd psih, zetah_prev, nh_prev;
+    Eigen::VectorXd g;
+  };
+  State state() const;
+  void restore(const State& s);
+
+ private:
+  void build_operators(double lambda, std::vector<Eigen::MatrixXd>& s) const;
+  void nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const;
+  void fft_forward(const Eigen::MatrixXd& phys, Eigen::MatrixXcd& spec) const;
+  void fft_inverse(const Eigen::MatrixXcd& spec, Eigen::MatrixXd& phys) const;
+  Eigen::MatrixXcd apply_y(const Eigen::MatrixXcd& fh, const Eigen::MatrixXd& dT) const;
+
+  DnsOptions opt_;
+  int nx_, ny_, nk_, kmax_;
+  double lx_, t_ = 0;
+  long step_ = 0;
+  bool have_prev_ = false;
+  Eigen::VectorXd x_, y_, k_, lam_, ubase_;
+  Eigen::MatrixXd d1_, d2_, d1t_, d2t_;
+  std::vector<Eigen::MatrixXd> s2_, s1_;  // SBDF2 and SBDF1 solution operators per mode
+  Eigen::MatrixXcd psih_, zetah_prev_, nh_prev_;
+  Eigen::VectorXd g_;
+  Eigen::VectorXcd gh_;
+  std::vector<InflowMode> inflow_;
+};
+
+}  // namespace hinflow::cfd
