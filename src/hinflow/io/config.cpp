@@ -1,6 +1,8 @@
 #include "hinflow/io/config.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -244,6 +246,60 @@ std::vector<std::string> Config::get(std::string_view key, const std::vector<std
   toml::array out;
   for (auto& s : v) out.push_back(s);
   record(key, std::move(out));
+  return v;
+}
+
+namespace {
+// Parses "[a][*]pi[/b]" or a plain number; returns false if malformed.
+bool parse_pi_expression(std::string s, double& out) {
+  s.erase(std::remove_if(s.begin(), s.end(), [](unsigned char ch) { return std::isspace(ch); }), s.end());
+  auto pos = s.find("pi");
+  try {
+    std::size_t used = 0;
+    if (pos == std::string::npos) {
+      out = std::stod(s, &used);
+      return used == s.size();
+    }
+    double a = 1.0, b = 1.0;
+    std::string pre = s.substr(0, pos), post = s.substr(pos + 2);
+    if (!pre.empty() && pre.back() == '*') pre.pop_back();
+    if (!pre.empty()) {
+      if (pre == "-") a = -1.0;
+      else {
+        a = std::stod(pre, &used);
+        if (used != pre.size()) return false;
+      }
+    }
+    if (!post.empty()) {
+      if (post[0] != '/') return false;
+      post.erase(0, 1);
+      b = std::stod(post, &used);
+      if (used != post.size() || b == 0.0) return false;
+    }
+    out = a * M_PI / b;
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+}  // namespace
+
+double Config::get_pi(std::string_view key, double def) {
+  double v = def;
+  auto* n = find(key);
+  if (!n) {
+    record(key, toml::value<double>(v));
+    return v;
+  }
+  if (auto i = n->value_exact<int64_t>()) v = static_cast<double>(*i);
+  else if (auto d = n->value_exact<double>()) v = *d;
+  else if (auto s = n->value_exact<std::string>()) {
+    if (!parse_pi_expression(*s, v))
+      throw InputError(std::string(key) + ": cannot read '" + *s + "' as a number (forms: 0.5, \"pi/50\", \"2.3pi\")");
+    record(key, toml::value<std::string>(*s));
+    return v;
+  } else wrong_type(key, "a number or a string such as \"pi/50\"", *n);
+  record(key, toml::value<double>(v));
   return v;
 }
 

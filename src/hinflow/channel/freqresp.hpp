@@ -1,0 +1,52 @@
+#pragma once
+// hinflow::channel — frequency responses G_uz(jω, x − x0) of the long non-periodic channel.
+//
+// Purpose
+//   From the linear model of model.hpp (Section II-A, eqs. (4)–(12), (18)–(20)) and a
+//   list of frequencies, computes the transfer function from the pump input u to the
+//   lower-wall shear perturbation z at sample points x (eqs. (7), (12)), including the
+//   pump dynamics q = Cp Bp/(s − Ap) u.
+// Methods (one interface, FreqRespMethod)
+//   Star   — the paper's chain of Redheffer star products of 5-point segments
+//            (eqs. (13)–(17)), with repeated doubling over identical segments;
+//   Direct — one block-banded LU solve of the whole finite channel per frequency (reference);
+//   Fast   — the discrete spatial modes of the constant-coefficient 5-point recurrence:
+//            the channel's Green's function in modal form, O(1) per output point.
+//            Exact for an infinitely long channel; differs from Direct only by the
+//            reflections from the far ends (shown in the tests to shrink with padding).
+// References
+//   Baramov, Tutty & Rogers, IEEE TCST 12(1), 2004, Section II-A.
+#include <complex>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "hinflow/channel/model.hpp"
+
+namespace hinflow::channel {
+
+enum class FreqRespMethod { Fast, Star, Direct };
+FreqRespMethod parse_method(const std::string& name);  // InputError on unknown names
+std::string method_name(FreqRespMethod m);
+
+struct FrequencyResponseData {
+  std::vector<double> omega;  ///< K frequencies (rad per unit time)
+  std::vector<double> x;      ///< P sample points, relative to x0 (x_abs − x0)
+  Eigen::MatrixXcd G;         ///< K × P: G(k, p) = G_uz(jω_k, x_p)
+};
+
+struct FreqRespOptions {
+  FreqRespMethod method = FreqRespMethod::Fast;
+  int threads = 0;        ///< 0: all cores (OpenMP)
+  bool progress = true;   ///< progress bar with ETA on stderr
+};
+
+/// Responses at the model's sample points (ChannelGeometry::sample_points()).
+FrequencyResponseData frequency_response(const ChannelModel& model, const std::vector<double>& omega,
+                                         const FreqRespOptions& opt = {});
+
+/// The paper's 320 unevenly spaced frequencies, 240 of them in [0.1, 1] (Section II-B).
+std::vector<double> paper_frequencies();
+
+}  // namespace hinflow::channel
