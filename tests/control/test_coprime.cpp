@@ -46,8 +46,10 @@ std::vector<double> logspace(double a, double b, int n) {
 void check_factors(const StateSpace& G) {
   const CoprimeFactors f = normalized_lcf(G);
   const int p = G.outputs();
-  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(f.M.A).eigenvalues();
-  EXPECT_LT(ev.real().maxCoeff(), 0.0) << "M, N not stable";
+  if (G.states() > 0) {
+    const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(f.M.A).eigenvalues();
+    EXPECT_LT(ev.real().maxCoeff(), 0.0) << "M, N not stable";
+  }
   EXPECT_EQ(f.M.A, f.N.A);
   double e_norm = 0, e_g = 0;
   for (double w : logspace(1e-3, 1e3, 200)) {
