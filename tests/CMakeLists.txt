@@ -1,19 +1,26 @@
-# One test executable per pipeline stage (tests/<stage>/test_*.cpp), discovered by CTest.
-# Tests print their random seeds; none asserts wall-clock time.
+# One test executable per test file (tests/<stage>/test_*.cpp), discovered by CTest
+# under the name "<stage>.<Suite>.<Test>". Tests print their random seeds; none
+# asserts wall-clock time.
 set(HINFLOW_TEST_STAGES io numerics stability channel control cfd)
 foreach(stage IN LISTS HINFLOW_TEST_STAGES)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
-  if(sources)
-    add_executable(test_${stage} ${sources})
-    target_link_libraries(test_${stage} PRIVATE hinflow::${stage} GTest::gtest_main)
-    target_compile_definitions(test_${stage} PRIVATE HINFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                               HINFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}")
-    gtest_discover_tests(test_${stage} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60
-                         PROPERTIES LABELS ${stage} TIMEOUT 1800 ENVIRONMENT "HINFLOW_QUIET=1")
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/test_*.cpp)
+  set(lib hinflow::${stage})
+  if(stage STREQUAL "io")
+    set(lib hinflow::io)
   endif()
+  foreach(src IN LISTS sources)
+    get_filename_component(name ${src} NAME_WE)
+    set(target ${stage}_${name})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE ${lib} GTest::gtest_main)
+    target_compile_definitions(${target} PRIVATE HINFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                               HINFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS ${stage} TIMEOUT 1800 ENVIRONMENT "HINFLOW_QUIET=1")
+  endforeach()
 endforeach()
 # End-to-end CLI tests (bad input, outputs, --json) run the built executable.
-file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
 foreach(t IN LISTS cli_tests)
   get_filename_component(name ${t} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${t} $<TARGET_FILE:hinflow> ${CMAKE_SOURCE_DIR})

@@ -23,6 +23,7 @@
 #include <Eigen/Dense>
 
 #include "hinflow/channel/model.hpp"
+#include "hinflow/io/config.hpp"
 
 namespace hinflow::channel {
 
@@ -49,4 +50,19 @@ FrequencyResponseData frequency_response(const ChannelModel& model, const std::v
 /// The paper's 320 unevenly spaced frequencies, 240 of them in [0.1, 1] (Section II-B).
 std::vector<double> paper_frequencies();
 
+}  // namespace hinflow::channel
+
+namespace hinflow::channel {
+/// Reads [freqresp]: `omega` (array, or absent for the paper's 320 points), `method`, `threads`.
+struct FreqRespJob {
+  std::vector<double> omega;
+  FreqRespOptions options;
+};
+FreqRespJob read_freqresp_job(io::Config& cfg);
+
+/// HDF5 layout: datasets omega (K), x (P, relative to x0), G_uz (K x P complex {r, i});
+/// attributes x0, method, re, and the provenance of io::write_provenance.
+void write_frequency_response(const std::string& path, const FrequencyResponseData& data, const ChannelModel& model,
+                              FreqRespMethod method, const std::string& resolved_toml);
+FrequencyResponseData read_frequency_response(const std::string& path);
 }  // namespace hinflow::channel

@@ -1,0 +1,58 @@
+#include <algorithm>
+#include <cmath>
+
+#include "hinflow/channel/freqresp.hpp"
+#include "hinflow/io/error.hpp"
+#include "hinflow/io/h5.hpp"
+
+namespace hinflow::channel {
+
+FreqRespJob read_freqresp_job(io::Config& cfg) {
+  FreqRespJob job;
+  if (cfg.has("freqresp.omega")) {
+    job.omega = cfg.get("freqresp.omega", std::vector<double>{});
+    if (job.omega.empty()) io::Config::invalid("freqresp.omega", "the frequency list is empty");
+  } else {
+    job.omega = paper_frequencies();
+  }
+  for (double w : job.omega)
+    if (!std::isfinite(w)) io::Config::invalid("freqresp.omega", "frequencies must be finite numbers");
+  job.options.method = parse_method(cfg.get("freqresp.method", std::string("fast")));
+  job.options.threads = cfg.get("freqresp.threads", 0);
+  if (job.options.threads < 0) io::Config::invalid("freqresp.threads", "must be >= 0 (0: all cores)");
+  return job;
+}
+
+void write_frequency_response(const std::string& path, const FrequencyResponseData& d, const ChannelModel& model,
+                              FreqRespMethod method, const std::string& resolved_toml) {
+  io::H5Writer w(path);
+  w.write("omega", d.omega);
+  w.write("x", d.x);
+  w.write("G_uz", d.G);
+  io::write_provenance(w, resolved_toml);
+  w.attr("/", "x0", model.parameters().x0);
+  w.attr("/", "re", model.parameters().re);
+  w.attr("/", "method", method_name(method));
+  w.attr("/G_uz", "description", "G_uz(j omega_k, x_p - x0): pump input u to lower-wall shear, rows omega, columns x");
+  std::vector<double> panels;
+  for (const auto& p : model.parameters().panels()) {
+    panels.push_back(p.begin - model.parameters().x0);
+    panels.push_back(p.end - model.parameters().x0);
+  }
+  w.write("panels", panels, {panels.size() / 2, 2});
+  w.attr("/panels", "description", "panel intervals [begin, end] relative to x0");
+  w.commit();
+}
+
+FrequencyResponseData read_frequency_response(const std::string& path) {
+  io::H5Reader r(path);
+  for (const char* name : {"omega", "x", "G_uz"})
+    if (!r.exists(name)) throw InputError(path + ": no dataset '" + std::string(name) + "' (not a freqresp file?)");
+  FrequencyResponseData d;
+  d.omega = r.read("omega");
+  d.x = r.read("x");
+  d.G = r.read_complex_matrix("G_uz");
+  return d;
+}
+
+}  // namespace hinflow::channel
