@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# CLI test of `hinflow os`: JSON contents (against REFERENCES.md values) and error exits.
+# $1 = path of the hinflow executable, $2 = source dir.
+set -euo pipefail
+HINFLOW="$1"
+PY=/usr/bin/python3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# spatial TS mode at Re = 1e4, omega = 0.22: growth about 1.08 per 2 pi (paper)
+"$HINFLOW" os --re 10000 --omega 0.22 --json > "$tmp/sp.json"
+$PY -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+for k in ("alpha", "growth_per_2pi", "omega", "re", "n"):
+    assert k in j, k
+assert j["re"] == 10000 and j["n"] == 100, j
+a = j["alpha"]
+assert abs(a[0] - 0.948715117575) < 1e-9 and abs(a[1] + 0.012271860184) < 1e-9, a
+assert abs(j["growth_per_2pi"] - 1.08) < 0.005, j["growth_per_2pi"]
+assert j["omega"] == [0.22, 0.0], j["omega"]
+assert "git_revision" in j and "configuration" in j
+' "$tmp/sp.json"
+
+# temporal mode at alpha = 1: Orszag (1971) c = 0.23752649 + 0.00373967i
+"$HINFLOW" os --re 10000 --alpha 1 --json > "$tmp/t.json"
+$PY -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+c = j["c"]
+assert abs(c[0] - 0.23752649) < 1e-8 and abs(c[1] - 0.00373967) < 1e-8, c
+assert "omega" in j
+' "$tmp/t.json"
+
+# complex frequency: omega(alpha = 1) fed back returns alpha = 1 (round trip)
+read -r wr wi < <($PY -c 'import json,sys; j=json.load(open(sys.argv[1])); print("%.17g %.17g" % tuple(j["omega"]))' "$tmp/t.json")
+"$HINFLOW" os --re 10000 --omega "$wr" --omega-imag "$wi" --json > "$tmp/rt.json"
+$PY -c '
+import json, sys
+a = json.load(open(sys.argv[1]))["alpha"]
+assert abs(a[0] - 1) < 1e-9 and abs(a[1]) < 1e-9, a
+' "$tmp/rt.json"
+
+# neutral frequencies near 0.17 and 0.27 at Re = 1e4
+"$HINFLOW" os --re 10000 --neutral --json > "$tmp/nf.json"
+$PY -c '
+import json, sys
+nf = json.load(open(sys.argv[1]))["neutral_frequencies"]
+assert len(nf) == 2 and abs(nf[0] - 0.17) < 0.01 and abs(nf[1] - 0.27) < 0.01, nf
+' "$tmp/nf.json"
+
+# spectrum, --n, config file with [stability] and --set
+cat > "$tmp/os.toml" <<'EOF'
+[stability]
+re = 7000
+n = 60
+EOF
+"$HINFLOW" os --config "$tmp/os.toml" --set stability.n=80 --alpha 1 --spectrum --json > "$tmp/cfg.json"
+$PY -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["re"] == 7000 and j["n"] == 80, (j["re"], j["n"])
+w = j["omega"]  # Nek5000 os7000
+assert abs(w[0] - 0.25292936546) < 1e-9 and abs(w[1] - 0.00171539180) < 1e-9, w
+s = j["temporal_spectrum"]
+assert len(s) == 79 and abs(s[0][1] - w[1]) < 1e-9, len(s)
+' "$tmp/cfg.json"
+"$HINFLOW" os --config "$tmp/os.toml" --re 10000 --n 40 --alpha 1 --json > "$tmp/ovr.json"
+$PY -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["re"] == 10000 and j["n"] == 40, (j["re"], j["n"])
+' "$tmp/ovr.json"
+
+# human-readable output
+"$HINFLOW" os --re 10000 --omega 0.22 > "$tmp/table.txt"
+grep -q "growth per 2 pi" "$tmp/table.txt"
+grep -q "alpha" "$tmp/table.txt"
+
+# every user error: exit status 2 and one line on stderr naming the culprit
+cat > "$tmp/bad.toml" <<'EOF'
+[stability]
+re = 10000
+nn = 60
+EOF
+expect_error() {
+  local pattern="$1"
+  shift
+  set +e
+  "$HINFLOW" "$@" > "$tmp/out" 2> "$tmp/err"
+  local rc=$?
+  set -e
+  if [[ $rc -ne 2 ]]; then
+    echo "FAIL: 'hinflow $*' exited $rc (want 2)"; cat "$tmp/err"; exit 1
+  fi
+  if [[ $(wc -l < "$tmp/err") -ne 1 ]] || ! grep -q -- "$pattern" "$tmp/err"; then
+    echo "FAIL: 'hinflow $*' stderr does not name '$pattern':"; cat "$tmp/err"; exit 1
+  fi
+}
+expect_error "re" os --re 0 --omega 0.22
+expect_error "re" os --re -100 --alpha 1
+expect_error "\-\-re" os --re nan --omega 0.22
+expect_error "\-\-re" os --re abc --omega 0.22
+expect_error "\-\-re" os --re --omega 0.22
+expect_error "n" os --n 10 --omega 0.22
+expect_error "\-\-n" os --n 50.5 --omega 0.22
+expect_error "\-\-omega" os --omega nan
+expect_error "omega" os --omega -0.2
+expect_error "exactly one" os --re 10000
+expect_error "exactly one" os --omega 0.2 --alpha 1
+expect_error "\-\-omega-imag" os --alpha 1 --omega-imag 0.1
+expect_error "\-\-spectrum" os --neutral --spectrum
+expect_error "omega_min" os --neutral --omega-min 0.3 --omega-max 0.2
+expect_error "\-\-alpha" os --alpha 0
+expect_error "nn" os --config "$tmp/bad.toml" --omega 0.22
+expect_error "missing.toml" os --config "$tmp/missing.toml" --omega 0.22
+expect_error "stability.re" os --set stability.re=abc --omega 0.22
+expect_error "unknown argument" os --omega 0.22 --bogus
+echo "test_os: all checks passed"
