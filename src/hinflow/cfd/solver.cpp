@@ -103,32 +103,35 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
   gh_ = Eigen::VectorXcd::Zero(nk_);
 }
 
-// Solution operator of [lambda L_k - nu L_k^2] psi = r (interior rows), psi(1) = b_0,
+// Solution operator of [lambda L_k - nu L_k^2 + ik (U L_k + 2)] psi = r (interior rows), psi(1) = b_0,
 // psi(-1) = b_{Ny-1}, psi_y(+-1) = 0, via the coupled (psi, zeta) collocation system.
-void ChannelDns::build_operators(double lambda, std::vector<Eigen::MatrixXd>& s) const {
+void ChannelDns::build_operators(double lambda, std::vector<Eigen::MatrixXcd>& s) const {
   const int n = ny_;
   const double nu = 1.0 / opt_.re;
-  s.assign(kmax_ + 1, Eigen::MatrixXd());
+  s.assign(kmax_ + 1, Eigen::MatrixXcd());
 #pragma omp parallel for schedule(dynamic)
   for (int m = 0; m <= kmax_; ++m) {
-    const double k2 = k_(m) * k_(m);
-    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+    const double k = k_(m), k2 = k * k;
+    const cdouble ik(0, k);
+    Eigen::MatrixXcd M = Eigen::MatrixXcd::Zero(2 * n, 2 * n);
     for (int j = 1; j < n - 1; ++j) {
-      // Helmholtz row for zeta: lambda zeta - nu (D2 - k^2) zeta = r_j
-      M.block(j, n, 1, n) = -nu * d2_.row(j);
-      M(j, n + j) += lambda + nu * k2;
+      // zeta row: lambda zeta - nu (D2 - k^2) zeta + ik U zeta + 2 ik psi = r_j
+      // (linearised advection by the base flow, -U zeta_x - U'' v with U'' = -2, v = -psi_x)
+      M.block(j, n, 1, n) = (-nu * d2_.row(j)).cast<cdouble>();
+      M(j, n + j) += lambda + nu * k2 + ik * ubase_(j);
+      M(j, j) += 2.0 * ik;
       // Poisson row: (D2 - k^2) psi - zeta = 0
-      M.block(n + j, 0, 1, n) = d2_.row(j);
+      M.block(n + j, 0, 1, n) = d2_.row(j).cast<cdouble>();
       M(n + j, j) -= k2;
       M(n + j, n + j) = -1.0;
     }
     M(0, 0) = 1.0;                          // psi(1) = b_0          (eq. (30))
     M(n - 1, n - 1) = 1.0;                  // psi(-1) = b_{Ny-1}    (eq. (29))
-    M.block(n, 0, 1, n) = d1_.row(0);       // psi_y(1) = 0          (eq. (30))
-    M.block(2 * n - 1, 0, 1, n) = d1_.row(n - 1);  // psi_y(-1) = 0  (eq. (29))
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(2 * n, n);
+    M.block(n, 0, 1, n) = d1_.row(0).cast<cdouble>();       // psi_y(1) = 0   (eq. (30))
+    M.block(2 * n - 1, 0, 1, n) = d1_.row(n - 1).cast<cdouble>();  // psi_y(-1) = 0  (eq. (29))
+    Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(2 * n, n);
     rhs.topRows(n).setIdentity();
-    Eigen::PartialPivLU<Eigen::MatrixXd> lu(M);
+    Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
     s[m] = lu.solve(rhs).topRows(n);
   }
 }
@@ -179,7 +182,7 @@ void ChannelDns::nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const 
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < ny_; ++j) {
     for (int i = 0; i < nx_; ++i) {
-      double val = -(ubase_(j) + u(i, j)) * zx(i, j) - v(i, j) * (zy(i, j) - 2.0);
+      double val = -u(i, j) * zx(i, j) - v(i, j) * zy(i, j);  // base-flow terms are implicit
       if (fringe && lam_(i) > 0) {
         double target = 0;
         const double xr = x_(i) - lx_;  // upstream of the inlet x = 0 (= Lx)
@@ -203,18 +206,13 @@ void ChannelDns::step() {
   Eigen::MatrixXcd next = Eigen::MatrixXcd::Zero(nk_, ny_);
 #pragma omp parallel for schedule(static)
   for (int m = 0; m <= kmax_; ++m) {
-    Eigen::MatrixXd b(ny_, 2);
-    for (int j = 1; j < ny_ - 1; ++j) {
-      const cdouble r = bdf2 ? (4.0 * zetah(m, j) - zetah_prev_(m, j)) / (2.0 * dt) + 2.0 * nh(m, j) - nh_prev_(m, j)
-                             : zetah(m, j) / dt + nh(m, j);
-      b(j, 0) = r.real();
-      b(j, 1) = r.imag();
-    }
-    b(0, 0) = b(0, 1) = 0.0;
-    b(ny_ - 1, 0) = gh_(m).real();
-    b(ny_ - 1, 1) = gh_(m).imag();
-    const Eigen::MatrixXd sol = (bdf2 ? s2_[m] : s1_[m]) * b;
-    for (int j = 0; j < ny_; ++j) next(m, j) = cdouble(sol(j, 0), sol(j, 1));
+    Eigen::VectorXcd b(ny_);
+    for (int j = 1; j < ny_ - 1; ++j)
+      b(j) = bdf2 ? (4.0 * zetah(m, j) - zetah_prev_(m, j)) / (2.0 * dt) + 2.0 * nh(m, j) - nh_prev_(m, j)
+                  : zetah(m, j) / dt + nh(m, j);
+    b(0) = 0.0;
+    b(ny_ - 1) = gh_(m);
+    next.row(m).noalias() = ((bdf2 ? s2_[m] : s1_[m]) * b).transpose();
   }
   psih_ = std::move(next);
   zetah_prev_ = std::move(zetah);

@@ -27,16 +27,21 @@
 //     the inflow condition at once. With the fringe switched off the solver is the
 //     periodic-in-x verification mode.
 //   - y: Chebyshev collocation on Ny Gauss–Lobatto points (spectral).
-//   - time: IMEX SBDF2 (second-order backward differentiation for the implicit
-//     viscous term, second-order extrapolation of the explicit advection and fringe
-//     terms; Ascher, Ruuth & Wetton, SIAM J. Numer. Anal. 32, 1995); the first step is
-//     SBDF1. Second order in time.
+//   - time: IMEX SBDF2 (Ascher, Ruuth & Wetton, SIAM J. Numer. Anal. 32, 1995): BDF2 for
+//     the LINEAR terms — viscosity AND the advection by the base flow (U zeta_x, U'' v),
+//     i.e. the whole linearised (Orr–Sommerfeld) operator is implicit — and second-order
+//     extrapolation 2N^n - N^{n-1} of the nonlinear perturbation terms and the fringe
+//     forcing; the first step is SBDF1. Second order in time. Why the base-flow advection
+//     is implicit: the explicit part of SBDF2 is unstable on the imaginary axis
+//     (|zeta| = 1.011 per step at k U dt = 0.33), which destroyed the fringe runs when the
+//     advection by U was explicit; implicit, only the small perturbation advection remains
+//     explicit.
 //   - implicit solve: for every Fourier mode k the 4th-order problem
-//       [3/(2dt) L_k - (1/Re) L_k^2] psi = r,  L_k = D^2 - k^2,  4 wall conditions,
+//       [3/(2dt) L_k - (1/Re) L_k^2 + ik (U L_k + 2)] psi = r,  L_k = D^2 - k^2,  4 wall conditions,
 //     is written as the coupled collocation system in (psi, zeta) (Helmholtz for zeta at
 //     the interior nodes, Poisson zeta = L_k psi at the interior nodes, psi and psi_y at
 //     both walls — the influence-matrix idea without a separate tau correction) and its
-//     solution operator S_k (Ny x Ny, real) is precomputed once. A step costs a few FFTs,
+//     solution operator S_k (Ny x Ny, complex) is precomputed once. A step costs a few FFTs,
 //     a few GEMMs with the Chebyshev matrices and one Ny x Ny matrix-vector product per
 //     mode: O(Nx Ny^2), no sparse factorisation, no iteration.
 //
@@ -146,7 +151,7 @@ class ChannelDns {
   void restore(const State& s);
 
  private:
-  void build_operators(double lambda, std::vector<Eigen::MatrixXd>& s) const;
+  void build_operators(double lambda, std::vector<Eigen::MatrixXcd>& s) const;
   void nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const;
   void fft_forward(const Eigen::MatrixXd& phys, Eigen::MatrixXcd& spec) const;
   void fft_inverse(const Eigen::MatrixXcd& spec, Eigen::MatrixXd& phys) const;
@@ -159,7 +164,7 @@ class ChannelDns {
   bool have_prev_ = false;
   Eigen::VectorXd x_, y_, k_, lam_, ubase_;
   Eigen::MatrixXd d1_, d2_, d1t_, d2t_;
-  std::vector<Eigen::MatrixXd> s2_, s1_;  // SBDF2 and SBDF1 solution operators per mode
+  std::vector<Eigen::MatrixXcd> s2_, s1_;  // SBDF2 and SBDF1 solution operators per mode
   Eigen::MatrixXcd psih_, zetah_prev_, nh_prev_;
   Eigen::VectorXd g_;
   Eigen::VectorXcd gh_;

@@ -1,0 +1,113 @@
+#include "hinflow/cfd/actuation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "hinflow/io/error.hpp"
+
+namespace hinflow::cfd {
+namespace {
+// 0 -> 1 smoothly (C-infinity) on [0, 1].
+double ramp(double a) {
+  if (a <= 0) return 0;
+  if (a >= 1) return 1;
+  return 1.0 / (1.0 + std::exp(1.0 / (a - 1.0) + 1.0 / a));
+}
+}  // namespace
+
+Eigen::VectorXd panel_pair_shape(const ChannelDns& dns, const PanelPairGeometry& g) {
+  require(g.panel_length > 0, "cfd.actuators.panel_length: must be positive");
+  require(g.single || g.spacing >= g.panel_length, "cfd.actuators.spacing: must be >= panel_length");
+  Eigen::VectorXd l(dns.nx());
+  const double a1 = g.x0 - g.panel_length, b1 = g.x0;  // eq. (20): dl/dx = +1 on [x0 - pi/2, x0]
+  const double a2 = a1 + g.spacing, b2 = b1 + g.spacing;  // dl/dx = -1 on [x0 + pi/2, x0 + pi]
+  for (int i = 0; i < dns.nx(); ++i) {
+    const double x = dns.x()(i);
+    double v = std::clamp(x, a1, b1) - a1;
+    if (!g.single) v -= std::clamp(x, a2, b2) - a2;
+    l(i) = v;
+  }
+  close_in_fringe(dns, l);
+  return l;
+}
+
+void close_in_fringe(const ChannelDns& dns, Eigen::VectorXd& g) {
+  const double L = dns.options().length, lf = dns.lx() - L;
+  if (lf <= 0) return;
+  // the value reached at the end of the physical channel
+  int iL = 0;
+  for (int i = 0; i < dns.nx(); ++i)
+    if (dns.x()(i) < L) iL = i;
+  const double gl = g(iL);
+  for (int i = iL + 1; i < dns.nx(); ++i) g(i) = gl * (1.0 - ramp((dns.x()(i) - L) / lf));
+}
+
+DiscreteLoop::DiscreteLoop(const control::StateSpace& k, const PumpModel& pump, double dt) {
+  try {
+    k.check();
+  } catch (const std::exception& e) {
+    throw InputError(std::string("cfd.control.file: inconsistent controller: ") + e.what());
+  }
+  nk_ = k.states();
+  m_ = k.outputs();
+  const int p = k.inputs();
+  ck_ = k.C;
+  dk_ = k.D;
+  bk_ = k.B;
+  pc_ = pump.c;
+  // z = [x_K; x_p]:  z' = [A_K 0; Bp C_K  Ap I] z + [B_K; Bp D_K] y,  q = [0  Cp I] z.
+  const int n = nk_ + m_;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n), b = Eigen::MatrixXd::Zero(n, p);
+  if (nk_ > 0) {
+    a.topLeftCorner(nk_, nk_) = k.A;
+    a.bottomLeftCorner(m_, nk_) = pump.b * k.C;
+    b.topRows(nk_) = k.B;
+  }
+  a.bottomRightCorner(m_, m_) = pump.a * Eigen::MatrixXd::Identity(m_, m_);
+  b.bottomRows(m_) = pump.b * k.D;
+  // exp of [[A, B, 0], [0, 0, I/h], [0, 0, 0]] h: input linear over the step.
+  Eigen::MatrixXd big = Eigen::MatrixXd::Zero(n + 2 * p, n + 2 * p);
+  big.topLeftCorner(n, n) = a * dt;
+  big.block(0, n, n, p) = b * dt;
+  big.block(n, n + p, p, p) = Eigen::MatrixXd::Identity(p, p);
+  const Eigen::MatrixXd e = big.exp();
+  phi_ = e.topLeftCorner(n, n);
+  gam0_ = e.block(0, n, n, p);
+  gam1_ = e.block(0, n + p, n, p);
+  state_ = Eigen::VectorXd::Zero(n);
+  y_prev_ = Eigen::VectorXd::Zero(p);
+}
+
+Eigen::VectorXd DiscreteLoop::advance(const Eigen::VectorXd& y) {
+  require(y.size() == inputs(), "cfd.control: sensor count does not match the controller inputs");
+  const Eigen::VectorXd dy = have_prev_ ? Eigen::VectorXd(y - y_prev_) : Eigen::VectorXd::Zero(y.size());
+  state_ = phi_ * state_ + gam0_ * y + gam1_ * dy;
+  y_prev_ = y;
+  have_prev_ = true;
+  return q();
+}
+
+Eigen::VectorXd DiscreteLoop::q() const { return pc_ * state_.tail(m_); }
+
+Eigen::VectorXd DiscreteLoop::pump_input(const Eigen::VectorXd& y) const {
+  Eigen::VectorXd u = dk_ * y;
+  if (nk_ > 0) u += ck_ * state_.head(nk_);
+  return u;
+}
+
+Eigen::VectorXd proportional_wall(const ChannelDns& dns, const ProportionalLaw& law, const Eigen::VectorXd& tau) {
+  const int n = dns.nx();
+  const double dx = dns.lx() / n;
+  Eigen::VectorXd vw = Eigen::VectorXd::Zero(n), g = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    const double x = dns.x()(i);
+    if (x >= law.x_start && x <= law.x_end) vw(i) = -law.k * tau(i);  // eq. (33)
+  }
+  for (int i = 1; i < n; ++i) g(i) = g(i - 1) - 0.5 * dx * (vw(i - 1) + vw(i));  // v = -psi_x
+  close_in_fringe(dns, g);
+  return g;
+}
+
+}  // namespace hinflow::cfd

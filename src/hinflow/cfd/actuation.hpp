@@ -1,0 +1,83 @@
+#pragma once
+// hinflow::cfd — wall actuation, sensors and controllers in the loop
+// (paper Section II-A eqs. (18)–(20), (29); Section III-C eq. (33)).
+//
+// Purpose
+//   panel_pair_shape(): the wall streamfunction shape l(x) of one panel pair, eq. (20)
+//     (dl/dx = +1 on the first panel, -1 on the second, zero mass flux), or of a single
+//     panel (nonzero mass flux). On the Fourier grid l(x) must be periodic: when l(L) != 0
+//     (net mass flux) it is returned to zero smoothly inside the fringe (documented fluid
+//     source hidden in the buffer zone, where the solution is discarded anyway).
+//   DiscreteLoop: a continuous LTI controller K (x' = A x + B y, u = C x + D y; y = sensor
+//     shears, u = pump inputs) in series with the pumps of eqs. (18)–(19)
+//     (x_p' = Ap x_p + Bp u, q = Cp x_p, one pump per actuator), integrated EXACTLY over
+//     each time step for a sensor signal that is linear in time over the step, extrapolated
+//     from the last two samples (first-order hold with extrapolation: second order in dt,
+//     like the flow solver). The pump is strictly proper, so q^{n+1} depends on sensor
+//     samples up to t^n only: no algebraic loop.
+//   proportional_wall(): the proportional law (33), v_w(x) = -k tau(x) on [x_start, x_end],
+//     converted to the wall streamfunction g(x) = -int_0^x v_w dx (eq. (28)).
+// Errors
+//   InputError for inconsistent sizes (names the configuration key given as `what`).
+// References
+//   Baramov, Tutty & Rogers, IEEE TCST 12(5), 2004, eqs. (18)–(20), (29), (33).
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "hinflow/cfd/solver.hpp"
+#include "hinflow/control/statespace.hpp"
+
+namespace hinflow::cfd {
+
+struct PanelPairGeometry {
+  double x0 = 9.0 * 3.14159265358979323846;        ///< eq. (20): end of the first panel
+  double panel_length = 3.14159265358979323846 / 2;  ///< eq. (20): pi/2
+  double spacing = 3.14159265358979323846;         ///< start-to-start distance of the panels, eq. (20): pi
+  bool single = false;  ///< true: one panel [x0 - panel_length, x0], nonzero mass flux
+};
+
+/// l(x_i) on the solver's grid (eq. (20) integrated from l(0) = 0).
+Eigen::VectorXd panel_pair_shape(const ChannelDns& dns, const PanelPairGeometry& g);
+
+/// Returns a wall function with net value at x = L to zero inside the fringe (see above).
+void close_in_fringe(const ChannelDns& dns, Eigen::VectorXd& g);
+
+struct PumpModel {  // eqs. (18)–(19), paper: Ap = -1, Bp = 100, Cp = 1
+  double a = -1.0, b = 100.0, c = 1.0;
+};
+
+class DiscreteLoop {
+ public:
+  /// Purpose: exact step-dt discretisation of [controller; pumps] (see above).
+  /// Arguments: k: controller (inputs = sensors, outputs = actuators), dt: time step.
+  /// Errors: InputError if k is inconsistent ("cfd.control.file").
+  DiscreteLoop(const control::StateSpace& k, const PumpModel& pump, double dt);
+  /// Advances from t^n to t^{n+1} with the sensor sample y^n; returns q^{n+1} (one per actuator).
+  Eigen::VectorXd advance(const Eigen::VectorXd& y);
+  /// Pump input u at the current state for sensor sample y (for output).
+  Eigen::VectorXd pump_input(const Eigen::VectorXd& y) const;
+  Eigen::VectorXd q() const;
+  int inputs() const { return static_cast<int>(bk_.cols()); }
+  int outputs() const { return m_; }
+  // checkpoint
+  Eigen::VectorXd state_, y_prev_;
+  bool have_prev_ = false;
+
+ private:
+  int nk_, m_;
+  Eigen::MatrixXd ck_, dk_, bk_;
+  Eigen::MatrixXd phi_, gam0_, gam1_;
+  double pc_;
+};
+
+struct ProportionalLaw {  // eq. (33)
+  double k = 0.005;       ///< v_w = -k tau
+  double x_start = 0, x_end = 8.0 * 3.14159265358979323846;
+};
+
+/// g(x_i) = -int_0^x v_w dx with v_w = -k tau on [x_start, x_end] (trapezoidal rule), closed in the fringe.
+Eigen::VectorXd proportional_wall(const ChannelDns& dns, const ProportionalLaw& law, const Eigen::VectorXd& tau);
+
+}  // namespace hinflow::cfd

@@ -1,0 +1,102 @@
+// Non-periodic channel (fringe inflow/outflow): an Orr–Sommerfeld inlet mode of small
+// amplitude at omega = 0.22 and 0.25, Re = 10^4. The time-harmonic lower-wall shear
+// tau(x) (demodulated at omega over the last periods) must grow and turn like the spatial
+// Orr–Sommerfeld eigenvalue alpha of the stability stage: growth -Im alpha within 2 %,
+// wavelength 2 pi / Re alpha within 0.5 %. The reflection from the outflow (fringe) is
+// measured as the ripple of |tau(x)| about the fitted exponential (a reflected wave of
+// relative amplitude r gives a ripple of about r).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "hinflow/cfd/disturbance.hpp"
+#include "hinflow/cfd/solver.hpp"
+#include "hinflow/stability/orr_sommerfeld.hpp"
+
+using namespace hinflow;
+using cfd::cdouble;
+constexpr double kPi = std::numbers::pi;
+
+namespace {
+
+struct SpatialFit {
+  double alpha_r, alpha_i, ripple;
+};
+
+SpatialFit run(double omega, stability::OsMode& mode) {
+  stability::OrrSommerfeld os(1e4);
+  mode = os.spatial_mode(omega);
+  cfd::DnsOptions o;
+  o.re = 1e4;
+  o.dt = 0.05;
+  o.length = 16 * kPi;
+  o.fringe.length = 8 * kPi;
+  o.nx = 240;
+  o.ny = 49;
+  cfd::ChannelDns dns(o);
+  std::vector<cfd::InflowMode> modes{cfd::inflow_mode(mode, dns.y(), 1e-5)};
+  dns.set_inflow(modes);
+  dns.set_state(cfd::mode_field(dns, modes, 0.0), 0.0);
+  const double period = 2 * kPi / omega;
+  const long nper = std::lround(period / o.dt);
+  const double dtd = period / nper;  // not exactly o.dt: demodulate with the actual samples
+  (void)dtd;
+  const long total = std::lround(200.0 / o.dt) + 4 * nper;
+  Eigen::VectorXcd acc = Eigen::VectorXcd::Zero(dns.nx());
+  long cnt = 0;
+  for (long n = 1; n <= total; ++n) {
+    dns.step();
+    if (n > total - 4 * nper) {
+      const Eigen::VectorXd tau = dns.wall_shear();
+      acc += tau.cast<cdouble>() * std::exp(cdouble(0, omega * dns.time()));
+      ++cnt;
+    }
+  }
+  EXPECT_TRUE(dns.finite());
+  acc *= 2.0 / cnt;
+  // Fit ln|tau| and the unwrapped phase on x in [2 pi, 14 pi].
+  double sx = 0, sa = 0, sp = 0, sxx = 0, sxa = 0, sxp = 0, prev_phase = 0, unwrap = 0;
+  int c = 0;
+  std::vector<double> xs, la;
+  for (int i = 0; i < dns.nx(); ++i) {
+    const double x = dns.x()(i);
+    if (x < 2 * kPi || x > 14 * kPi) continue;
+    double ph = std::arg(acc(i));
+    if (c > 0) {
+      while (ph + unwrap - prev_phase > kPi) unwrap -= 2 * kPi;
+      while (ph + unwrap - prev_phase < -kPi) unwrap += 2 * kPi;
+    }
+    ph += unwrap;
+    prev_phase = ph;
+    const double a = std::log(std::abs(acc(i)));
+    xs.push_back(x), la.push_back(a);
+    sx += x, sa += a, sp += ph, sxx += x * x, sxa += x * a, sxp += x * ph;
+    ++c;
+  }
+  const double den = c * sxx - sx * sx;
+  const double ga = (c * sxa - sx * sa) / den, gp = (c * sxp - sx * sp) / den;
+  const double a0 = (sa - ga * sx) / c;
+  double ripple = 0;
+  for (std::size_t q = 0; q < xs.size(); ++q) ripple = std::max(ripple, std::abs(std::exp(la[q] - a0 - ga * xs[q]) - 1));
+  return {gp, -ga, ripple};
+}
+
+void check(double omega) {
+  stability::OsMode mode;
+  const auto f = run(omega, mode);
+  const double wl = 2 * kPi / f.alpha_r, wl_ref = 2 * kPi / mode.alpha.real();
+  std::printf("omega %.2f: alpha DNS = %.6f %+.6fi, OS = %.6f %+.6fi; growth rel. err %.2e, "
+              "wavelength rel. err %.2e, ripple (reflection) %.2e\n",
+              omega, f.alpha_r, f.alpha_i, mode.alpha.real(), mode.alpha.imag(),
+              std::abs(f.alpha_i / mode.alpha.imag() - 1), std::abs(wl / wl_ref - 1), f.ripple);
+  EXPECT_NEAR(f.alpha_i / mode.alpha.imag(), 1.0, 0.02);
+  EXPECT_NEAR(wl / wl_ref, 1.0, 0.005);
+  EXPECT_LT(f.ripple, 0.01);
+}
+
+}  // namespace
+
+TEST(SpatialChannel, OrrSommerfeldInletOmega022) { check(0.22); }
+TEST(SpatialChannel, OrrSommerfeldInletOmega025) { check(0.25); }
