@@ -1,0 +1,151 @@
+#include "hinflow/control/norms.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "hinflow/control/interconnect.hpp"
+#include "hinflow/control/slicot.hpp"
+#include "hinflow/io/error.hpp"
+
+namespace hinflow::control {
+namespace {
+using Eigen::MatrixXd;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+HinfNormResult hinf_norm(const StateSpace& g, const HinfNormOptions& options) {
+  HinfNormResult r;
+  const double abscissa = spectral_abscissa(g);
+  r.stable = abscissa < 0.0;
+  if (g.inputs() == 0 || g.outputs() == 0) return r;
+  const auto s = slicot::ab13dd(g, options.tolerance, options.peak_frequency_guess);
+  if (s.info != 0) {
+    // INFO = 1 cannot occur (E = I). A pole on the imaginary axis makes the norm
+    // infinite; AB13DD then may report non-convergence.
+    const double scale = std::max(1.0, g.A.lpNorm<Eigen::Infinity>());
+    if (g.states() > 0 && std::abs(abscissa) <= 1e-12 * scale) {
+      r.norm = kInf;
+      return r;
+    }
+    throw std::runtime_error("hinf_norm: SLICOT AB13DD failed, INFO = " + std::to_string(s.info));
+  }
+  r.norm = s.gpeak;
+  r.peak_frequency = s.fpeak;
+  return r;
+}
+
+double sigma_max(const StateSpace& g, double omega) {
+  const Eigen::MatrixXcd G = g.eval({0.0, omega});
+  if (G.size() == 0) return 0.0;
+  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(G);
+  return svd.singularValues()(0);
+}
+
+BisectionNormResult linf_norm_bisection(const StateSpace& g, double rel_tol) {
+  BisectionNormResult r;
+  const int n = g.states(), m = g.inputs(), p = g.outputs();
+  if (m == 0 || p == 0) return r;
+  // Initial lower bound from evaluations at 0, infinity and the pole magnitudes.
+  double lo = 0.0, wlo = 0.0;
+  auto probe = [&](double w) {
+    const double s = sigma_max(g, w);
+    if (s > lo) {
+      lo = s;
+      wlo = w;
+    }
+  };
+  {
+    Eigen::JacobiSVD<MatrixXd> svd(g.D);
+    lo = svd.singularValues()(0);
+    wlo = kInf;
+  }
+  probe(0.0);
+  const auto ps = poles(g);
+  for (Eigen::Index i = 0; i < ps.size(); ++i) probe(std::abs(ps[i]));
+  if (n == 0) {
+    r.norm = lo;
+    r.peak_frequency = wlo;
+    return r;
+  }
+  const MatrixXd DtD = g.D.transpose() * g.D, DDt = g.D * g.D.transpose();
+  double hi = std::max(2.0 * lo, 1e-300);
+  // Hamiltonian has an imaginary-axis eigenvalue jw iff gamma is a singular value of
+  // G(jw) (for gamma > sigma_max(D)). Each test either finds a frequency where
+  // sigma_max >= gamma (raises lo) or certifies none (lowers hi).
+  auto test = [&](double gamma, bool& above) {
+    const MatrixXd R = DtD - gamma * gamma * MatrixXd::Identity(m, m);
+    const MatrixXd S = DDt - gamma * gamma * MatrixXd::Identity(p, p);
+    const Eigen::PartialPivLU<MatrixXd> Rl(R), Sl(S);
+    MatrixXd H(2 * n, 2 * n);
+    H.topLeftCorner(n, n) = g.A - g.B * Rl.solve(g.D.transpose() * g.C);
+    H.topRightCorner(n, n) = -gamma * g.B * Rl.solve(g.B.transpose());
+    H.bottomLeftCorner(n, n) = gamma * g.C.transpose() * Sl.solve(g.C);
+    H.bottomRightCorner(n, n) = -g.A.transpose() + g.C.transpose() * g.D * Rl.solve(g.B.transpose());
+    Eigen::EigenSolver<MatrixXd> es(H, false);
+    const double hn = H.lpNorm<Eigen::Infinity>();
+    above = false;
+    for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
+      const auto lam = es.eigenvalues()[i];
+      if (std::abs(lam.real()) <= 1e-6 * (hn + 1.0)) {
+        const double w = std::abs(lam.imag());
+        const double s = sigma_max(g, w);
+        if (s > lo) {
+          lo = s;
+          wlo = w;
+        }
+        if (s >= gamma) above = true;
+      }
+    }
+  };
+  // Find an upper bound.
+  for (int k = 0; k < 200; ++k) {
+    bool above = false;
+    test(hi, above);
+    ++r.iterations;
+    if (!above && lo < hi) break;
+    hi = 2.0 * std::max(hi, lo);
+  }
+  for (int k = 0; k < 200 && hi - lo > rel_tol * hi; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    bool above = false;
+    test(mid, above);
+    ++r.iterations;
+    if (!above) hi = mid;
+    // lo is raised inside test() by actual evaluations.
+    if (above && lo < mid) lo = mid;  // cannot happen: above implies lo >= mid
+  }
+  r.norm = lo;
+  r.peak_frequency = wlo;
+  return r;
+}
+
+double h2_norm(const StateSpace& g) {
+  const int n = g.states();
+  if (g.D.size() > 0 && g.D.lpNorm<Eigen::Infinity>() != 0.0) throw InputError("h2_norm: D != 0, the H2 norm is infinite");
+  if (n == 0) return 0.0;
+  if (!is_stable(g)) throw InputError("h2_norm: the system is unstable, the H2 norm is infinite");
+  using Eigen::MatrixXcd;
+  Eigen::ComplexSchur<MatrixXcd> cs(g.A.cast<std::complex<double>>());
+  const MatrixXcd& T = cs.matrixT();
+  const MatrixXcd& U = cs.matrixU();
+  const MatrixXcd Q = -(U.adjoint() * g.B.cast<std::complex<double>>()) *
+                      (U.adjoint() * g.B.cast<std::complex<double>>()).adjoint();
+  // T X + X T^H = Q, solved column by column from the last.
+  MatrixXcd X = MatrixXcd::Zero(n, n);
+  for (int j = n - 1; j >= 0; --j) {
+    Eigen::VectorXcd rhs = Q.col(j);
+    for (int k = j + 1; k < n; ++k) rhs -= std::conj(T(j, k)) * X.col(k);
+    MatrixXcd M = T;
+    M.diagonal().array() += std::conj(T(j, j));
+    X.col(j) = M.triangularView<Eigen::Upper>().solve(rhs);
+  }
+  const MatrixXd P = (U * X * U.adjoint()).real();
+  return std::sqrt(std::max(0.0, (g.C * P * g.C.transpose()).trace()));
+}
+
+}  // namespace hinflow::control
