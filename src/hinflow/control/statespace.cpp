@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "hinflow/io/error.hpp"
+#include "hinflow/io/h5.hpp"
 #include "hinflow/io/matfile.hpp"
 
 namespace hinflow::control {
@@ -74,6 +75,18 @@ void write_statespace_mat(const std::string& path, const StateSpace& g, const st
   w.write("D", g.D);
   for (const auto& [name, v] : extra) w.write(name, v);
   w.provenance(resolved_toml);
+  w.commit();
+}
+
+void write_statespace_h5(const std::string& path, const StateSpace& g, const std::string& resolved_toml,
+                         const std::vector<std::pair<std::string, double>>& extra) {
+  io::H5Writer w(path);
+  w.write("A", g.A);
+  w.write("B", g.B);
+  w.write("C", g.C);
+  w.write("D", g.D);
+  for (const auto& [name, v] : extra) w.attr("/", name, v);
+  io::write_provenance(w, resolved_toml);
   w.commit();
 }
 

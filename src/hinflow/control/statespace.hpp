@@ -45,4 +45,10 @@ StateSpace read_statespace_mat(const std::string& path);
 void write_statespace_mat(const std::string& path, const StateSpace& g, const std::string& resolved_toml,
                           const std::vector<std::pair<std::string, double>>& extra = {});
 
+/// Writes datasets A, B, C, D (row-major, h5py layout), any extra scalars as root
+/// attributes, and the provenance attributes (io::write_provenance) to an HDF5 file,
+/// atomically.
+void write_statespace_h5(const std::string& path, const StateSpace& g, const std::string& resolved_toml,
+                         const std::vector<std::pair<std::string, double>>& extra = {});
+
 }  // namespace hinflow::control
