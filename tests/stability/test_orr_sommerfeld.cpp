@@ -271,6 +271,50 @@ TEST(OrrSommerfeldSpatial, NeutralFrequenciesRe1e4) {
   EXPECT_TRUE(OrrSommerfeld(5000).neutral_frequencies().empty());
 }
 
+// Orszag's critical point (Re_c = 5772.22, alpha_c = 1.02056, c = 0.264002) seen from the spatial
+// side: just above Re_c the unstable band is a narrow interval around omega_c = alpha_c c_c, just
+// below it there is none.
+TEST(OrrSommerfeldSpatial, NeutralBandOpensAtCriticalReynolds) {
+  const double wc = 1.02056 * 0.264002;
+  double width = 1.0;
+  // At 5775 the band (width ~0.004) lies strictly between the scan points 0.265 and 0.275.
+  for (double re : {5800.0, 5775.0}) {
+    const auto above = OrrSommerfeld(re).neutral_frequencies(0.205, 0.355);
+    std::printf("Re = %g: neutral frequencies", re);
+    for (double w : above) std::printf(" %.8f", w);
+    std::printf(" (omega_c = %.6f)\n", wc);
+    ASSERT_EQ(above.size(), 2u);
+    EXPECT_LT(above[0], wc);
+    EXPECT_GT(above[1], wc);
+    EXPECT_LT(above[1] - above[0], width);
+    width = above[1] - above[0];
+  }
+  EXPECT_LT(width, 0.01);
+  EXPECT_TRUE(OrrSommerfeld(5750).neutral_frequencies(0.2, 0.35).empty());
+}
+
+// The TS anchor (wall family, c_r < 0.6) over a range of Re: at Re = 1e5 the least stable temporal
+// mode at alpha = 1 is a centre mode, which must not be taken. Each neutral frequency found is
+// checked with the temporal solver (ZGEEV at the real alpha): omega is in its spectrum.
+TEST(OrrSommerfeldSpatial, TsAnchorOverReynoldsRange) {
+  EXPECT_TRUE(OrrSommerfeld(1000).neutral_frequencies().empty());
+  for (double re : {2e4, 1e5}) {
+    OrrSommerfeld os(re);
+    const auto nf = os.neutral_frequencies();
+    std::printf("Re = %g: neutral frequencies", re);
+    for (double w : nf) std::printf(" %.8f", w);
+    std::printf("\n");
+    ASSERT_EQ(nf.size(), 2u) << "Re = " << re;
+    for (double w : nf) {
+      const OsMode m = os.spatial_mode(w);
+      EXPECT_LT(std::abs(m.alpha.imag()), 1e-9);
+      EXPECT_LT((m.omega / m.alpha).real(), 0.6);  // wall (TS) family, not a centre mode
+      const cdouble wt = nearest(os.temporal_spectrum(m.alpha.real()), w);
+      EXPECT_LT(std::abs(wt - w), 1e-9) << "Re = " << re << ", omega = " << w;
+    }
+  }
+}
+
 TEST(OrrSommerfeldInput, BadInputNamesParameter) {
   auto expect_error = [](auto f, const std::string& name) {
     try {

@@ -164,15 +164,23 @@ std::vector<cdouble> OrrSommerfeld::temporal_spectrum(cdouble alpha) const {
   return out;
 }
 
-OrrSommerfeld::Local OrrSommerfeld::temporal_ts(cdouble alpha) const {
+OrrSommerfeld::Local OrrSommerfeld::temporal_ts(cdouble alpha, double max_cr) const {
   Pencil p = pencil(alpha);
   auto e = numerics::eig(Eigen::MatrixXcd(p.B.partialPivLu().solve(p.A)), true);
   int best = -1;
-  for (int i = 0; i < e.values.size(); ++i)
-    if (finite(e.values(i)) && (best < 0 || e.values(i).imag() > e.values(best).imag())) best = i;
+  for (int i = 0; i < e.values.size(); ++i) {
+    const cdouble w = e.values(i);
+    if (finite(w) && (w / alpha).real() < max_cr && (best < 0 || w.imag() > e.values(best).imag())) best = i;
+  }
   if (best < 0) throw std::runtime_error("Orr-Sommerfeld: no finite temporal eigenvalue");
   return local_temporal(alpha, e.values(best), e.right.col(best));
 }
+
+// The temporal TS mode at alpha = 1, anchor of every continuation: the least stable mode of
+// the wall (A) family, i.e. with phase speed c_r < 0.6. The centre (P) family has c_r > 2/3
+// and is the least stable family at alpha = 1 for Re >~ 5e4; the S family (c_r ~ 2/3) is
+// much more damped. Checked for Re = 300 .. 1e5 (tests: TsAnchorOverReynoldsRange).
+OrrSommerfeld::Local OrrSommerfeld::ts_anchor() const { return temporal_ts(1.0, 0.6); }
 
 OsMode OrrSommerfeld::temporal_mode(cdouble alpha) const {
   require_finite(alpha, "alpha");
@@ -342,14 +350,14 @@ OrrSommerfeld::Local OrrSommerfeld::follow_omega(Local from, cdouble omega_targe
 OsMode OrrSommerfeld::spatial_mode(cdouble omega) const {
   require_finite(omega, "omega");
   if (!(omega.real() > 0.0)) throw InputError("omega: the frequency must have a positive real part");
-  // TS criterion: the spatial branch continued from the temporal TS mode at alpha = 1.
-  const Local s = follow_omega(temporal_ts(1.0), omega);
+  // TS criterion: the spatial branch continued from the temporal TS mode at alpha = 1 (ts_anchor).
+  const Local s = follow_omega(ts_anchor(), omega);
   return make_mode(s.alpha, omega, s.v);
 }
 
 OsMode OrrSommerfeld::spatial_mode_for_alpha_r(double alpha_r) const {
   if (!std::isfinite(alpha_r) || alpha_r <= 0.0) throw InputError("alpha_r: must be positive and finite");
-  const Local anchor = temporal_ts(1.0);
+  const Local anchor = ts_anchor();
   // Gaster's estimate from the temporal TS mode at real alpha_r: alpha = alpha_r + i s,
   // omega(alpha) ~ omega_T + c_g i s real  =>  s = -Im omega_T / Re c_g.
   const Local t = follow_alpha(anchor, alpha_r);
@@ -377,7 +385,7 @@ std::vector<double> OrrSommerfeld::neutral_frequencies(double omega_min, double 
   if (!std::isfinite(omega_min) || !std::isfinite(omega_max) || !(omega_min > 0.0) || !(omega_max > omega_min))
     throw InputError("omega_min, omega_max: need 0 < omega_min < omega_max");
   // TS branch continued from the temporal TS mode at alpha = 1 onto a grid of step <= 0.01.
-  const Local t = temporal_ts(1.0);
+  const Local t = ts_anchor();
   const int ng = std::max(2, static_cast<int>(std::ceil((omega_max - omega_min) / 0.01)) + 1);
   std::vector<double> grid(ng);
   for (int k = 0; k < ng; ++k) grid[k] = omega_min + (omega_max - omega_min) * k / (ng - 1);
@@ -388,28 +396,55 @@ std::vector<double> OrrSommerfeld::neutral_frequencies(double omega_min, double 
   branch[k0] = follow_omega(t, grid[k0]);
   for (int k = k0 + 1; k < ng; ++k) branch[k] = follow_omega(branch[k - 1], grid[k]);
   for (int k = k0 - 1; k >= 0; --k) branch[k] = follow_omega(branch[k + 1], grid[k]);
-  std::vector<double> out;
-  for (int k = 0; k + 1 < ng; ++k) {
-    const double f0 = branch[k].alpha.imag(), f1 = branch[k + 1].alpha.imag();
-    if ((f0 > 0.0) == (f1 > 0.0)) continue;
-    // Newton on real alpha: Im omega_temporal(alpha) = 0, from the interpolated crossing.
-    const double th = f0 / (f0 - f1);
-    double a = branch[k].alpha.real() + (branch[k + 1].alpha.real() - branch[k].alpha.real()) * th;
-    Local q = follow_alpha(branch[k], a);
-    bool converged = false;
-    for (int it = 0; it < 40; ++it) {
-      const double da = -q.omega.imag() / q.domega_dalpha.imag();
-      a += da;
-      q = local_temporal(a, q.omega, q.v);
-      if (std::abs(da) <= 1e-13 * std::abs(a)) {
-        converged = true;
-        break;
+
+  // Along real omega: f = Im alpha_TS(omega), f' = Im(d alpha/d omega) = Im(1/(d omega/d alpha)).
+  auto f = [](const Local& b) { return b.alpha.imag(); };
+  auto fp = [](const Local& b) { return (1.0 / b.domega_dalpha).imag(); };
+  // Safeguarded Newton (bisection fallback) for a zero of `val` on [wa, wb], sign change given.
+  auto zero = [&](double wa, Local ba, double wb, Local bb, auto val, auto der) {
+    double fa = val(ba);
+    for (int it = 0; it < 100 && wb - wa > 1e-14 * wb; ++it) {
+      Local& near = (std::abs(fa) < std::abs(val(bb))) ? ba : bb;
+      const double wn = near.omega.real();
+      double w = wn - val(near) / der(near);
+      if (!(w > wa && w < wb) || !std::isfinite(w)) w = 0.5 * (wa + wb);
+      if (std::abs(w - wn) < 1e-14 * wn) return std::make_pair(w, near);
+      const Local bw = follow_omega(near, w);
+      if ((val(bw) > 0.0) == (fa > 0.0)) {
+        wa = w, ba = bw, fa = val(bw);
+      } else {
+        wb = w, bb = bw;
       }
     }
-    const double w = q.omega.real(), slack = grid[k + 1] - grid[k];
-    if (!converged || w < grid[k] - slack || w > grid[k + 1] + slack)
-      throw std::runtime_error("Orr-Sommerfeld: neutral-point refinement failed");
-    out.push_back(w);
+    return std::make_pair(0.5 * (wa + wb), ba);
+  };
+  std::vector<double> out;
+  for (int k = 0; k + 1 < ng; ++k) {
+    const Local &b0 = branch[k], &b1 = branch[k + 1];
+    if ((f(b0) > 0.0) != (f(b1) > 0.0)) {
+      out.push_back(zero(grid[k], b0, grid[k + 1], b1, f, fp).first);
+    } else if ((fp(b0) > 0.0) != (fp(b1) > 0.0)) {
+      // An extremum of Im alpha inside the cell: a narrow band (e.g. just above the critical
+      // Reynolds number) may cross zero twice between two grid points. Locate the extremum by
+      // regula falsi on f' and look at its sign.
+      double wa = grid[k], wb = grid[k + 1];
+      Local ba = b0, bb = b1;
+      for (int it = 0; it < 60 && wb - wa > 1e-12; ++it) {
+        const double ga = fp(ba), gb = fp(bb);
+        double w = wa - ga * (wb - wa) / (gb - ga);
+        if (!(w > wa && w < wb)) w = 0.5 * (wa + wb);
+        const Local bw = follow_omega(ba, w);
+        if ((fp(bw) > 0.0) == (ga > 0.0)) {
+          wa = w, ba = bw;
+        } else {
+          wb = w, bb = bw;
+        }
+      }
+      if ((f(ba) > 0.0) != (f(b0) > 0.0)) {
+        out.push_back(zero(grid[k], b0, wa, ba, f, fp).first);
+        out.push_back(zero(wa, ba, grid[k + 1], b1, f, fp).first);
+      }
+    }
   }
   return out;
 }

@@ -28,6 +28,7 @@
 //   Orszag, J. Fluid Mech. 50 (1971) 689-703 (reference eigenvalues).
 //   Trefethen, Spectral Methods in MATLAB (2000), ch. 14 (clamped collocation).
 #include <complex>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -78,7 +79,8 @@ class OrrSommerfeld {
 
   /// Purpose: the Tollmien–Schlichting (TS) mode at frequency omega (real or complex).
   /// Criterion: the TS mode is the spatial branch continued from the temporal TS mode (the
-  /// least stable temporal mode at alpha = 1, valid for Re >~ 1000) along the straight path
+  /// least stable temporal mode at alpha = 1 with phase speed c_r < 0.6, i.e. of the wall
+  /// family; checked for Re = 300 .. 1e5) along the straight path
   /// omega_T(1) -> omega, by predictor–corrector continuation (steps |d omega| <= 0.01,
   /// halved on a branch jump). This branch is downstream-travelling (d alpha/d omega = 1/c_g,
   /// c_g > 0: Im alpha grows with Im omega, Briggs–Bers). The simpler "smallest Im alpha with
@@ -100,8 +102,10 @@ class OrrSommerfeld {
 
   /// Purpose: the real frequencies in [omega_min, omega_max] where the spatial TS mode is
   /// neutral (Im alpha = 0), in increasing order (empty when the flow is stable there).
-  /// Method: TS branch followed by continuation on a grid of step <= 0.01, sign changes of
-  /// Im alpha refined by Newton on real alpha with Im omega_temporal(alpha) = 0.
+  /// Method: the TS branch of spatial_mode followed on a grid of step <= 0.01; each sign change
+  /// of Im alpha is refined by safeguarded Newton in omega (d alpha/d omega = 1/c_g); an
+  /// extremum of Im alpha inside a cell is located and checked, so a band narrower than the
+  /// grid (just above Re_c = 5772.22) is still found.
   /// Errors: InputError unless 0 < omega_min < omega_max (finite).
   std::vector<double> neutral_frequencies(double omega_min = 0.05, double omega_max = 0.6) const;
 
@@ -120,7 +124,9 @@ class OrrSommerfeld {
   Local local_temporal(cdouble alpha, cdouble omega_guess, Eigen::VectorXcd v_guess) const;
   // Solves omega_temporal(alpha) = omega_target near alpha_guess (Newton in alpha).
   Local solve_spatial(cdouble omega_target, cdouble alpha_guess, Eigen::VectorXcd v_guess) const;
-  Local temporal_ts(cdouble alpha) const;  // ZGEEV, least stable, then Newton (with d omega/d alpha)
+  // ZGEEV, least stable among c_r < max_cr, then Newton (with d omega/d alpha)
+  Local temporal_ts(cdouble alpha, double max_cr = std::numeric_limits<double>::infinity()) const;
+  Local ts_anchor() const;  // temporal TS mode at alpha = 1 (least stable with c_r < 0.6)
   Local follow_alpha(Local from, cdouble alpha_target) const;  // temporal branch continuation
   Local follow_omega(Local from, cdouble omega_target) const;  // spatial branch continuation
 
