@@ -36,8 +36,7 @@ struct Args {
 
 Register reg("freqresp", "frequency responses G_uz(jw, x - x0) of the channel (Section II-A)", [](CLI::App& sub) {
   auto a = std::make_shared<Args>();
-  sub.add_option("config", a->config, "TOML configuration ([channel], [freqresp]; see examples/paper.toml)")
-      ->check(CLI::ExistingFile);
+  sub.add_option("config", a->config, "TOML configuration ([channel], [freqresp]; see examples/paper.toml)");
   sub.add_option("--set", a->sets, "override a configuration key, e.g. --set channel.re=5000")->type_name("KEY=VALUE");
   sub.add_option("--method", a->method, "fast (default), star (the paper's Redheffer star products) or direct");
   sub.add_option("--omega", a->omega, "comma-separated frequencies, replacing freqresp.omega");

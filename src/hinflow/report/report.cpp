@@ -1,0 +1,158 @@
+#include "hinflow/report/report.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "hinflow/io/atomic.hpp"
+#include "hinflow/io/error.hpp"
+#include "hinflow/io/h5.hpp"
+#include "hinflow/io/json.hpp"
+#include "hinflow/io/version.hpp"
+
+namespace fs = std::filesystem;
+
+namespace hinflow::report {
+namespace {
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+io::Json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw InputError("cannot read '" + p.string() + "'");
+  try {
+    return io::Json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError("'" + p.string() + "' is not valid JSON: " + e.what());
+  }
+}
+
+// Growth per 2 pi and wavenumber from |G|, arg G along x over [a, b] (least squares).
+void downstream_fit(const std::vector<double>& x, const std::vector<std::complex<double>>& g, double a, double b,
+                    double& growth, double& alpha_r) {
+  double sx = 0, sxx = 0, sm = 0, sxm = 0, sp = 0, sxp = 0, prev = 0, off = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    double ph = std::arg(g[i]);
+    if (i > 0) {
+      while (ph + off - prev > M_PI) off -= 2 * M_PI;
+      while (ph + off - prev < -M_PI) off += 2 * M_PI;
+    }
+    prev = ph + off;
+    if (x[i] < a || x[i] > b) continue;
+    double lm = std::log(std::abs(g[i]));
+    sx += x[i], sxx += x[i] * x[i], sm += lm, sxm += x[i] * lm, sp += prev, sxp += x[i] * prev;
+    ++n;
+  }
+  double den = n * sxx - sx * sx;
+  growth = std::exp((n * sxm - sx * sm) / den * 2 * M_PI);
+  alpha_r = -(n * sxp - sx * sp) / den;
+}
+
+}  // namespace
+
+std::string plots_dir() {
+  if (const char* e = std::getenv("HINFLOW_PLOTS_DIR")) return e;
+  return HINFLOW_DEFAULT_PLOTS_DIR;
+}
+
+void run_plot(const std::string& script, const std::vector<std::string>& args) {
+  std::string path = (fs::path(plots_dir()) / script).string();
+  if (!fs::exists(path)) throw InputError("plotting script not found: '" + path + "'");
+  std::string cmd = "/usr/bin/python3 " + quote(path);
+  for (const auto& a : args) cmd += " " + quote(a);
+  int rc = std::system(cmd.c_str());
+  if (rc != 0) throw InputError("plotting script " + script + " failed (status " + std::to_string(rc) + ")");
+}
+
+ReportResult make_report(const std::string& dir_in) {
+  fs::path dir(dir_in);
+  if (!fs::is_directory(dir)) throw InputError("results folder not found: '" + dir_in + "'");
+  ReportResult res;
+  std::ostringstream md;
+  md << "# hinflow results\n\n" << io::version_string() << ", report made " << io::utc_timestamp()
+     << " from the data in `" << dir.string() << "`.\n\n";
+  bool any = false;
+
+  // ---- stability -----------------------------------------------------------------------
+  if (fs::exists(dir / "os_temporal_alpha1.json") || fs::exists(dir / "os_w022.json")) {
+    any = true;
+    md << "## Orr–Sommerfeld (stability stage)\n\n";
+    if (fs::exists(dir / "os_temporal_alpha1.json")) {
+      auto j = read_json(dir / "os_temporal_alpha1.json");
+      md << "- temporal, Re = " << j.value("re", 0.0) << ", alpha = 1: c = " << j["c"][0].get<double>() << " + "
+         << j["c"][1].get<double>() << "i (Orszag 1971: 0.23752649 + 0.00373967i)\n";
+    }
+    if (fs::exists(dir / "os_w022.json")) {
+      auto j = read_json(dir / "os_w022.json");
+      md << "- spatial, omega = 0.22: alpha = " << j["alpha"][0].get<double>() << " " << j["alpha"][1].get<double>()
+         << "i, growth " << j["growth_per_2pi"].get<double>() << " per 2 pi (paper: about 1.08)\n";
+    }
+    if (fs::exists(dir / "os_neutral.json")) {
+      auto j = read_json(dir / "os_neutral.json");
+      md << "- neutral frequencies:";
+      for (auto& w : j["neutral_frequencies"]) md << " " << w.get<double>();
+      md << " (paper: about 0.17 and 0.27)\n";
+    }
+    md << "\n";
+  }
+
+  // ---- channel frequency responses -------------------------------------------------------
+  if (fs::exists(dir / "freqresp.h5") && fs::exists(dir / "freqresp_w022.h5") && fs::exists(dir / "os_w022.json")) {
+    any = true;
+    run_plot("plot_freqresp.py", {(dir / "freqresp.h5").string(), (dir / "freqresp_w022.h5").string(),
+                                  (dir / "os_w022.json").string(), dir.string()});
+    for (const char* f : {"fig3_magnitude_map.png", "fig4_bode.png", "fig5_along_x.png"})
+      res.figures.push_back((dir / f).string());
+    io::H5Reader r((dir / "freqresp_w022.h5").string());
+    auto x = r.read("x");
+    auto g = r.read_complex("G_uz");
+    double growth = 0, ar = 0;
+    downstream_fit(x, g, 40 * M_PI, 90 * M_PI, growth, ar);
+    io::H5Reader rf((dir / "freqresp.h5").string());
+    md << "## Frequency responses of the channel (Figs. 3–5)\n\n"
+       << "- " << rf.dims("omega")[0] << " frequencies x " << rf.dims("x")[0] << " points, method "
+       << rf.attr_string("/", "method") << "\n"
+       << "- omega = 0.22, x - x0 in [40 pi, 90 pi]: growth " << growth << " per 2 pi, alpha_r " << ar
+       << ", phase change over x = 170: " << ar * 170 * 180 / M_PI << " degrees (paper: about 9240)\n"
+       << "- figures: fig3_magnitude_map.png, fig4_bode.png, fig5_along_x.png\n\n";
+    if (fs::exists(dir / "freqresp.json")) {
+      auto j = read_json(dir / "freqresp.json");
+      md << "- wall time of the 320-frequency run: " << j.value("seconds", 0.0) << " s\n\n";
+    }
+  }
+
+  // ---- design --------------------------------------------------------------------------
+  if (fs::exists(dir / "design" / "design.json")) {
+    any = true;
+    auto j = read_json(dir / "design" / "design.json");
+    md << "## Robust H-infinity design\n\n```json\n" << j.dump(2) << "\n```\n\n";
+    for (auto& e : fs::directory_iterator(dir / "design"))
+      if (e.path().extension() == ".png") res.figures.push_back(e.path().string());
+  }
+
+  // ---- cfd -----------------------------------------------------------------------------
+  for (auto& e : fs::directory_iterator(dir)) {
+    if (!e.is_directory() || e.path().filename().string().rfind("cfd", 0) != 0) continue;
+    any = true;
+    md << "## Nonlinear simulation `" << e.path().filename().string() << "`\n\n";
+    if (fs::exists(e.path() / "summary.json")) md << "```json\n" << read_json(e.path() / "summary.json").dump(2) << "\n```\n\n";
+    for (auto& f : fs::directory_iterator(e.path()))
+      if (f.path().extension() == ".png") res.figures.push_back(f.path().string());
+  }
+
+  if (!any) throw InputError("'" + dir_in + "' holds no hinflow results (os_*.json, freqresp.h5, design/, cfd*/)");
+  md << "## Figures\n\n";
+  for (const auto& f : res.figures) md << "- " << fs::path(f).lexically_relative(dir).string() << "\n";
+  res.summary = (dir / "summary.md").string();
+  io::write_text_atomic(res.summary, md.str());
+  return res;
+}
+
+}  // namespace hinflow::report
