@@ -150,16 +150,26 @@ TEST(OrrSommerfeldSpatial, RoundTripTemporalToSpatial) {
   EXPECT_NEAR(s.alpha.imag(), 0.0, 1e-9);
 }
 
-// Resolution study: alpha_TS(omega = 0.22) changes < 1e-10 between n and n + 20.
+// Resolution study: alpha_TS(omega = 0.22) changes < 1e-10 between n and n + 20 (n = 60..140),
+// and at the ends of the paper's band, omega = 0.15 and 0.30, the default n = 100 agrees with
+// n = 120 and 140 to 1e-10 (the accuracy target is 1e-8 on alpha for omega in [0.15, 0.30]).
 TEST(OrrSommerfeldSpatial, ConvergenceInN) {
   cdouble prev;
   for (int n = 60; n <= 140; n += 20) {
     const cdouble a = OrrSommerfeld(1e4, {n}).spatial_mode(0.22).alpha;
-    std::printf("n = %3d: alpha = %.14f %+.14fi\n", n, a.real(), a.imag());
+    std::printf("n = %3d: alpha(0.22) = %.14f %+.14fi\n", n, a.real(), a.imag());
     if (n > 60) {
       EXPECT_LT(std::abs(a - prev), 1e-10) << "n = " << n;
     }
     prev = a;
+  }
+  for (double w : {0.15, 0.30}) {
+    const cdouble a = OrrSommerfeld(1e4).spatial_mode(w).alpha;
+    for (int n : {120, 140}) {
+      const cdouble b = OrrSommerfeld(1e4, {n}).spatial_mode(w).alpha;
+      std::printf("omega = %.2f: |alpha(n=%d) - alpha(n=100)| = %.2e\n", w, n, std::abs(b - a));
+      EXPECT_LT(std::abs(b - a), 1e-10) << "omega = " << w << ", n = " << n;
+    }
   }
 }
 
@@ -187,9 +197,18 @@ TEST(OrrSommerfeldSpatial, PaperGrowthAtOmega022) {
   EXPECT_NEAR(m.growth_per_2pi(), 1.08, 0.005);
   EXPECT_NEAR(phase_deg, 9240.0, 20.0);
   EXPECT_LT(m.alpha.imag(), 0.0);
-  // spatial eigenfunction also satisfies the BCs
+  // spatial eigenfunction (complex alpha) also satisfies the BCs and eq. (32)
   EXPECT_LT(std::abs(m.phi(-1.0, 1)), 1e-11);
   EXPECT_LT(std::abs(m.phi(1.0, 0)), 1e-12);
+  const cdouble a = m.alpha, om = m.omega, i(0, 1);
+  for (double y : {-0.95, -0.6, -0.2, 0.1, 0.5, 0.9}) {
+    const double U = 1 - y * y;
+    const cdouble p0 = m.phi(y, 0), p2 = m.phi(y, 2), p4 = m.phi(y, 4);
+    const cdouble visc = (p4 - 2.0 * a * a * p2 + a * a * a * a * p0) / 1e4;
+    const cdouble conv = i * (a * U - om) * (p2 - a * a * p0);
+    const cdouble res = visc - conv - 2.0 * i * a * p0;
+    EXPECT_LT(std::abs(res), 1e-8 * (std::abs(visc) + std::abs(conv) + std::abs(2.0 * a * p0))) << "y = " << y;
+  }
 }
 
 // spatial_mode_for_alpha_r (inlet disturbances, eq. (31)): the mode has Re alpha = alpha_r and a
