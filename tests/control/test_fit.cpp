@@ -276,3 +276,74 @@ TEST(Fit, BadInputIsReported) {
   EXPECT_NE(msg([&] { fit_mimo(fr, {4}, one); }).find("1 row orders for 2"), std::string::npos);
   EXPECT_NE(msg([&] { fit_mimo(fr, {4, 60}, one); }).find("row 2"), std::string::npos);
 }
+
+TEST(Fit, NoisyRationalDataConverge) {
+  // order-10 rational data with 1e-4 relative complex noise: the fit error settles at
+  // the noise level and the poles are found to about the noise level.
+  const unsigned seed = 6006u;
+  std::printf("seed = %u\n", seed);
+  const Rational r = random_rational(5, 0, 2, seed);
+  std::mt19937 gen(seed + 1);
+  std::normal_distribution<double> nd;
+  const auto w = logspace(1e-3, 30.0, 320);
+  Eigen::MatrixXcd F(320, 2), F0(320, 2);
+  for (int k = 0; k < 320; ++k)
+    for (int j = 0; j < 2; ++j) {
+      F0(k, j) = r.eval(w[k], j);
+      F(k, j) = F0(k, j) * (1.0 + 1e-4 * cd(nd(gen), nd(gen)) / std::sqrt(2.0));
+    }
+  for (bool relaxed : {true, false}) {
+    FitOptions o;
+    o.relaxed = relaxed;
+    const RowFit fit = fit_row(w, F, std::vector<double>(320, 1.0), 10, o);
+    double e0 = 0, n0 = 0;
+    for (int k = 0; k < 320; ++k) {
+      e0 += (fit.fitted.row(k) - F0.row(k)).squaredNorm();
+      n0 += F0.row(k).squaredNorm();
+    }
+    const double pe = max_rel_pole_error(r.poles, fit.poles);
+    std::printf("%s VF: relative error to noisy data %.3e, to clean data %.3e, pole error %.3e, %d iterations\n",
+                relaxed ? "relaxed" : "classic", fit.relative_error, std::sqrt(e0 / n0), pe, fit.iterations);
+    EXPECT_LT(fit.relative_error, 1.5e-4);
+    EXPECT_LT(std::sqrt(e0 / n0), 1e-4);
+    EXPECT_LT(pe, 1e-2);
+    for (const cd& p : fit.poles) EXPECT_LT(p.real(), 0.0);
+  }
+}
+
+TEST(Fit, PaperLikeRowsAndGrid) {
+  // Four rows of delayed band-pass responses, like spatially convected shear
+  // (g_ij = e^{-s tau_ij} 0.2 s/(s^2 + 0.1 s + 0.05), tau_ij = 2 + 3 (i - j + 3)),
+  // on the paper's grid (320 points, 240 in [0.1, 1]), paper weight
+  // |(30 j w + 1)/(2.5 j w + 1)^2| and row orders 8, 10, 12, 16.
+  std::vector<double> w;
+  for (double x : logspace(1e-3, 0.1, 41)) if (x < 0.1) w.push_back(x);
+  for (double x : logspace(0.1, 1.0, 240)) w.push_back(x);
+  for (double x : logspace(1.0, 10.0, 41)) if (x > 1.0) w.push_back(x);
+  ASSERT_EQ(w.size(), 320u);
+  std::vector<double> wt;
+  for (double x : w) {
+    const cd s(0, x);
+    wt.push_back(std::abs((30.0 * s + 1.0) / ((2.5 * s + 1.0) * (2.5 * s + 1.0))));
+  }
+  FrequencyResponse fr;
+  fr.omega = w;
+  for (double x : w) {
+    const cd s(0, x);
+    Eigen::MatrixXcd g(4, 4);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        g(i, j) = std::exp(-s * (2.0 + 3.0 * (i - j + 3))) * 0.2 * s / (s * s + 0.1 * s + 0.05);
+    fr.data.push_back(g);
+  }
+  const MimoFit fit = fit_mimo(fr, {8, 10, 12, 16}, wt);
+  EXPECT_EQ(fit.model.states(), 46);
+  Eigen::EigenSolver<Eigen::MatrixXd> es(fit.model.A, false);
+  EXPECT_LT(es.eigenvalues().real().maxCoeff(), 0.0);
+  for (int i = 0; i < 4; ++i)
+    std::printf("row %d order %2d: weighted relative error %.3e, relative error on [0.1, 1] %.3e, %d iterations\n",
+                i + 1, fit.rows[i].model.states(), fit.rows[i].relative_error,
+                fit.rows[i].relative_error_in(0.1, 1.0), fit.rows[i].iterations);
+  std::printf("total: weighted relative error %.3e\n", fit.relative_error);
+  EXPECT_LT(fit.relative_error, 0.05);
+}

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <random>
 
+#include "hinflow/control/fit.hpp"
 #include "hinflow/control/lmi.hpp"
 #include "hinflow/io/error.hpp"
 
@@ -198,4 +199,32 @@ TEST(Lmi, InfeasibleDataNameTheFrequency) {
     EXPECT_NE(std::string(e.what()).find("omega[17]"), std::string::npos);
   }
   EXPECT_THROW(minimize_scalings(mimo_data(2, 2, 10, 506u), {-1.0, 1.0, 1.0}), InputError);
+}
+
+TEST(Lmi, EndToEndFitFactorValidateScale) {
+  // "True" plant e^{-s}/(s + 1), a 6th-order fit, its normalised left-coprime factors,
+  // primed weights W1' = 1e-3, W2' = W3' = 1: the data must be consistent, and the
+  // minimised S1 (alpha = (1, 0, 0)) must equal the analytic scalar optimum
+  // max_i |MG - N|^2 / (|w1'|^2 (|w3'|^2 + |G|^2 |w2'|^2)).
+  const auto w = logspace(1e-2, 10.0, 160);
+  std::vector<std::complex<double>> g;
+  for (double x : w) g.push_back(std::exp(cd(0, -x)) / (cd(0, x) + 1.0));
+  const RowFit fit = fit_siso(w, g, std::vector<double>(w.size(), 1.0), 6, 1e-2, 10.0);
+  FrequencyResponse fr;
+  fr.omega = w;
+  for (const cd& v : g) fr.data.push_back(Eigen::MatrixXcd::Constant(1, 1, v));
+  const CoprimeFactors f = normalized_lcf(fit.model);
+  const StateSpace one = StateSpace::gain(Eigen::MatrixXd::Ones(1, 1));
+  const StateSpace w1 = StateSpace::gain(Eigen::MatrixXd::Constant(1, 1, 1e-3));
+  const UncertaintyData d = evaluate_uncertainty_data(fr, f, {w1}, {one}, {one});
+  const ConsistencyResult c = validate_consistency(d);
+  EXPECT_TRUE(c.all_consistent);
+  const ScalingResult r = minimize_scalings(d, {1.0, 0.0, 0.0});
+  double s1 = 0;
+  for (int i = 0; i < static_cast<int>(w.size()); ++i) s1 = std::max(s1, ratio1(d, i));
+  std::printf("fit error %.3e; worst norm ratio at the primed weights %.3e; S1 = %.10f (analytic %.10f); %s\n",
+              fit.relative_error, c.worst_norm_ratio, r.S1(0), std::max(s1, 1e-6), r.solver_status.c_str());
+  EXPECT_TRUE(r.converged);
+  EXPECT_NEAR(r.S1(0), std::max(s1, 1e-6), 1e-6);
+  EXPECT_TRUE(validate_consistency(apply_scalings(d, r), ConsistencyOptions{1e-9}).all_consistent);
 }

@@ -9,7 +9,8 @@
 //
 // Data convention: a row fit takes a K x m complex matrix, data(k, j) being the
 // response from input j at s = j omega[k]. Weights are one nonnegative real value
-// per frequency (|W(j omega_k)|), the least-squares weight on that frequency.
+// per frequency (|W(j omega_k)|), the least-squares weight on that frequency; a
+// zero weight masks a frequency out of the fit (it is still reported in RowFit::fitted).
 #include <complex>
 #include <limits>
 #include <vector>
