@@ -49,6 +49,22 @@ nf = json.load(open(sys.argv[1]))["neutral_frequencies"]
 assert len(nf) == 2 and abs(nf[0] - 0.17) < 0.01 and abs(nf[1] - 0.27) < 0.01, nf
 ' "$tmp/nf.json"
 
+# inlet mode with Re alpha = 1 (eq. (31)): real omega, and the spatial spectrum contains alpha
+"$HINFLOW" os --re 10000 --alpha-r 1 --json > "$tmp/ar.json"
+$PY -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert abs(j["alpha"][0] - 1) < 1e-12 and j["omega"][1] == 0 and 0.2 < j["omega"][0] < 0.3, j
+' "$tmp/ar.json"
+"$HINFLOW" os --re 10000 --n 60 --omega 0.22 --spectrum --json > "$tmp/ss.json"
+$PY -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+a = j["alpha"]
+assert min(abs(complex(*z) - complex(*a)) for z in j["spatial_spectrum"]) < 1e-8
+assert len(j["spatial_spectrum"]) == 4 * 59
+' "$tmp/ss.json"
+
 # spectrum, --n, config file with [stability] and --set
 cat > "$tmp/os.toml" <<'EOF'
 [stability]
