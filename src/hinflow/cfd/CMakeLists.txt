@@ -9,4 +9,4 @@ else()  # headers only so far
 endif()
 add_library(hinflow::cfd ALIAS hinflow_cfd)
 target_include_directories(hinflow_cfd ${scope} ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(hinflow_cfd ${scope} hinflow_options hinflow::control hinflow::channel hinflow::stability hinflow::numerics hinflow::io OpenMP::OpenMP_CXX)
+target_link_libraries(hinflow_cfd ${scope} hinflow_options hinflow::control hinflow::channel hinflow::stability hinflow::numerics hinflow::io fmt::fmt OpenMP::OpenMP_CXX)

@@ -1,0 +1,434 @@
+#include "hinflow/cfd/simulate.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "hinflow/cfd/disturbance.hpp"
+#include "hinflow/io/error.hpp"
+#include "hinflow/io/h5.hpp"
+#include "hinflow/io/json.hpp"
+#include "hinflow/io/progress.hpp"
+#include "hinflow/stability/orr_sommerfeld.hpp"
+
+namespace hinflow::cfd {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+std::vector<int> to_int(const std::vector<double>& v, const std::string& key) {
+  std::vector<int> r;
+  for (double d : v) {
+    if (d != std::floor(d) || d < 0) io::Config::invalid(key, "entries must be non-negative integers");
+    r.push_back(static_cast<int>(d));
+  }
+  return r;
+}
+
+PanelPairGeometry read_geometry(io::Config& c, const std::string& p, double x0) {
+  PanelPairGeometry g;
+  g.x0 = x0;
+  g.panel_length = c.get(p + ".panel_length", kPi / 2);
+  g.spacing = c.get(p + ".spacing", kPi);
+  g.single = c.get(p + ".single", false);
+  if (!(g.panel_length > 0)) io::Config::invalid(p + ".panel_length", "must be positive");
+  if (!g.single && g.spacing < g.panel_length) io::Config::invalid(p + ".spacing", "must be >= panel_length");
+  return g;
+}
+
+// Time series kept in memory (and in checkpoints).
+struct Series {
+  std::vector<double> t, y, q, u;  // row-major (nt x ns), (nt x na), (nt x na)
+  std::vector<double> wall_t, wall_tau, wall_v;  // (nw x nx)
+};
+
+void write_matrix_rows(io::H5Writer& w, const std::string& name, const std::vector<double>& d, std::size_t cols) {
+  if (cols == 0) return;
+  w.write(name, d, {d.size() / cols, cols});
+}
+
+std::vector<double> read_or_empty(const io::H5Reader& r, const std::string& name) {
+  return r.exists(name) ? r.read(name) : std::vector<double>{};
+}
+
+}  // namespace
+
+SimulationConfig read_simulation_config(io::Config& c) {
+  SimulationConfig s;
+  auto& d = s.dns;
+  d.re = c.get("cfd.re", 1.0e4);
+  d.dt = c.get("cfd.dt", 0.025);
+  d.length = c.get("cfd.length", 60 * kPi);
+  d.threads = c.get("cfd.threads", 0);
+  d.nx = c.get("cfd.grid.nx", 1536);
+  d.ny = c.get("cfd.grid.ny", 65);
+  s.t_end = c.get("cfd.t_end", 100.0);
+  if (!(s.t_end > 0)) io::Config::invalid("cfd.t_end", "must be positive");
+  d.fringe.enabled = c.get("cfd.fringe.enabled", true);
+  d.fringe.length = c.get("cfd.fringe.length", 8 * kPi);
+  d.fringe.rise = c.get("cfd.fringe.rise", 0.6);
+  d.fringe.fall = c.get("cfd.fringe.fall", 0.2);
+  d.fringe.strength = c.get("cfd.fringe.strength", 1.0);
+
+  s.inflow_alpha_r = c.get("cfd.inflow.alpha_r", std::vector<double>{});
+  s.inflow_amplitude = c.get("cfd.inflow.amplitude", std::vector<double>{});
+  s.inflow_phase = c.get("cfd.inflow.phase", std::vector<double>{});
+  s.os_n = c.get("cfd.inflow.os_n", 120);
+  s.init_with_modes = c.get("cfd.inflow.initialise", true);
+  const std::size_t nm = s.inflow_alpha_r.size();
+  if (s.inflow_amplitude.size() == 1 && nm > 1) s.inflow_amplitude.assign(nm, s.inflow_amplitude[0]);
+  if (s.inflow_phase.empty()) s.inflow_phase.assign(nm, 0.0);
+  if (s.inflow_amplitude.size() != nm)
+    io::Config::invalid("cfd.inflow.amplitude", "needs one value, or one per entry of cfd.inflow.alpha_r");
+  if (s.inflow_phase.size() != nm) io::Config::invalid("cfd.inflow.phase", "needs one value per entry of cfd.inflow.alpha_r");
+  if (nm > 0 && !d.fringe.enabled) io::Config::invalid("cfd.inflow.alpha_r", "inlet modes need cfd.fringe.enabled = true");
+
+  s.disturbance_enabled = c.get("cfd.disturbance_pair.enabled", false);
+  s.disturbance_geometry = read_geometry(c, "cfd.disturbance_pair", c.get("cfd.disturbance_pair.x0", 20 + kPi / 2));
+  s.disturbance_omega = c.get("cfd.disturbance_pair.omega", 0.22);
+  s.disturbance_amplitude = c.get("cfd.disturbance_pair.amplitude", 1e-4);
+
+  const auto ax = c.get("cfd.actuators.x0", std::vector<double>{});
+  PanelPairGeometry proto = read_geometry(c, "cfd.actuators", 0.0);
+  for (double x : ax) {
+    auto g = proto;
+    g.x0 = x;
+    s.actuators.push_back(g);
+  }
+  s.pump.a = c.get("cfd.pump.a", -1.0);
+  s.pump.b = c.get("cfd.pump.b", 100.0);
+  s.pump.c = c.get("cfd.pump.c", 1.0);
+  s.sensor_x = c.get("cfd.sensors.x", std::vector<double>{});
+  for (double x : s.sensor_x)
+    if (x < 0 || x >= d.length) io::Config::invalid("cfd.sensors.x", "sensors must lie in [0, cfd.length)");
+
+  const std::string type = c.get("cfd.control.type", "none");
+  if (type == "none") s.control = ControlType::None;
+  else if (type == "statespace") s.control = ControlType::StateSpace;
+  else if (type == "gain") s.control = ControlType::Gain;
+  else if (type == "proportional") s.control = ControlType::Proportional;
+  else io::Config::invalid("cfd.control.type", "must be one of none, statespace, gain, proportional");
+  s.control_start = c.get("cfd.control.start_time", 0.0);
+  if (s.control == ControlType::StateSpace) {
+    s.control_file = c.get("cfd.control.file", "");
+    if (s.control_file.empty()) io::Config::invalid("cfd.control.file", "a controller file is required for type statespace");
+  }
+  if (s.control == ControlType::StateSpace || s.control == ControlType::Gain) {
+    std::vector<double> def_s, def_a;
+    for (std::size_t i = 0; i < s.sensor_x.size(); ++i) def_s.push_back(double(i));
+    for (std::size_t i = 0; i < s.actuators.size(); ++i) def_a.push_back(double(i));
+    s.sensor_order = to_int(c.get("cfd.control.sensor_order", def_s), "cfd.control.sensor_order");
+    s.actuator_order = to_int(c.get("cfd.control.actuator_order", def_a), "cfd.control.actuator_order");
+    for (int i : s.sensor_order)
+      if (i >= int(s.sensor_x.size())) io::Config::invalid("cfd.control.sensor_order", "index beyond cfd.sensors.x");
+    for (int i : s.actuator_order)
+      if (i >= int(s.actuators.size())) io::Config::invalid("cfd.control.actuator_order", "index beyond cfd.actuators.x0");
+    if (s.actuator_order.empty()) io::Config::invalid("cfd.actuators.x0", "the controller needs at least one actuator");
+  }
+  if (s.control == ControlType::Gain) {
+    s.gain = c.get("cfd.control.gain", -0.005);
+    if (s.sensor_order.size() != s.actuator_order.size())
+      io::Config::invalid("cfd.control.sensor_order", "type gain pairs sensor i with actuator i: equal lengths needed");
+  }
+  if (s.control == ControlType::Proportional) {
+    s.proportional.k = c.get("cfd.control.k", 0.005);
+    s.proportional.x_start = c.get("cfd.control.x_start", 9 * kPi);
+    s.proportional.x_end = c.get("cfd.control.x_end", 17 * kPi);
+  }
+  s.series_every = c.get("cfd.output.series_every", 10);
+  if (s.series_every < 1) io::Config::invalid("cfd.output.series_every", "must be >= 1");
+  s.wall_times = c.get("cfd.output.wall_times", std::vector<double>{s.t_end});
+  s.field_times = c.get("cfd.output.field_times", std::vector<double>{s.t_end});
+  s.checkpoint_every = c.get("cfd.output.checkpoint_every", 0.0);
+  s.max_shear = c.get("cfd.divergence.max_shear", 2.0);
+  return s;
+}
+
+namespace {
+
+struct Snapshot {
+  double t;
+  Eigen::MatrixXd psi, u, v;
+};
+
+void write_fields(const std::string& dir, const ChannelDns& dns, const std::vector<Snapshot>& snaps,
+                  const std::string& toml) {
+  io::H5Writer w(dir + "/fields.h5");
+  io::write_provenance(w, toml);
+  std::vector<double> xv(dns.x().data(), dns.x().data() + dns.nx()), yv(dns.y().data(), dns.y().data() + dns.ny());
+  w.write("/x", xv);
+  w.write("/y", yv);
+  const std::vector<std::size_t> dims{std::size_t(dns.ny()), std::size_t(dns.nx())};
+  std::string xmf = "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n<Domain>\n"
+                    "<Grid Name=\"channel\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t s = 0; s < snaps.size(); ++s) {
+    const std::string g = fmt::format("/snap{:04d}", s);
+    w.group(g);
+    w.attr(g, "t", snaps[s].t);
+    Eigen::MatrixXd ut = snaps[s].u;
+    for (int j = 0; j < dns.ny(); ++j) ut.col(j).array() += 1.0 - dns.y()(j) * dns.y()(j);
+    // Eigen (Nx x Ny) column-major = row-major (Ny, Nx): the layout XDMF/ParaView expects.
+    auto put = [&](const std::string& n, const Eigen::MatrixXd& m) {
+      w.write(g + "/" + n, std::vector<double>(m.data(), m.data() + m.size()), dims);
+    };
+    put("psi_pert", snaps[s].psi);
+    put("u_pert", snaps[s].u);
+    put("v", snaps[s].v);
+    put("u", ut);
+    xmf += fmt::format("<Grid Name=\"t{0}\" GridType=\"Uniform\"><Time Value=\"{1}\"/>\n"
+                       "<Topology TopologyType=\"2DRectMesh\" Dimensions=\"{2} {3}\"/>\n"
+                       "<Geometry GeometryType=\"VXVY\">\n"
+                       "<DataItem Dimensions=\"{3}\" Format=\"HDF\">fields.h5:/x</DataItem>\n"
+                       "<DataItem Dimensions=\"{2}\" Format=\"HDF\">fields.h5:/y</DataItem>\n</Geometry>\n",
+                       s, snaps[s].t, dns.ny(), dns.nx());
+    for (const char* n : {"psi_pert", "u_pert", "v", "u"})
+      xmf += fmt::format("<Attribute Name=\"{0}\" Center=\"Node\"><DataItem Dimensions=\"{1} {2}\" "
+                         "Format=\"HDF\">fields.h5:{3}/{0}</DataItem></Attribute>\n",
+                         n, dns.ny(), dns.nx(), g);
+    xmf += "</Grid>\n";
+  }
+  xmf += "</Grid>\n</Domain>\n</Xdmf>\n";
+  w.commit();
+  std::ofstream(dir + "/fields.xmf") << xmf;
+}
+
+}  // namespace
+
+RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, const std::string& toml) {
+  namespace fs = std::filesystem;
+  require(!opt.out_dir.empty(), "simulate: --out DIR is required");
+  fs::create_directories(opt.out_dir);
+  ChannelDns dns(cfg.dns);
+  const int nx = dns.nx(), ns = int(cfg.sensor_x.size()), na = int(cfg.actuators.size());
+
+  // inlet modes (eq. (31)), omega chosen so that Re alpha = alpha_r (stability stage)
+  std::vector<InflowMode> modes;
+  if (!cfg.inflow_alpha_r.empty()) {
+    stability::OrrSommerfeld os(cfg.dns.re, stability::OrrSommerfeldOptions{cfg.os_n});
+    for (std::size_t i = 0; i < cfg.inflow_alpha_r.size(); ++i) {
+      const auto m = os.spatial_mode_for_alpha_r(cfg.inflow_alpha_r[i]);
+      modes.push_back(inflow_mode(m, dns.y(), std::polar(cfg.inflow_amplitude[i], cfg.inflow_phase[i])));
+    }
+  }
+  dns.set_inflow(modes);
+
+  std::vector<Eigen::VectorXd> shapes;
+  for (const auto& g : cfg.actuators) shapes.push_back(panel_pair_shape(dns, g));
+  const Eigen::VectorXd dshape = cfg.disturbance_enabled ? panel_pair_shape(dns, cfg.disturbance_geometry)
+                                                         : Eigen::VectorXd::Zero(nx);
+  // controller
+  control::StateSpace k;
+  if (cfg.control == ControlType::StateSpace) {
+    k = control::read_statespace_mat(cfg.control_file);
+    require(k.inputs() == int(cfg.sensor_order.size()),
+            fmt::format("cfd.control.sensor_order: the controller in {} has {} inputs, {} sensors are routed",
+                        cfg.control_file, k.inputs(), cfg.sensor_order.size()));
+    require(k.outputs() == int(cfg.actuator_order.size()),
+            fmt::format("cfd.control.actuator_order: the controller in {} has {} outputs, {} actuators are routed",
+                        cfg.control_file, k.outputs(), cfg.actuator_order.size()));
+  } else if (cfg.control == ControlType::Gain) {
+    k = control::StateSpace::gain(cfg.gain * Eigen::MatrixXd::Identity(cfg.sensor_order.size(), cfg.sensor_order.size()));
+  }
+  const bool loop_on = cfg.control == ControlType::StateSpace || cfg.control == ControlType::Gain;
+  // Uncontrolled actuators keep their pumps at rest: a zero controller.
+  DiscreteLoop loop(loop_on ? k : control::StateSpace::gain(Eigen::MatrixXd::Zero(std::max(na, 1), std::max(ns, 1))),
+                    cfg.pump, cfg.dns.dt);
+
+  Series ser;
+  Eigen::VectorXd tau_prev = Eigen::VectorXd::Zero(nx);
+  bool have_tau_prev = false;
+  std::vector<Snapshot> snaps;
+  const std::string ckpt = opt.out_dir + "/checkpoint.h5";
+
+  auto save_checkpoint = [&]() {
+    io::H5Writer w(ckpt);
+    io::write_provenance(w, toml);
+    const auto s = dns.state();
+    w.write_scalar("/t", s.t);
+    w.write_scalar("/step", double(s.step));
+    w.write_scalar("/have_prev", s.have_prev ? 1.0 : 0.0);
+    w.write("/psih", s.psih);
+    w.write("/zetah_prev", s.zetah_prev);
+    w.write("/nh_prev", s.nh_prev);
+    w.write("/g", std::vector<double>(s.g.data(), s.g.data() + s.g.size()));
+    w.write("/loop/state", std::vector<double>(loop.state_.data(), loop.state_.data() + loop.state_.size()));
+    w.write("/loop/y_prev", std::vector<double>(loop.y_prev_.data(), loop.y_prev_.data() + loop.y_prev_.size()));
+    w.write_scalar("/loop/have_prev", loop.have_prev_ ? 1.0 : 0.0);
+    w.write("/tau_prev", std::vector<double>(tau_prev.data(), tau_prev.data() + nx));
+    w.write_scalar("/have_tau_prev", have_tau_prev ? 1.0 : 0.0);
+    for (auto [name, v] : {std::pair{"t", &ser.t}, {"y", &ser.y}, {"q", &ser.q}, {"u", &ser.u},
+                           {"wall_t", &ser.wall_t}, {"wall_tau", &ser.wall_tau}, {"wall_v", &ser.wall_v}})
+      if (!v->empty()) w.write(std::string("/series/") + name, *v);
+    w.commit();
+  };
+
+  if (!opt.restart.empty()) {
+    io::H5Reader r(opt.restart);
+    ChannelDns::State s;
+    s.t = r.read("/t")[0];
+    s.step = long(r.read("/step")[0]);
+    s.have_prev = r.read("/have_prev")[0] != 0;
+    s.psih = r.read_complex_matrix("/psih");
+    s.zetah_prev = r.read_complex_matrix("/zetah_prev");
+    s.nh_prev = r.read_complex_matrix("/nh_prev");
+    const auto g = r.read("/g");
+    s.g = Eigen::Map<const Eigen::VectorXd>(g.data(), long(g.size()));
+    dns.restore(s);
+    const auto ls = r.read("/loop/state"), ly = r.read("/loop/y_prev");
+    require(long(ls.size()) == loop.state_.size(), "--restart: the checkpoint's controller does not match the configuration");
+    loop.state_ = Eigen::Map<const Eigen::VectorXd>(ls.data(), long(ls.size()));
+    loop.y_prev_ = Eigen::Map<const Eigen::VectorXd>(ly.data(), long(ly.size()));
+    loop.have_prev_ = r.read("/loop/have_prev")[0] != 0;
+    const auto tp = r.read("/tau_prev");
+    tau_prev = Eigen::Map<const Eigen::VectorXd>(tp.data(), long(tp.size()));
+    have_tau_prev = r.read("/have_tau_prev")[0] != 0;
+    ser.t = read_or_empty(r, "/series/t");
+    ser.y = read_or_empty(r, "/series/y");
+    ser.q = read_or_empty(r, "/series/q");
+    ser.u = read_or_empty(r, "/series/u");
+    ser.wall_t = read_or_empty(r, "/series/wall_t");
+    ser.wall_tau = read_or_empty(r, "/series/wall_tau");
+    ser.wall_v = read_or_empty(r, "/series/wall_v");
+  } else if (cfg.init_with_modes && !modes.empty()) {
+    dns.set_state(mode_field(dns, modes, 0.0), 0.0);
+  }
+
+  const double dt = cfg.dns.dt;
+  const long nsteps = std::lround(cfg.t_end / dt);
+  auto step_of = [&](double t) { return std::lround(t / dt); };
+  const long ckpt_every = cfg.checkpoint_every > 0 ? std::max(1L, step_of(cfg.checkpoint_every)) : 0;
+  RunResult res;
+  io::Progress bar(opt.progress ? nsteps - dns.step_count() : 0, "simulate");
+  const auto t0 = std::chrono::steady_clock::now();
+  const long first = dns.step_count();
+  Eigen::VectorXd q = loop.q();
+  Eigen::VectorXd ysens(ns), yin(loop.inputs());
+
+  for (long n = first; n <= nsteps; ++n) {
+    const double t = dns.time();
+    const Eigen::VectorXd tau = dns.wall_shear();
+    for (int s = 0; s < ns; ++s) ysens(s) = dns.wall_shear_at(cfg.sensor_x[s]);
+    // divergence: NaN or blow-up, with time and place
+    Eigen::Index imax = 0;
+    const double tmax = tau.cwiseAbs().maxCoeff(&imax);
+    if (!dns.finite() || !std::isfinite(tmax) || tmax > cfg.max_shear) {
+      res.diverged = true;
+      res.t_fail = t;
+      if (!std::isfinite(tmax))
+        for (int i = 0; i < nx; ++i)
+          if (!std::isfinite(tau(i))) { imax = i; break; }
+      res.x_fail = dns.x()(imax);
+      res.message = fmt::format("diverged at t = {:.4f} (step {}), x = {:.4f}: |wall shear perturbation| = {} > "
+                                "cfd.divergence.max_shear = {}; last checkpoint kept in {}",
+                                t, n, res.x_fail, tmax, cfg.max_shear, ckpt);
+      break;
+    }
+    if (loop_on) {
+      for (int i = 0; i < int(cfg.sensor_order.size()); ++i) yin(i) = ysens(cfg.sensor_order[i]);
+    } else {
+      yin.setZero();
+    }
+    if (n % cfg.series_every == 0) {
+      ser.t.push_back(t);
+      for (int s = 0; s < ns; ++s) ser.y.push_back(ysens(s));
+      const Eigen::VectorXd u = loop_on ? loop.pump_input(yin) : Eigen::VectorXd::Zero(loop.outputs());
+      for (int a = 0; a < na; ++a) {
+        double qa = 0, ua = 0;
+        for (int o = 0; loop_on && o < int(cfg.actuator_order.size()); ++o)
+          if (cfg.actuator_order[o] == a) qa += q(o), ua += u(o);
+        ser.q.push_back(qa);
+        ser.u.push_back(ua);
+      }
+    }
+    for (double wt : cfg.wall_times)
+      if (step_of(wt) == n) {
+        ser.wall_t.push_back(t);
+        const Eigen::VectorXd vw = dns.wall_velocity();
+        ser.wall_tau.insert(ser.wall_tau.end(), tau.data(), tau.data() + nx);
+        ser.wall_v.insert(ser.wall_v.end(), vw.data(), vw.data() + nx);
+      }
+    for (double ft : cfg.field_times)
+      if (step_of(ft) == n) snaps.push_back({t, dns.psi(), dns.u_field(), dns.v_field()});
+    if (ckpt_every > 0 && n > first && n % ckpt_every == 0) save_checkpoint();
+    if (n == nsteps) break;
+
+    // wall condition for t^{n+1} (eq. (29))
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(nx);
+    const bool active = t + 0.5 * dt >= cfg.control_start;
+    if (loop_on && active) {
+      q = loop.advance(yin);
+      for (int o = 0; o < int(cfg.actuator_order.size()); ++o) g += q(o) * shapes[cfg.actuator_order[o]];
+    }
+    if (cfg.control == ControlType::Proportional && active) {
+      const Eigen::VectorXd tex = have_tau_prev ? Eigen::VectorXd(2.0 * tau - tau_prev) : tau;  // tau^{n+1}
+      g += proportional_wall(dns, cfg.proportional, tex);
+    }
+    tau_prev = tau;
+    have_tau_prev = true;
+    if (cfg.disturbance_enabled)
+      g += cfg.disturbance_amplitude * std::sin(cfg.disturbance_omega * (t + dt)) * dshape;
+    dns.set_lower_wall(g);
+    dns.step();
+    bar.tick();
+  }
+  bar.finish();
+  res.steps = dns.step_count() - first;
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.ms_per_step = res.steps > 0 ? 1e3 * res.wall_seconds / res.steps : 0;
+  if (!res.diverged) save_checkpoint();
+
+  // sensor rms over the last quarter of the recorded series
+  const std::size_t nt = ser.t.size();
+  res.sensor_rms.assign(ns, 0.0);
+  if (nt > 0 && ns > 0) {
+    const std::size_t from = nt - std::max<std::size_t>(1, nt / 4);
+    for (int s = 0; s < ns; ++s) {
+      double acc = 0;
+      for (std::size_t i = from; i < nt; ++i) acc += ser.y[i * ns + s] * ser.y[i * ns + s];
+      res.sensor_rms[s] = std::sqrt(acc / double(nt - from));
+    }
+  }
+
+  io::H5Writer w(opt.out_dir + "/simulation.h5");
+  io::write_provenance(w, toml);
+  w.write("/series/t", ser.t);
+  write_matrix_rows(w, "/series/sensor_shear", ser.y, ns);
+  write_matrix_rows(w, "/series/q", ser.q, na);
+  write_matrix_rows(w, "/series/u", ser.u, na);
+  w.write("/sensors/x", cfg.sensor_x.empty() ? std::vector<double>{} : cfg.sensor_x);
+  std::vector<double> ax;
+  for (const auto& a : cfg.actuators) ax.push_back(a.x0);
+  w.write("/actuators/x0", ax);
+  w.write("/wall/x", std::vector<double>(dns.x().data(), dns.x().data() + nx));
+  w.write("/wall/t", ser.wall_t);
+  write_matrix_rows(w, "/wall/shear", ser.wall_tau, nx);
+  write_matrix_rows(w, "/wall/v", ser.wall_v, nx);
+  w.attr("/", "physical_length", cfg.dns.length);
+  w.attr("/", "re", cfg.dns.re);
+  w.attr("/", "status", res.diverged ? res.message : std::string("ok"));
+  w.attr("/", "ms_per_step", res.ms_per_step);
+  w.commit();
+  if (!snaps.empty()) write_fields(opt.out_dir, dns, snaps, toml);
+
+  io::Json j;
+  j["status"] = res.diverged ? "diverged" : "ok";
+  if (res.diverged) {
+    j["t_fail"] = res.t_fail;
+    j["x_fail"] = res.x_fail;
+    j["message"] = res.message;
+  }
+  j["steps"] = res.steps;
+  j["wall_seconds"] = res.wall_seconds;
+  j["ms_per_step"] = res.ms_per_step;
+  j["sensor_x"] = cfg.sensor_x;
+  j["sensor_rms_last_quarter"] = res.sensor_rms;
+  io::add_provenance(j, toml);
+  io::write_json(opt.out_dir + "/summary.json", j);
+  return res;
+}
+
+}  // namespace hinflow::cfd

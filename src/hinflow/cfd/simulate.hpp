@@ -1,0 +1,82 @@
+#pragma once
+// hinflow::cfd — closed-loop simulation driver: configuration, run, outputs, checkpoints.
+//
+// Purpose
+//   read_simulation_config() reads the [cfd] section (every key documented in
+//   examples/cfd_*.toml); run_simulation() builds the solver (solver.hpp), the inlet
+//   Orr–Sommerfeld modes (eq. (31)), the upstream disturbance panel pair, the actuator
+//   panel pairs with pumps (eqs. (18)–(20)), the sensors and the controller (none, a
+//   state-space file, a static gain, or the proportional law (33)), and integrates.
+// Outputs (all with provenance: configuration, version, git revision)
+//   OUT/simulation.h5  time series /series/{t, sensor_shear, q, u}, wall profiles
+//                      /wall/{x, t, shear, v} at cfd.output.wall_times, grid, summary attributes
+//   OUT/fields.h5 + OUT/fields.xmf   field snapshots (u', v', psi', u total) for ParaView
+//   OUT/checkpoint.h5  complete state (solver, controller, time series so far); restart with
+//                      RunOptions::restart continues bit-identically
+//   OUT/summary.json   status, timings, final sensor amplitudes
+// Errors
+//   InputError for configuration problems (names the key); divergence is not an exception:
+//   RunResult::diverged with time and place, the last checkpoint is kept.
+// References
+//   Baramov, Tutty & Rogers, IEEE TCST 12(5), 2004, Section III-C, eqs. (18)–(20), (27)–(33).
+#include <string>
+#include <vector>
+
+#include "hinflow/cfd/actuation.hpp"
+#include "hinflow/cfd/solver.hpp"
+#include "hinflow/io/config.hpp"
+
+namespace hinflow::cfd {
+
+enum class ControlType { None, StateSpace, Gain, Proportional };
+
+struct SimulationConfig {
+  DnsOptions dns;
+  double t_end = 100;
+  // inlet Orr–Sommerfeld modes, eq. (31)
+  std::vector<double> inflow_alpha_r, inflow_amplitude, inflow_phase;
+  int os_n = 120;
+  bool init_with_modes = true;
+  // upstream disturbance panel pair: q_d(t) = amplitude sin(omega t)
+  bool disturbance_enabled = false;
+  PanelPairGeometry disturbance_geometry;
+  double disturbance_omega = 0.22, disturbance_amplitude = 1e-4;
+  // actuators, pumps, sensors, controller
+  std::vector<PanelPairGeometry> actuators;
+  PumpModel pump;
+  std::vector<double> sensor_x;
+  ControlType control = ControlType::None;
+  std::string control_file;
+  std::vector<int> sensor_order, actuator_order;
+  double gain = 0;
+  ProportionalLaw proportional;
+  double control_start = 0;
+  // output
+  int series_every = 10;
+  std::vector<double> wall_times, field_times;
+  double checkpoint_every = 0;  // 0: only at the end
+  double max_shear = 2.0;       // divergence: |shear perturbation| above this (mean shear is 2)
+};
+
+/// Reads [cfd] (and checks nothing else; the caller runs check_unknown).
+SimulationConfig read_simulation_config(io::Config& cfg);
+
+struct RunOptions {
+  std::string out_dir;
+  std::string restart;  ///< checkpoint file to continue from ("" = fresh start)
+  bool progress = true;
+};
+
+struct RunResult {
+  bool diverged = false;
+  double t_fail = 0, x_fail = 0;
+  std::string message;
+  long steps = 0;
+  double wall_seconds = 0, ms_per_step = 0;
+  std::vector<double> sensor_rms;  ///< rms of each sensor shear over the last quarter of the run
+};
+
+/// Runs the simulation; writes the outputs listed above. resolved_toml goes into every file.
+RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, const std::string& resolved_toml);
+
+}  // namespace hinflow::cfd
