@@ -347,3 +347,21 @@ TEST(Fit, PaperLikeRowsAndGrid) {
   std::printf("total: weighted relative error %.3e\n", fit.relative_error);
   EXPECT_LT(fit.relative_error, 0.05);
 }
+
+TEST(Fit, OverfitReportsNegligibleResidues) {
+  // 4th-order data fitted with order 6: the fit stays stable and exact, and the two
+  // surplus poles carry negligible residues, which are reported.
+  const auto w = logspace(1e-2, 10.0, 200);
+  Eigen::MatrixXcd F(200, 1);
+  for (int k = 0; k < 200; ++k) {
+    const cd s(0, w[k]);
+    F(k, 0) = 1.0 / (s * s + 0.2 * s + 1.0) + 0.5 / (s * s + 0.05 * s + 0.04);
+  }
+  const RowFit fit = fit_row(w, F, std::vector<double>(200, 1.0), 6);
+  std::printf("relative error %.3e, negligible residues:", fit.relative_error);
+  for (int i : fit.negligible_residues) std::printf(" p = %.4g%+.4gj", fit.poles[i].real(), fit.poles[i].imag());
+  std::printf("\n");
+  for (const cd& p : fit.poles) EXPECT_LT(p.real(), 0.0);
+  EXPECT_LT(fit.relative_error, 1e-10);
+  EXPECT_EQ(fit.negligible_residues.size(), 2u);
+}
