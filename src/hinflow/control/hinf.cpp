@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <limits>
 #include <string>
@@ -101,9 +102,19 @@ HinfAttempt attempt(const StateSpace& p, const StateSpace& p_scaled, int nmeas, 
     a.reason = "closed loop ill-posed (I - D22*DK singular)";
     return a;
   }
-  a.closed_loop_abscissa = spectral_abscissa(a.closed_loop);
-  const double scale = std::max(1.0, a.closed_loop.A.lpNorm<1>());
-  if (!(a.closed_loop_abscissa < -o.stability_margin * scale)) {
+  // Strict stability, pole by pole relative to the pole's own magnitude:
+  // Re(lambda) < -margin * max(1, |lambda|). A global scale (||A_cl|| or the spectral
+  // radius) would let the very fast controller poles that appear near the optimum
+  // swamp a genuinely stable slow pole, such as a weight pole at -1e-3.
+  const Eigen::VectorXcd cl_poles = poles(a.closed_loop);
+  bool strictly_stable = true;
+  a.closed_loop_abscissa = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < cl_poles.size(); ++i) {
+    const std::complex<double> lam = cl_poles[i];
+    a.closed_loop_abscissa = std::max(a.closed_loop_abscissa, lam.real());
+    if (!(lam.real() < -o.stability_margin * std::max(1.0, std::abs(lam)))) strictly_stable = false;
+  }
+  if (!strictly_stable) {
     a.reason = "closed loop not stable (max Re(pole) = " + fmt_g(a.closed_loop_abscissa) + ")";
     return a;
   }

@@ -11,8 +11,8 @@
 //   Purpose   A gamma-optimal central controller: the smallest gamma (to the relative
 //             tolerance options.gamma_tolerance) for which SLICOT SB10FD returns a
 //             controller that PASSES VERIFICATION, namely
-//               (i)  closed-loop poles strictly stable: max Re < -stability_margin*scale,
-//                    scale = max(1, ||A_cl||_1);
+//               (i)  closed-loop poles strictly stable: every pole has
+//                    Re < -stability_margin * max(1, |pole|);
 //               (ii) ||F_l(P, K)||_inf recomputed with AB13DD on the ORIGINAL plant is
 //                    <= gamma * (1 + norm_slack).
 //             SB10FD can return INFO = 0 just below the optimum with an unstable or
@@ -62,7 +62,7 @@ struct HinfOptions {
   double gamma_max = 1e8;          ///< no verified controller at gamma_max -> InputError
   double gamma_initial = 0.0;      ///< first probe (0: gamma_max)
   int max_iterations = 200;        ///< bound on SB10FD calls
-  double stability_margin = 1e-9;  ///< closed-loop max Re < -margin * max(1, ||A_cl||_1)
+  double stability_margin = 1e-9;  ///< every closed-loop pole: Re < -margin * max(1, |pole|)
   double norm_slack = 1e-6;        ///< accept when ||T_zw||_inf <= gamma * (1 + slack)
   double norm_tolerance = 1e-7;    ///< AB13DD relative accuracy; accept when ||T||(1+2 tol) <= gamma(1+slack)
   bool balance = true;             ///< TB01ID scaling of (A, B, C) before SB10FD

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
@@ -73,11 +74,13 @@ BisectionNormResult linf_norm_bisection(const StateSpace& g, double rel_tol) {
     return r;
   }
   const MatrixXd DtD = g.D.transpose() * g.D, DDt = g.D * g.D.transpose();
-  double hi = std::max(2.0 * lo, 1e-300);
-  // Hamiltonian has an imaginary-axis eigenvalue jw iff gamma is a singular value of
-  // G(jw) (for gamma > sigma_max(D)). Each test either finds a frequency where
-  // sigma_max >= gamma (raises lo) or certifies none (lowers hi).
-  auto test = [&](double gamma, bool& above) {
+  // Boyd–Balakrishnan iteration: for gamma > sigma_max(D) the Hamiltonian H(gamma) has
+  // an imaginary eigenvalue j w iff gamma is a singular value of G(j w). At
+  // gamma = lo (1 + rel_tol) the crossing frequencies are collected; the gain at them
+  // and at the midpoints between consecutive ones is evaluated, and lo becomes the
+  // largest value found (always an attained gain). No improvement: the norm is below
+  // lo (1 + rel_tol).
+  auto crossings = [&](double gamma) {
     const MatrixXd R = DtD - gamma * gamma * MatrixXd::Identity(m, m);
     const MatrixXd S = DDt - gamma * gamma * MatrixXd::Identity(p, p);
     const Eigen::PartialPivLU<MatrixXd> Rl(R), Sl(S);
@@ -87,37 +90,38 @@ BisectionNormResult linf_norm_bisection(const StateSpace& g, double rel_tol) {
     H.bottomLeftCorner(n, n) = gamma * g.C.transpose() * Sl.solve(g.C);
     H.bottomRightCorner(n, n) = -g.A.transpose() + g.C.transpose() * g.D * Rl.solve(g.B.transpose());
     Eigen::EigenSolver<MatrixXd> es(H, false);
-    const double hn = H.lpNorm<Eigen::Infinity>();
-    above = false;
+    const double hn = H.lpNorm<Eigen::Infinity>() + 1.0;
+    std::vector<double> w;
     for (Eigen::Index i = 0; i < es.eigenvalues().size(); ++i) {
       const auto lam = es.eigenvalues()[i];
-      if (std::abs(lam.real()) <= 1e-6 * (hn + 1.0)) {
-        const double w = std::abs(lam.imag());
-        const double s = sigma_max(g, w);
-        if (s > lo) {
-          lo = s;
-          wlo = w;
-        }
-        if (s >= gamma) above = true;
-      }
+      if (std::abs(lam.real()) <= 1e-7 * hn && lam.imag() >= 0.0) w.push_back(lam.imag());
     }
+    std::sort(w.begin(), w.end());
+    return w;
   };
-  // Find an upper bound.
-  for (int k = 0; k < 200; ++k) {
-    bool above = false;
-    test(hi, above);
+  for (int k = 0; k < 100; ++k) {
     ++r.iterations;
-    if (!above && lo < hi) break;
-    hi = 2.0 * std::max(hi, lo);
-  }
-  for (int k = 0; k < 200 && hi - lo > rel_tol * hi; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    bool above = false;
-    test(mid, above);
-    ++r.iterations;
-    if (!above) hi = mid;
-    // lo is raised inside test() by actual evaluations.
-    if (above && lo < mid) lo = mid;  // cannot happen: above implies lo >= mid
+    const double gamma = lo * (1.0 + rel_tol);
+    const std::vector<double> w = crossings(gamma);
+    double best = lo, wbest = wlo;
+    auto try_at = [&](double om) {
+      const double s = sigma_max(g, om);
+      if (s > best) {
+        best = s;
+        wbest = om;
+      }
+    };
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      try_at(w[i]);
+      if (i + 1 < w.size()) try_at(0.5 * (w[i] + w[i + 1]));
+    }
+    if (!w.empty()) try_at(0.5 * w[0]);
+    const bool progress = best > gamma;
+    if (best > lo) {
+      lo = best;
+      wlo = wbest;
+    }
+    if (!progress) break;
   }
   r.norm = lo;
   r.peak_frequency = wlo;

@@ -15,10 +15,12 @@
 //             Paper: the closed-loop bound ||F_l(P, K)||_inf < gamma of section IV.
 //
 // linf_norm_bisection
-//   Purpose   An independent reference for tests: bisection on gamma with the
-//             Hamiltonian test of Boyd, Balakrishnan & Kabamba (1989), written with
-//             Eigen only. Lower bounds come from actual evaluations sigma_max(G(jw))
-//             at the imaginary-axis eigenvalues, so the lower end is always attained.
+//   Purpose   An independent reference for tests, written with Eigen only: the
+//             Hamiltonian-eigenvalue gamma iteration of Boyd, Balakrishnan & Kabamba
+//             (1989) / Boyd & Balakrishnan (1990): at gamma = lo (1 + rel_tol) the
+//             imaginary-axis eigenvalues of H(gamma) give the crossing frequencies;
+//             sigma_max(G(jw)) at them and at their midpoints raises lo (always an
+//             attained gain); no crossing above lo (1 + rel_tol) ends the iteration.
 //   Result    norm to relative accuracy `rel_tol` (default 1e-8), peak frequency.
 //
 // h2_norm
