@@ -228,3 +228,23 @@ TEST(Lmi, EndToEndFitFactorValidateScale) {
   EXPECT_NEAR(r.S1(0), std::max(s1, 1e-6), 1e-6);
   EXPECT_TRUE(validate_consistency(apply_scalings(d, r), ConsistencyOptions{1e-9}).all_consistent);
 }
+
+TEST(Lmi, BadlyScaledWeightsConverge) {
+  // Weights spanning many decades, like the paper's band-stop W3 = 5.12e5 W4^{-3}:
+  // W3' grows to 1e6 away from [0.15, 0.3], W2' is 1e-3 there. The Jacobi scaling of
+  // each block must keep DSDP converging to a feasible point.
+  UncertaintyData d = mimo_data(3, 3, 200, 606u);
+  for (std::size_t i = 0; i < d.omega.size(); ++i) {
+    const double x = d.omega[i], band = (x > 0.15 && x < 0.3) ? 1.0 : 0.0;
+    const double grow = std::pow(std::abs(std::log10(x / 0.22)) + 1.0, 10.0);  // 1 ... ~1e5
+    d.W3[i] *= band ? 1.0 : 10.0 * grow;
+    d.W2[i] *= band ? 1.0 : 1e-3;
+  }
+  ASSERT_TRUE(validate_consistency(d).all_consistent);
+  const ScalingResult r = minimize_scalings(d, {1.0, 1.0, 1.0});
+  std::printf("%s\ncost %.6f, S3 = [%g %g %g], worst min eig %.2e, %zu binding\n", r.solver_status.c_str(), r.cost,
+              r.S3(0), r.S3(1), r.S3(2), r.worst_min_eigenvalue, r.binding_frequencies.size());
+  EXPECT_TRUE(r.converged);
+  EXPECT_GE(r.worst_min_eigenvalue, -1e-9);
+  EXPECT_FALSE(r.binding_frequencies.empty());
+}
