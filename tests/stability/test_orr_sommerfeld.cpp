@@ -186,6 +186,21 @@ TEST(OrrSommerfeldSpatial, SpectrumAgreesWithPolishedMode) {
   }
 }
 
+// The spatial spectrum is computed on the even and odd subspaces separately: the near-degenerate
+// centre-mode pair of Orszag's table (one even, one odd phi) fed back as complex frequencies must
+// both give alpha = 1 in the spatial spectrum.
+TEST(OrrSommerfeldSpatial, SpectrumHasEvenAndOddModes) {
+  OrrSommerfeld os(1e4);
+  const auto tspec = os.temporal_spectrum(1.0);
+  for (cdouble r : {cdouble(0.96463092, -0.03516728), cdouble(0.96464251, -0.03518658)}) {
+    const cdouble w = nearest(tspec, r);
+    const cdouble a = nearest(os.spatial_spectrum(w), 1.0);
+    std::printf("omega = %.8f %+.8fi: spatial alpha = %.10f %+.2ei\n", w.real(), w.imag(), a.real(), a.imag());
+    EXPECT_LT(std::abs(a - 1.0), 1e-8);
+  }
+  EXPECT_EQ(os.spatial_spectrum(0.22).size(), 4u * 99u);
+}
+
 // Paper (text after Fig. 3 / REFERENCES.md): Re = 1e4, omega = 0.22: growth about 1.08 per 2 pi,
 // a phase change of about 9240 degrees over x = 170.
 TEST(OrrSommerfeldSpatial, PaperGrowthAtOmega022) {

@@ -25,7 +25,8 @@
 //   which is QUADRATIC in alpha with an invertible leading coefficient
 //   diag(-I, -I/Re); chi is collocated on all Lobatto points, its wall values being
 //   chi(+-1) = phi''(+-1) from the clamped representation. The companion form of
-//   size 4(N-1) is a standard eigenproblem (ZGEEV).
+//   size 4(N-1) is a standard eigenproblem (ZGEEV), solved on the even and odd
+//   subspaces separately (U even, symmetric nodes).
 // * Newton. Spatial eigenvalues are computed by a bordered Newton iteration on the
 //   temporal pencil: unknowns (v, alpha) with
 //     (A(alpha) - omega B(alpha)) v = 0,   l^H v = 1,
@@ -286,10 +287,26 @@ std::vector<cdouble> OrrSommerfeld::spatial_spectrum(cdouble omega) const {
   // alpha terms: i Re U'' phi - i Re U chi
   L.block(q + m, q, m, m).diagonal() = (I1 * re_) * upp_.cast<cdouble>();
   L.block(q + m, q + m, m, m).diagonal() = (-I1 * re_) * u_.cast<cdouble>();
-  auto e = numerics::eig(L, false);
+  // Even/odd split: U is even and the nodes are symmetric, so L commutes with the reflection
+  // y -> -y applied to each of its four blocks. Restricted to the even (phi(-y) = phi(y)) and
+  // odd subspaces it gives two problems of half the size, a quarter of the cost of one ZGEEV
+  // of order 4m, with the same eigenvalues.
   std::vector<cdouble> out;
-  for (int i = 0; i < e.values.size(); ++i)
-    if (finite(e.values(i))) out.push_back(e.values(i));
+  for (int sign : {+1, -1}) {
+    const int h = sign > 0 ? (m + 1) / 2 : m / 2;
+    Eigen::MatrixXcd E = Eigen::MatrixXcd::Zero(4 * m, 4 * h);  // half -> full, per block
+    for (int blk = 0; blk < 4; ++blk)
+      for (int k = 0; k < h; ++k) {
+        E(blk * m + k, blk * h + k) = 1.0;
+        if (m - 1 - k != k) E(blk * m + m - 1 - k, blk * h + k) = double(sign);
+      }
+    const Eigen::MatrixXcd LE = L * E;
+    Eigen::MatrixXcd Lr(4 * h, 4 * h);  // rows k < h of each block
+    for (int blk = 0; blk < 4; ++blk) Lr.middleRows(blk * h, h) = LE.middleRows(blk * m, h);
+    auto e = numerics::eig(Lr, false);
+    for (int i = 0; i < e.values.size(); ++i)
+      if (finite(e.values(i))) out.push_back(e.values(i));
+  }
   std::sort(out.begin(), out.end(), [](cdouble a, cdouble b) { return a.imag() < b.imag(); });
   return out;
 }

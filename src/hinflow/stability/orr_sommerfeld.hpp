@@ -30,9 +30,9 @@
 //   Gaster, J. Fluid Mech. 14 (1962) (temporal -> spatial growth rates).
 //
 // Numerical aspects (n = 100, one core of the build machine)
-//   temporal_mode ~30 ms, temporal_spectrum ~15 ms; spatial_mode(0.22) ~50 ms (up to ~0.8 s
+//   temporal_mode ~20-30 ms, temporal_spectrum ~15-20 ms; spatial_mode(0.22) ~50 ms (~0.4-0.8 s
 //   at omega = 0.6, where the branch passes near a branch point and steps are halved);
-//   spatial_spectrum ~0.6 s (ZGEEV of order 396); neutral_frequencies ~1.3 s.
+//   spatial_spectrum ~0.1 s (even/odd split: two ZGEEV of order ~200); neutral_frequencies ~1.3 s.
 //   Eigenvalues are converged to ~1e-12 at Re = 1e4 for n >= 60 (rounding floor ~1e-13).
 #include <complex>
 #include <limits>
