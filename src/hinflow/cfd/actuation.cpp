@@ -89,6 +89,21 @@ Eigen::VectorXd DiscreteLoop::advance(const Eigen::VectorXd& y) {
   return q();
 }
 
+Eigen::VectorXd DiscreteLoop::solve_implicit(const Eigen::VectorXd& yn, const Eigen::VectorXd& y0,
+                                             const Eigen::MatrixXd& r) {
+  pending_a_ = phi_ * state_ + (gam0_ - gam1_) * yn;
+  const Eigen::MatrixXd cg = pc_ * gam1_.bottomRows(m_);  // Cq G1
+  const Eigen::MatrixXd lhs = Eigen::MatrixXd::Identity(m_, m_) - cg * r;
+  const Eigen::VectorXd rhs = pc_ * pending_a_.tail(m_) + cg * y0;
+  return lhs.partialPivLu().solve(rhs);
+}
+
+void DiscreteLoop::commit(const Eigen::VectorXd& y_next) {
+  state_ = pending_a_ + gam1_ * y_next;
+  y_prev_ = y_next;
+  have_prev_ = true;
+}
+
 Eigen::VectorXd DiscreteLoop::q() const { return pc_ * state_.tail(m_); }
 
 Eigen::VectorXd DiscreteLoop::pump_input(const Eigen::VectorXd& y) const {

@@ -55,7 +55,14 @@ class DiscreteLoop {
   /// Errors: InputError if k is inconsistent ("cfd.control.file").
   DiscreteLoop(const control::StateSpace& k, const PumpModel& pump, double dt);
   /// Advances from t^n to t^{n+1} with the sensor sample y^n; returns q^{n+1} (one per actuator).
+  /// Explicit variant: the input is extrapolated linearly from y^{n-1}, y^n over the step.
   Eigen::VectorXd advance(const Eigen::VectorXd& y);
+  /// Implicit variant, used in the loop: the input is interpolated linearly between y^n and
+  /// y^{n+1}, with y^{n+1} = y0 + R q^{n+1} (y0: the sensors after a step with q = 0 on the
+  /// actuators, R: sensor response to unit q, from ChannelDns::wall_shear_response). Solves
+  /// (I - Cq G1 R) q = Cq (Phi z + (G0 - G1) y^n) + Cq G1 y0, returns q^{n+1}; commit(y^{n+1}) after.
+  Eigen::VectorXd solve_implicit(const Eigen::VectorXd& yn, const Eigen::VectorXd& y0, const Eigen::MatrixXd& r);
+  void commit(const Eigen::VectorXd& y_next);
   /// Pump input u at the current state for sensor sample y (for output).
   Eigen::VectorXd pump_input(const Eigen::VectorXd& y) const;
   Eigen::VectorXd q() const;
@@ -69,6 +76,7 @@ class DiscreteLoop {
   int nk_, m_;
   Eigen::MatrixXd ck_, dk_, bk_;
   Eigen::MatrixXd phi_, gam0_, gam1_;
+  Eigen::VectorXd pending_a_;
   double pc_;
 };
 

@@ -238,9 +238,39 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   DiscreteLoop loop(loop_on ? k : control::StateSpace::gain(Eigen::MatrixXd::Zero(std::max(na, 1), std::max(ns, 1))),
                     cfg.pump, cfg.dns.dt);
 
+  // Influence matrices of the implicit feedback (exact: the step is linear in the wall value).
+  Eigen::MatrixXd resp1, resp2;  // routed sensors x routed actuators, SBDF1 / SBDF2 step
+  if (loop_on) {
+    const int ni = int(cfg.sensor_order.size()), no = int(cfg.actuator_order.size());
+    resp1.resize(ni, no);
+    resp2.resize(ni, no);
+    std::vector<double> xs;
+    for (int i : cfg.sensor_order) xs.push_back(cfg.sensor_x[i]);
+    for (int o = 0; o < no; ++o) {
+      resp1.col(o) = dns.wall_shear_response(shapes[cfg.actuator_order[o]], false, xs);
+      resp2.col(o) = dns.wall_shear_response(shapes[cfg.actuator_order[o]], true, xs);
+    }
+  }
+  std::vector<int> window;  // grid points of the proportional law, eq. (33)
+  Eigen::PartialPivLU<Eigen::MatrixXd> prop1, prop2;
+  if (cfg.control == ControlType::Proportional) {
+    for (int i = 0; i < nx; ++i)
+      if (dns.x()(i) >= cfg.proportional.x_start && dns.x()(i) <= cfg.proportional.x_end) window.push_back(i);
+    require(!window.empty(), "cfd.control.x_start/x_end: no grid point in the proportional-control range");
+    const long nw = long(window.size());
+    Eigen::MatrixXd m1 = Eigen::MatrixXd::Identity(nw, nw), m2 = m1;
+    for (long w = 0; w < nw; ++w) {
+      Eigen::VectorXd e = Eigen::VectorXd::Zero(nx);
+      e(window[w]) = 1.0;
+      const Eigen::VectorXd dg = proportional_wall(dns, cfg.proportional, e);
+      const Eigen::VectorXd r1 = dns.wall_shear_response(dg, false, {}), r2 = dns.wall_shear_response(dg, true, {});
+      for (long v = 0; v < nw; ++v) m1(v, w) -= r1(window[v]), m2(v, w) -= r2(window[v]);
+    }
+    prop1.compute(m1);
+    prop2.compute(m2);
+  }
+
   Series ser;
-  Eigen::VectorXd tau_prev = Eigen::VectorXd::Zero(nx);
-  bool have_tau_prev = false;
   std::vector<Snapshot> snaps;
   const std::string ckpt = opt.out_dir + "/checkpoint.h5";
 
@@ -258,8 +288,7 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
     w.write("/loop/state", std::vector<double>(loop.state_.data(), loop.state_.data() + loop.state_.size()));
     w.write("/loop/y_prev", std::vector<double>(loop.y_prev_.data(), loop.y_prev_.data() + loop.y_prev_.size()));
     w.write_scalar("/loop/have_prev", loop.have_prev_ ? 1.0 : 0.0);
-    w.write("/tau_prev", std::vector<double>(tau_prev.data(), tau_prev.data() + nx));
-    w.write_scalar("/have_tau_prev", have_tau_prev ? 1.0 : 0.0);
+    w.write_scalar("/last_bdf2", s.last_bdf2 ? 1.0 : 0.0);
     for (auto [name, v] : {std::pair{"t", &ser.t}, {"y", &ser.y}, {"q", &ser.q}, {"u", &ser.u},
                            {"wall_t", &ser.wall_t}, {"wall_tau", &ser.wall_tau}, {"wall_v", &ser.wall_v}})
       if (!v->empty()) w.write(std::string("/series/") + name, *v);
@@ -272,6 +301,7 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
     s.t = r.read("/t")[0];
     s.step = long(r.read("/step")[0]);
     s.have_prev = r.read("/have_prev")[0] != 0;
+    s.last_bdf2 = r.read("/last_bdf2")[0] != 0;
     s.psih = r.read_complex_matrix("/psih");
     s.zetah_prev = r.read_complex_matrix("/zetah_prev");
     s.nh_prev = r.read_complex_matrix("/nh_prev");
@@ -283,9 +313,6 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
     loop.state_ = Eigen::Map<const Eigen::VectorXd>(ls.data(), long(ls.size()));
     loop.y_prev_ = Eigen::Map<const Eigen::VectorXd>(ly.data(), long(ly.size()));
     loop.have_prev_ = r.read("/loop/have_prev")[0] != 0;
-    const auto tp = r.read("/tau_prev");
-    tau_prev = Eigen::Map<const Eigen::VectorXd>(tp.data(), long(tp.size()));
-    have_tau_prev = r.read("/have_tau_prev")[0] != 0;
     ser.t = read_or_empty(r, "/series/t");
     ser.y = read_or_empty(r, "/series/y");
     ser.q = read_or_empty(r, "/series/q");
@@ -305,6 +332,7 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   io::Progress bar(opt.progress ? nsteps - dns.step_count() : 0, "simulate");
   const auto t0 = std::chrono::steady_clock::now();
   const long first = dns.step_count();
+  const bool resumed = !opt.restart.empty();
   Eigen::VectorXd q = loop.q();
   Eigen::VectorXd ysens(ns), yin(loop.inputs());
 
@@ -332,7 +360,8 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
     } else {
       yin.setZero();
     }
-    if (n % cfg.series_every == 0) {
+    const bool record = !(resumed && n == first);  // already recorded before the checkpoint
+    if (record && n % cfg.series_every == 0) {
       ser.t.push_back(t);
       for (int s = 0; s < ns; ++s) ser.y.push_back(ysens(s));
       const Eigen::VectorXd u = loop_on ? loop.pump_input(yin) : Eigen::VectorXd::Zero(loop.outputs());
@@ -345,34 +374,45 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
       }
     }
     for (double wt : cfg.wall_times)
-      if (step_of(wt) == n) {
+      if (record && step_of(wt) == n) {
         ser.wall_t.push_back(t);
         const Eigen::VectorXd vw = dns.wall_velocity();
         ser.wall_tau.insert(ser.wall_tau.end(), tau.data(), tau.data() + nx);
         ser.wall_v.insert(ser.wall_v.end(), vw.data(), vw.data() + nx);
       }
     for (double ft : cfg.field_times)
-      if (step_of(ft) == n) snaps.push_back({t, dns.psi(), dns.u_field(), dns.v_field()});
+      if (record && step_of(ft) == n) snaps.push_back({t, dns.psi(), dns.u_field(), dns.v_field()});
     if (ckpt_every > 0 && n > first && n % ckpt_every == 0) save_checkpoint();
     if (n == nsteps) break;
 
-    // wall condition for t^{n+1} (eq. (29))
+    // wall condition for t^{n+1} (eq. (29)): the known part first ...
     Eigen::VectorXd g = Eigen::VectorXd::Zero(nx);
-    const bool active = t + 0.5 * dt >= cfg.control_start;
-    if (loop_on && active) {
-      q = loop.advance(yin);
-      for (int o = 0; o < int(cfg.actuator_order.size()); ++o) g += q(o) * shapes[cfg.actuator_order[o]];
-    }
-    if (cfg.control == ControlType::Proportional && active) {
-      const Eigen::VectorXd tex = have_tau_prev ? Eigen::VectorXd(2.0 * tau - tau_prev) : tau;  // tau^{n+1}
-      g += proportional_wall(dns, cfg.proportional, tex);
-    }
-    tau_prev = tau;
-    have_tau_prev = true;
     if (cfg.disturbance_enabled)
       g += cfg.disturbance_amplitude * std::sin(cfg.disturbance_omega * (t + dt)) * dshape;
+    const bool active = t + 0.5 * dt >= cfg.control_start;
     dns.set_lower_wall(g);
+    const bool bdf2 = dns.next_step_bdf2();
     dns.step();
+    // ... then the feedback part, solved together with the flow at t^{n+1} (implicit coupling)
+    if (loop_on && active) {
+      Eigen::VectorXd y0(yin.size());
+      for (int i = 0; i < int(cfg.sensor_order.size()); ++i) y0(i) = dns.wall_shear_at(cfg.sensor_x[cfg.sensor_order[i]]);
+      const Eigen::MatrixXd& r = bdf2 ? resp2 : resp1;
+      q = loop.solve_implicit(yin, y0, r);
+      Eigen::VectorXd dg = Eigen::VectorXd::Zero(nx);
+      for (int o = 0; o < int(cfg.actuator_order.size()); ++o) dg += q(o) * shapes[cfg.actuator_order[o]];
+      dns.add_wall_correction(dg);
+      loop.commit(y0 + r * q);
+    }
+    if (cfg.control == ControlType::Proportional && active) {
+      const Eigen::VectorXd tau0 = dns.wall_shear();
+      Eigen::VectorXd tw(long(window.size()));
+      for (std::size_t w = 0; w < window.size(); ++w) tw(long(w)) = tau0(window[w]);
+      tw = (bdf2 ? prop2 : prop1).solve(tw);
+      Eigen::VectorXd tfull = Eigen::VectorXd::Zero(nx);
+      for (std::size_t w = 0; w < window.size(); ++w) tfull(window[w]) = tw(long(w));
+      dns.add_wall_correction(proportional_wall(dns, cfg.proportional, tfull));
+    }
     bar.tick();
   }
   bar.finish();

@@ -215,6 +215,7 @@ void ChannelDns::step() {
     next.row(m).noalias() = ((bdf2 ? s2_[m] : s1_[m]) * b).transpose();
   }
   psih_ = std::move(next);
+  last_bdf2_ = bdf2;
   zetah_prev_ = std::move(zetah);
   nh_prev_ = std::move(nh);
   have_prev_ = true;
@@ -288,8 +289,39 @@ Eigen::MatrixXd ChannelDns::zeta_field() const {
   return z;
 }
 
+void ChannelDns::add_wall_correction(const Eigen::VectorXd& dg) {
+  require(dg.size() == nx_, "cfd: wall correction has the wrong size");
+  Eigen::MatrixXcd dh;
+  fft_forward(Eigen::MatrixXd(dg), dh);
+  const auto& s = last_bdf2_ ? s2_ : s1_;
+  for (int m = 0; m <= kmax_; ++m) psih_.row(m) += dh(m, 0) * s[m].col(ny_ - 1).transpose();
+  g_ += dg;
+  gh_ += dh.col(0);
+}
+
+Eigen::VectorXd ChannelDns::wall_shear_response(const Eigen::VectorXd& dg, bool bdf2,
+                                                const std::vector<double>& xs) const {
+  Eigen::MatrixXcd dh;
+  fft_forward(Eigen::MatrixXd(dg), dh);
+  const auto& s = bdf2 ? s2_ : s1_;
+  Eigen::VectorXcd th = Eigen::VectorXcd::Zero(nk_);
+  for (int m = 0; m <= kmax_; ++m) th(m) = dh(m, 0) * (d2_.row(ny_ - 1).cast<cdouble>() * s[m].col(ny_ - 1))(0);
+  if (xs.empty()) {
+    Eigen::MatrixXd t;
+    fft_inverse(th, t);
+    return t.col(0);
+  }
+  Eigen::VectorXd r(xs.size());
+  for (std::size_t q = 0; q < xs.size(); ++q) {
+    double sum = th(0).real();
+    for (int m = 1; m <= kmax_; ++m) sum += 2.0 * std::real(th(m) * std::exp(cdouble(0, k_(m) * xs[q])));
+    r(q) = sum / nx_;
+  }
+  return r;
+}
+
 ChannelDns::State ChannelDns::state() const {
-  return State{t_, step_, have_prev_, psih_, zetah_prev_, nh_prev_, g_};
+  return State{t_, step_, have_prev_, last_bdf2_, psih_, zetah_prev_, nh_prev_, g_};
 }
 
 void ChannelDns::restore(const State& s) {
@@ -297,6 +329,7 @@ void ChannelDns::restore(const State& s) {
   t_ = s.t;
   step_ = s.step;
   have_prev_ = s.have_prev;
+  last_bdf2_ = s.last_bdf2;
   psih_ = s.psih;
   zetah_prev_ = s.zetah_prev;
   nh_prev_ = s.nh_prev;

@@ -125,6 +125,20 @@ class ChannelDns {
   /// Advances one step dt.
   void step();
 
+  /// Implicit wall feedback (controllers in the loop). The step is linear in the lower-wall
+  /// value, so after step() a change dg of the wall value at t^{n+1} is added exactly by
+  /// superposition: psi_hat(m, :) += dg_hat(m) S_m(:, wall). add_wall_correction() does that;
+  /// wall_shear_response() gives the change of the wall shear at the points xs (grid when
+  /// empty) that a wall change dg causes in a step of the given kind (SBDF2 or the SBDF1
+  /// start-up step). Together they let the driver solve the feedback law and the flow
+  /// simultaneously at t^{n+1} (explicit feedback of wall shear to transpiration is unstable:
+  /// the shear answers a sudden wall change like a Stokes layer, ~ dg / (nu dt)).
+  void add_wall_correction(const Eigen::VectorXd& dg);
+  Eigen::VectorXd wall_shear_response(const Eigen::VectorXd& dg, bool bdf2, const std::vector<double>& xs) const;
+  /// True when the next step() is an SBDF2 step (false: SBDF1 start-up).
+  bool next_step_bdf2() const { return have_prev_; }
+  bool last_step_bdf2() const { return last_bdf2_; }
+
   /// Lower-wall shear perturbation d u'/dy(x_i, -1) = psi'_yy (Nx).
   Eigen::VectorXd wall_shear() const;
   /// Same at arbitrary x (spectral interpolation), for point sensors.
@@ -143,7 +157,7 @@ class ChannelDns {
   struct State {
     double t = 0;
     long step = 0;
-    bool have_prev = false;
+    bool have_prev = false, last_bdf2 = false;
     Eigen::MatrixXcd psih, zetah_prev, nh_prev;
     Eigen::VectorXd g;
   };
@@ -161,7 +175,7 @@ class ChannelDns {
   int nx_, ny_, nk_, kmax_;
   double lx_, t_ = 0;
   long step_ = 0;
-  bool have_prev_ = false;
+  bool have_prev_ = false, last_bdf2_ = false;
   Eigen::VectorXd x_, y_, k_, lam_, ubase_;
   Eigen::MatrixXd d1_, d2_, d1t_, d2t_;
   std::vector<Eigen::MatrixXcd> s2_, s1_;  // SBDF2 and SBDF1 solution operators per mode
