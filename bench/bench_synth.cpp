@@ -7,6 +7,8 @@
 // Plant shape as in Baramov, Tutty & Rogers (2004), section IV: order 142, 4 controls,
 // 5 measurements, 10 exogenous inputs, 8 error outputs (6 of them performance/
 // uncertainty channels, the controls weighted in D12).
+// A third line runs hinf_synthesis with HinfOptions::defer_norm_check (AB13DD only on
+// the final candidate, with fallback).
 // Usage: bench_synth [order] [seed]   (defaults 142, 20040101)
 // Output: wall time of each scheme, the gamma found, SB10FD/AB13DD counts, the ratio.
 #include <chrono>
@@ -110,6 +112,17 @@ int main(int argc, char** argv) {
               r.gamma, r.gamma_lower, r.closed_loop_norm, r.closed_loop_stable, r.iterations, r.norm_evaluations,
               t_new, c_new);
 
+  HinfOptions od = o;
+  od.defer_norm_check = true;
+  t0 = clk::now();
+  c0 = std::clock();
+  const HinfResult rd = hinf_synthesis(p, ny, nu, od);
+  const double t_def = std::chrono::duration<double>(clk::now() - t0).count();
+  const double c_def = double(std::clock() - c0) / CLOCKS_PER_SEC;
+  std::printf("hinf_synthesis, deferred norm check: gamma = %.6f (rejected %.6f), ||Tzw|| = %.6f, "
+              "%d SB10FD + %d AB13DD, wall %.2f s, cpu %.2f s\n",
+              rd.gamma, rd.gamma_lower, rd.closed_loop_norm, rd.iterations, rd.norm_evaluations, t_def, c_def);
+
   t0 = clk::now();
   c0 = std::clock();
   const Baseline b = plain_bisection(p, ny, nu, 1e-4, o.gamma_max);
@@ -119,5 +132,6 @@ int main(int argc, char** argv) {
               b.calls, t_base, c_base);
   std::printf("ratio baseline/hinf_synthesis: wall %.2f, cpu %.2f (goal: hinf_synthesis <= 5 s wall)\n",
               t_base / t_new, c_base / c_new);
+  std::printf("ratio baseline/deferred: wall %.2f, cpu %.2f\n", t_base / t_def, c_base / c_def);
   return 0;
 }

@@ -199,3 +199,18 @@ TEST(Hinf, AssumptionViolationsAreInputErrors) {
   // Sizes.
   EXPECT_THROW(hinf_synthesis(sb10fd_example_plant(), 0, 2), hinflow::InputError);
 }
+
+TEST(Hinf, DeferredNormCheckGivesTheSameVerifiedOptimum) {
+  const StateSpace p = sb10fd_example_plant();
+  HinfOptions strict, deferred;
+  strict.gamma_tolerance = deferred.gamma_tolerance = 1e-5;
+  deferred.defer_norm_check = true;
+  const HinfResult a = hinf_synthesis(p, 2, 2, strict), b = hinf_synthesis(p, 2, 2, deferred);
+  std::printf("SB10FD example: strict %.7f (%d SB10FD, %d AB13DD), deferred %.7f (%d SB10FD, %d AB13DD)\n", a.gamma,
+              a.iterations, a.norm_evaluations, b.gamma, b.iterations, b.norm_evaluations);
+  EXPECT_NEAR(b.gamma, a.gamma, 2e-5 * a.gamma);
+  EXPECT_TRUE(b.closed_loop_stable);
+  EXPECT_LE(b.closed_loop_norm, b.gamma * (1 + 1e-6));
+  EXPECT_LE(linf_norm_bisection(lft(p, b.controller, 2, 2), 1e-9).norm, b.gamma * (1 + 1e-6));
+  EXPECT_LT(b.norm_evaluations, a.norm_evaluations);
+}

@@ -63,9 +63,36 @@ struct Plant {
   }
 };
 
-// Rejection of a single gamma, or a user error for SB10FD's assumption codes.
+// (ii): ||F_l(P, K)||_inf by AB13DD; clears `feasible` when the bound fails.
+void verify_norm(HinfAttempt& a, const HinfOptions& o, int* norm_evals, double fpeak_guess) {
+  const double gamma = a.gamma;
+  HinfNormOptions no;
+  no.tolerance = o.norm_tolerance;
+  no.peak_frequency_guess = fpeak_guess;
+  HinfNormResult nr;
+  try {
+    nr = hinf_norm(a.closed_loop, no);
+  } catch (const std::runtime_error& e) {
+    a.reason = std::string("closed-loop norm not computable: ") + e.what();
+    a.feasible = false;
+    return;
+  }
+  if (norm_evals) ++*norm_evals;
+  a.closed_loop_norm = nr.norm;
+  a.peak_frequency = nr.peak_frequency;
+  // AB13DD returns an attained gain g with true norm <= g (1 + 2 tol).
+  if (!(nr.norm * (1.0 + 2.0 * o.norm_tolerance) <= gamma * (1.0 + o.norm_slack))) {
+    a.reason = "closed-loop norm " + fmt_g(nr.norm) + " exceeds gamma " + fmt_g(gamma);
+    a.feasible = false;
+    return;
+  }
+  a.norm_verified = true;
+}
+
+// One gamma: SB10FD, then (i) and, when check_norm, (ii). Rejections are returned;
+// SB10FD's assumption codes are user errors.
 HinfAttempt attempt(const StateSpace& p, const StateSpace& p_scaled, int nmeas, int ncon, double gamma,
-                    const HinfOptions& o, int* norm_evals, double fpeak_guess = -1.0) {
+                    const HinfOptions& o, int* norm_evals, double fpeak_guess, bool check_norm) {
   HinfAttempt a;
   a.gamma = gamma;
   const auto s = slicot::sb10fd(p_scaled, nmeas, ncon, gamma, 0.0);
@@ -118,25 +145,8 @@ HinfAttempt attempt(const StateSpace& p, const StateSpace& p_scaled, int nmeas, 
     a.reason = "closed loop not stable (max Re(pole) = " + fmt_g(a.closed_loop_abscissa) + ")";
     return a;
   }
-  HinfNormOptions no;
-  no.tolerance = o.norm_tolerance;
-  no.peak_frequency_guess = fpeak_guess;
-  HinfNormResult nr;
-  try {
-    nr = hinf_norm(a.closed_loop, no);
-  } catch (const std::runtime_error& e) {
-    a.reason = std::string("closed-loop norm not computable: ") + e.what();
-    return a;
-  }
-  if (norm_evals) ++*norm_evals;
-  a.closed_loop_norm = nr.norm;
-  a.peak_frequency = nr.peak_frequency;
-  // AB13DD returns an attained gain g with true norm <= g (1 + 2 tol).
-  if (!(nr.norm * (1.0 + 2.0 * o.norm_tolerance) <= gamma * (1.0 + o.norm_slack))) {
-    a.reason = "closed-loop norm " + fmt_g(nr.norm) + " exceeds gamma " + fmt_g(gamma);
-    return a;
-  }
   a.feasible = true;
+  if (check_norm) verify_norm(a, o, norm_evals, fpeak_guess);
   return a;
 }
 
@@ -190,7 +200,7 @@ HinfAttempt hinf_controller(const StateSpace& p, int nmeas, int ncon, double gam
     check_hinf_assumptions(p, nmeas, ncon, o);
   else
     check_sizes(p, nmeas, ncon);
-  return attempt(p, scaled_plant(p, o), nmeas, ncon, gamma, o, nullptr);
+  return attempt(p, scaled_plant(p, o), nmeas, ncon, gamma, o, nullptr, -1.0, true);
 }
 
 HinfResult hinf_synthesis(const StateSpace& p, int nmeas, int ncon, const HinfOptions& o) {
@@ -204,46 +214,67 @@ HinfResult hinf_synthesis(const StateSpace& p, int nmeas, int ncon, const HinfOp
   HinfResult r;
   HinfAttempt best;
   int calls = 0;
-  auto run = [&](double gamma) {
+  HinfAttempt verified;  // the best controller that passed BOTH checks
+  double verified_hi = 0.0;
+  auto guess = [&] { return verified.controller.inputs() ? verified.peak_frequency : -1.0; };
+  auto run = [&](double gamma, bool check_norm) {
     ++calls;
-    return attempt(p, ps, nmeas, ncon, gamma, o, &r.norm_evaluations, best.controller.inputs() ? best.peak_frequency : -1.0);
+    return attempt(p, ps, nmeas, ncon, gamma, o, &r.norm_evaluations, guess(), check_norm);
   };
   double lo = 0.0, hi = 0.0;
   // Upper end: a verified controller.
   const double g0 = o.gamma_initial > 0.0 ? std::min(o.gamma_initial, o.gamma_max) : o.gamma_max;
-  HinfAttempt a = run(g0);
+  HinfAttempt a = run(g0, true);
   if (!a.feasible && g0 < o.gamma_max) {
     lo = g0;
-    a = run(o.gamma_max);
+    a = run(o.gamma_max, true);
   }
   if (!a.feasible)
     throw InputError("hinf_synthesis: no stabilising controller for any gamma <= gamma_max = " + fmt_g(o.gamma_max) +
                      " (" + a.reason + ")");
   auto accept = [&](HinfAttempt&& t) {
-    hi = o.use_norm_bound ? std::min(t.gamma, std::max(t.closed_loop_norm, 0.0)) : t.gamma;
+    hi = o.use_norm_bound && t.norm_verified ? std::min(t.gamma, std::max(t.closed_loop_norm, 0.0)) : t.gamma;
     best = std::move(t);
+    if (best.norm_verified) {
+      verified = best;
+      verified_hi = hi;
+    }
   };
   accept(std::move(a));
-  // Lower end: step down by a factor of 4 until a gamma is rejected.
-  while (lo <= 0.0 && calls < o.max_iterations) {
-    if (hi <= std::numeric_limits<double>::min()) break;  // the optimum is 0
-    const double g = hi / 4.0;
-    HinfAttempt t = run(g);
-    if (t.feasible)
-      accept(std::move(t));
-    else
-      lo = g;
-  }
-  // Geometric bisection on (lo, hi].
-  while (lo > 0.0 && hi / lo - 1.0 > o.gamma_tolerance && calls < o.max_iterations) {
-    const double g = std::sqrt(lo * hi);
-    HinfAttempt t = run(g);
-    if (t.feasible) {
-      accept(std::move(t));
-      if (hi <= lo) lo = hi / (1.0 + 4.0 * o.gamma_tolerance);  // lo was a numerical false negative
-    } else {
-      lo = g;
+  const bool each = !o.defer_norm_check;
+  for (int round = 0; round < 8; ++round) {
+    // Lower end: step down by a factor of 4 until a gamma is rejected.
+    while (lo <= 0.0 && calls < o.max_iterations) {
+      if (hi <= std::numeric_limits<double>::min()) break;  // the optimum is 0
+      const double g = hi / 4.0;
+      HinfAttempt t = run(g, each);
+      if (t.feasible)
+        accept(std::move(t));
+      else
+        lo = g;
     }
+    // Geometric bisection on (lo, hi].
+    while (lo > 0.0 && hi / lo - 1.0 > o.gamma_tolerance && calls < o.max_iterations) {
+      const double g = std::sqrt(lo * hi);
+      HinfAttempt t = run(g, each);
+      if (t.feasible) {
+        accept(std::move(t));
+        if (hi <= lo) lo = hi / (1.0 + 4.0 * o.gamma_tolerance);  // lo was a numerical false negative
+      } else {
+        lo = g;
+      }
+    }
+    if (best.norm_verified) break;
+    // Deferred mode: verify the final candidate; on failure reject its gamma and
+    // resume from the last fully verified controller.
+    verify_norm(best, o, &r.norm_evaluations, guess());
+    if (best.feasible) {
+      accept(HinfAttempt(best));
+      break;
+    }
+    lo = std::max(lo, best.gamma);
+    best = verified;
+    hi = verified_hi;
   }
   r.controller = best.controller;
   r.gamma = hi;

@@ -69,12 +69,18 @@ struct HinfOptions {
   bool check_assumptions = true;   ///< run the assumption checks (InputError on violation)
   double rank_tolerance = 1.4901161193847656e-08;  ///< relative rank tolerance (sqrt(eps))
   bool use_norm_bound = true;      ///< lower gamma_hi to the achieved closed-loop norm
+  /// false (default): every accepted gamma passes (i) and (ii). true: intermediate
+  /// gammas of the search are accepted on (i) alone and only the final candidate is
+  /// checked with AB13DD; if it fails, its gamma is rejected and the search resumes
+  /// from the last fully verified controller. The result is verified either way.
+  bool defer_norm_check = false;
 };
 
 struct HinfAttempt {
   bool feasible = false;
   std::string reason;              ///< empty when feasible, else why gamma was rejected
   int sb10fd_info = 0;
+  bool norm_verified = false;      ///< (ii) was checked and passed
   double gamma = 0.0;
   StateSpace controller;
   StateSpace closed_loop;

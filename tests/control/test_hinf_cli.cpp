@@ -1,0 +1,184 @@
+// End-to-end tests of `hinflow synth`, `hinflow hinfnorm` and `hinflow reduce`: the
+// test writes input .mat files with io::MatWriter, runs the built executable
+// (HINFLOW_BINARY_DIR/hinflow) through std::system, parses its --json output and
+// checks the written controller/model against an independent computation.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "hinflow/control/hinf.hpp"
+#include "hinflow/control/interconnect.hpp"
+#include "hinflow/control/norms.hpp"
+#include "hinflow/io/h5.hpp"
+#include "hinflow/io/json.hpp"
+#include "hinflow/io/matfile.hpp"
+
+using namespace hinflow;
+using namespace hinflow::control;
+using Eigen::MatrixXd;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kExe = std::string(HINFLOW_BINARY_DIR) + "/hinflow";
+
+struct CliRun {
+  int status = -1;
+  std::string out, err;
+};
+CliRun run(const std::string& args, const fs::path& dir) {
+  const fs::path o = dir / "stdout.txt", e = dir / "stderr.txt";
+  const std::string cmd = kExe + " " + args + " > " + o.string() + " 2> " + e.string();
+  CliRun r;
+  const int s = std::system(cmd.c_str());
+  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  auto slurp = [](const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  };
+  r.out = slurp(o);
+  r.err = slurp(e);
+  return r;
+}
+
+fs::path workdir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hinflow_synth_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+void write_model(const fs::path& p, const StateSpace& g, int nmeas = -1, int ncon = -1, bool omit_c = false) {
+  io::MatWriter w(p.string());
+  w.write("A", g.A);
+  w.write("B", g.B);
+  if (!omit_c) w.write("C", g.C);
+  w.write("D", g.D);
+  if (nmeas >= 0) w.write("nmeas", double(nmeas));
+  if (ncon >= 0) w.write("ncon", double(ncon));
+  w.commit();
+}
+
+MatrixXd rows(std::initializer_list<std::initializer_list<double>> v) {
+  MatrixXd m(v.size(), v.begin()->size());
+  int i = 0;
+  for (const auto& r : v) {
+    int j = 0;
+    for (double x : r) m(i, j++) = x;
+    ++i;
+  }
+  return m;
+}
+
+StateSpace mit_plant() {
+  const StateSpace g(rows({{0, 1, 0}, {0, 0, 1}, {-40.0, -404.0, -40.1}}), rows({{0}, {0}, {1}}),
+                     rows({{8000.0, 0, 0}}), rows({{0}}));
+  const StateSpace ws(rows({{-1e-3}}), rows({{1}}), rows({{10.0 - 1e-3 / 1.5}}), rows({{1.0 / 1.5}}));
+  return mixed_sensitivity_plant(g, ws, StateSpace::gain(rows({{0.1}})), StateSpace{});
+}
+}  // namespace
+
+TEST(Cli, SynthWritesVerifiedController) {
+  if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
+  const fs::path d = workdir("synth");
+  const StateSpace p = mit_plant();
+  write_model(d / "P.mat", p, 1, 1);  // nmeas/ncon read from the file
+  const CliRun r = run("synth --plant " + (d / "P.mat").string() + " --out " + (d / "K.mat").string() + " --json", d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = io::Json::parse(r.out);
+  EXPECT_NEAR(j["gamma"].get<double>(), 0.923430, 1e-3);
+  EXPECT_TRUE(j["closed_loop_stable"].get<bool>());
+  EXPECT_EQ(j["order"].get<int>(), 4);
+  ASSERT_TRUE(fs::exists(d / "K.mat"));
+  ASSERT_TRUE(fs::exists(d / "K.h5"));
+  // Independent check of the written controller: close the loop and compute the norm.
+  const StateSpace k = read_statespace_mat((d / "K.mat").string());
+  const StateSpace cl = lft(p, k, 1, 1);
+  EXPECT_TRUE(is_stable(cl));
+  EXPECT_LE(linf_norm_bisection(cl, 1e-9).norm, j["gamma"].get<double>() * (1 + 1e-6));
+  io::H5Reader h((d / "K.h5").string());
+  EXPECT_EQ(h.read_matrix("A").rows(), 4);
+  EXPECT_FALSE(h.attr_string("/", "git_revision").empty());
+  io::MatReader m((d / "K.mat").string());
+  EXPECT_TRUE(m.has("gamma"));
+  fs::remove_all(d);
+}
+
+TEST(Cli, HinfnormAndReduce) {
+  if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
+  const fs::path d = workdir("norm");
+  std::mt19937_64 rng(99);
+  std::printf("[seed] HinfnormAndReduce: 99\n");
+  std::normal_distribution<double> N(0.0, 1.0);
+  const int n = 10;
+  MatrixXd A(n, n), B(n, 2), C(2, n), D(2, 2);
+  for (auto* m : {&A, &B, &C, &D})
+    for (int i = 0; i < m->size(); ++i) m->data()[i] = N(rng);
+  A /= std::sqrt(double(n));
+  A.diagonal().array() -= 2.0;
+  const StateSpace g(A, B, C, D);
+  write_model(d / "G.mat", g);
+  CliRun r = run("hinfnorm --model " + (d / "G.mat").string() + " --json", d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = io::Json::parse(r.out);
+  const double ref = linf_norm_bisection(g, 1e-10).norm;
+  EXPECT_NEAR(j["hinf_norm"].get<double>(), ref, 1e-8 * ref);
+  EXPECT_TRUE(j.contains("peak_frequency"));
+
+  for (const std::string method : {"hankel", "balanced"}) {
+    r = run("reduce --model " + (d / "G.mat").string() + " --order 4 --method " + method + " --out " +
+                (d / ("Gr_" + method + ".mat")).string() + " --json",
+            d);
+    ASSERT_EQ(r.status, 0) << r.err;
+    j = io::Json::parse(r.out);
+    EXPECT_EQ(j["order"].get<int>(), 4);
+    const StateSpace gr = read_statespace_mat((d / ("Gr_" + method + ".mat")).string());
+    ASSERT_TRUE(fs::exists(d / ("Gr_" + method + ".h5")));
+    StateSpace neg = gr;
+    neg.C = -neg.C;
+    neg.D = -neg.D;
+    const double err = linf_norm_bisection(parallel(g, neg), 1e-9).norm;
+    EXPECT_LE(err, j["error_bound"].get<double>() * (1 + 1e-7)) << method;
+    EXPECT_GE(err, j["error_lower_bound"].get<double>() * (1 - 1e-7)) << method;
+  }
+  fs::remove_all(d);
+}
+
+TEST(Cli, BadInputsExitTwoWithOneLine) {
+  if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
+  const fs::path d = workdir("bad");
+  write_model(d / "noC.mat", mit_plant(), 1, 1, /*omit_c=*/true);
+  for (const std::string args : {"synth --plant " + (d / "noC.mat").string() + " --out " + (d / "K.mat").string(),
+                                 "hinfnorm --model " + (d / "noC.mat").string(),
+                                 "reduce --model " + (d / "noC.mat").string() + " --order 2 --out " +
+                                     (d / "R.mat").string()}) {
+    const CliRun r = run(args, d);
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_NE(r.err.find("C"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  // nmeas missing from both the command line and the file.
+  write_model(d / "P.mat", mit_plant());
+  CliRun r = run("synth --plant " + (d / "P.mat").string() + " --out " + (d / "K.mat").string(), d);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("nmeas"), std::string::npos) << r.err;
+  // A plant violating an assumption: D12 = 0 (drop the control weight).
+  StateSpace p = mit_plant();
+  p.D.setZero();
+  p.D(2, 0) = 1.0;  // keep D21 = 1
+  write_model(d / "Pbad.mat", p, 1, 1);
+  r = run("synth --plant " + (d / "Pbad.mat").string() + " --out " + (d / "K.mat").string(), d);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("D12"), std::string::npos) << r.err;
+  fs::remove_all(d);
+}
