@@ -1,0 +1,66 @@
+#!/usr/bin/python3
+"""Figures from `hinflow simulate` output (paper Figs. 12-17), made from the stored HDF5 data.
+
+Usage: /usr/bin/python3 src/hinflow/report/plots/plot_cfd.py OUTDIR [--compare OTHER_OUTDIR]
+Writes OUTDIR/wall_shear.png (lower-wall shear perturbation and transpiration along x at the
+stored times; transpiration scaled by Re/24 as in Figs. 15 and 17) and OUTDIR/sensors.png
+(shear at the sensors against time, Figs. 13 and 16). With --compare, the other run's wall
+shear is drawn dashed (e.g. the uncontrolled run).
+"""
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main(argv):
+    if len(argv) < 2:
+        print(__doc__)
+        return 1
+    out = argv[1]
+    other = argv[argv.index("--compare") + 1] if "--compare" in argv else None
+    f = h5py.File(out + "/simulation.h5", "r")
+    L = float(f.attrs["physical_length"])
+    re = float(f.attrs["re"])
+    x = f["wall/x"][()]
+    keep = x < L
+    rev = f.attrs.get("git_revision", "")
+    rev = rev.decode() if isinstance(rev, bytes) else rev
+    if "wall/shear" in f and f["wall/t"].shape[0] > 0:
+        tw, sh, vw = f["wall/t"][()], f["wall/shear"][()], f["wall/v"][()]
+        fig, ax = plt.subplots(figsize=(10, 4))
+        i = len(tw) - 1
+        ax.plot(x[keep], sh[i, keep], "k-", lw=0.8, label=f"shear perturbation, t = {tw[i]:g}")
+        ax.plot(x[keep], vw[i, keep] * re / 24, "r-", lw=0.8, label="transpiration x Re/24")
+        if other:
+            g = h5py.File(other + "/simulation.h5", "r")
+            if g["wall/t"].shape[0] > 0:
+                ax.plot(g["wall/x"][()][keep], g["wall/shear"][()][-1, keep], "k--", lw=0.6, label="compare run")
+        for xs in f["sensors/x"][()]:
+            ax.axvline(xs, color="0.8", lw=0.5)
+        ax.set_xlabel("x")
+        ax.set_ylabel("lower wall")
+        ax.legend(fontsize=8)
+        ax.set_title(f"hinflow simulate {out} ({rev})", fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out + "/wall_shear.png", dpi=130)
+    t, y = f["series/t"][()], f["series/sensor_shear"][()] if "series/sensor_shear" in f else None
+    if y is not None and y.size:
+        fig, ax = plt.subplots(figsize=(10, 4))
+        xs = f["sensors/x"][()]
+        for s in range(y.shape[1]):
+            ax.plot(t, y[:, s], lw=0.6, label=f"sensor at x = {xs[s]:.2f}")
+        ax.set_xlabel("t")
+        ax.set_ylabel("wall shear perturbation")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out + "/sensors.png", dpi=130)
+    print("figures written to", out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
