@@ -158,7 +158,7 @@ TEST(Cli, BadInputsExitTwoWithOneLine) {
   if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
   const fs::path d = workdir("bad");
   write_model(d / "noC.mat", mit_plant(), 1, 1, /*omit_c=*/true);
-  for (const std::string args : {"synth --plant " + (d / "noC.mat").string() + " --out " + (d / "K.mat").string(),
+  for (const std::string& args : {"synth --plant " + (d / "noC.mat").string() + " --out " + (d / "K.mat").string(),
                                  "hinfnorm --model " + (d / "noC.mat").string(),
                                  "reduce --model " + (d / "noC.mat").string() + " --order 2 --out " +
                                      (d / "R.mat").string()}) {
