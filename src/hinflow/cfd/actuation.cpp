@@ -118,7 +118,19 @@ Eigen::VectorXd proportional_wall(const ChannelDns& dns, const ProportionalLaw& 
   Eigen::VectorXd vw = Eigen::VectorXd::Zero(n), g = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i) {
     const double x = dns.x()(i);
-    if (x >= law.x_start && x <= law.x_end) vw(i) = -law.k * tau(i);  // eq. (33)
+    if (x < law.x_start || x > law.x_end) continue;
+    double w = 1.0;
+    if (law.taper > 0) w = ramp((x - law.x_start) / law.taper) * ramp((law.x_end - x) / law.taper);
+    vw(i) = -law.k * w * tau(i);  // eq. (33), tapered
+  }
+  if (law.zero_mass_flux) {
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < n; ++i) {
+      const double x = dns.x()(i);
+      if (x < law.x_start || x > law.x_end) continue;
+      w(i) = law.taper > 0 ? ramp((x - law.x_start) / law.taper) * ramp((law.x_end - x) / law.taper) : 1.0;
+    }
+    if (w.sum() > 0) vw -= (vw.sum() / w.sum()) * w;
   }
   for (int i = 1; i < n; ++i) g(i) = g(i - 1) - 0.5 * dx * (vw(i - 1) + vw(i));  // v = -psi_x
   close_in_fringe(dns, g);

@@ -83,9 +83,17 @@ class DiscreteLoop {
 struct ProportionalLaw {  // eq. (33)
   double k = 0.005;       ///< v_w = -k tau
   double x_start = 0, x_end = 8.0 * 3.14159265358979323846;
+  /// Length of a smooth (C-infinity) taper of the gain at both ends of [x_start, x_end].
+  /// With a sharp cut-off the wall shear is singular at the window ends (a jump of v_w) and
+  /// the implicit loop blows up there at the first step; 0 = sharp (paper's eq. (33) as written).
+  double taper = 3.14159265358979323846 / 2;
+  /// Remove the net mass flux of v_w over the window (subtract w(x) * mean). The paper's law
+  /// has a net flux; with it, the sudden flux change seen by the whole downstream channel
+  /// makes the implicit loop ill-conditioned here (divergence at the first steps for k < 0).
+  bool zero_mass_flux = false;
 };
 
-/// g(x_i) = -int_0^x v_w dx with v_w = -k tau on [x_start, x_end] (trapezoidal rule), closed in the fringe.
+/// g(x_i) = -int_0^x v_w dx with v_w = -k w(x) tau on [x_start, x_end] (w: taper) (trapezoidal rule), closed in the fringe.
 Eigen::VectorXd proportional_wall(const ChannelDns& dns, const ProportionalLaw& law, const Eigen::VectorXd& tau);
 
 }  // namespace hinflow::cfd

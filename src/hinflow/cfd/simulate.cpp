@@ -138,6 +138,9 @@ SimulationConfig read_simulation_config(io::Config& c) {
     s.proportional.k = c.get("cfd.control.k", 0.005);
     s.proportional.x_start = c.get("cfd.control.x_start", 9 * kPi);
     s.proportional.x_end = c.get("cfd.control.x_end", 17 * kPi);
+    s.proportional.taper = c.get("cfd.control.taper", kPi / 2);
+    s.proportional.zero_mass_flux = c.get("cfd.control.zero_mass_flux", false);
+    if (s.proportional.taper < 0) io::Config::invalid("cfd.control.taper", "must be >= 0");
   }
   s.series_every = c.get("cfd.output.series_every", 10);
   if (s.series_every < 1) io::Config::invalid("cfd.output.series_every", "must be >= 1");

@@ -101,6 +101,7 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
   nh_prev_ = psih_;
   g_ = Eigen::VectorXd::Zero(nx_);
   gh_ = Eigen::VectorXcd::Zero(nk_);
+  set_inflow({});
 }
 
 // Solution operator of [lambda L_k - nu L_k^2 + ik (U L_k + 2)] psi = r (interior rows), psi(1) = b_0,
@@ -133,6 +134,24 @@ void ChannelDns::build_operators(double lambda, std::vector<Eigen::MatrixXcd>& s
     rhs.topRows(n).setIdentity();
     Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
     s[m] = lu.solve(rhs).topRows(n);
+  }
+}
+
+void ChannelDns::set_inflow(std::vector<InflowMode> modes) {
+  inflow_ = std::move(modes);
+  fringe_idx_.clear();
+  fringe_zeta_.clear();
+  for (int i = 0; i < nx_; ++i)
+    if (lam_(i) > 0) fringe_idx_.push_back(i);
+  for (const auto& md : inflow_) {
+    require(md.phi.size() == ny_ && md.phi2.size() == ny_, "cfd: inflow mode sampled on the wrong grid");
+    Eigen::MatrixXcd f(fringe_idx_.size(), ny_);
+    for (std::size_t q = 0; q < fringe_idx_.size(); ++q) {
+      const double xr = x_(fringe_idx_[q]) - lx_;  // upstream of the inlet x = 0 (= Lx)
+      const cdouble e = md.amplitude * std::exp(cdouble(0, 1) * md.alpha * xr);
+      for (int j = 0; j < ny_; ++j) f(long(q), j) = e * (md.phi2(j) - md.alpha * md.alpha * md.phi(j));
+    }
+    fringe_zeta_.push_back(std::move(f));
   }
 }
 
@@ -178,22 +197,21 @@ void ChannelDns::nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const 
   fft_inverse(zxh, zx);
   Eigen::MatrixXd zy = z * d1t_;
   Eigen::MatrixXd nl(nx_, ny_);
-  const bool fringe = opt_.fringe.enabled;
 #pragma omp parallel for schedule(static)
-  for (int j = 0; j < ny_; ++j) {
-    for (int i = 0; i < nx_; ++i) {
-      double val = -u(i, j) * zx(i, j) - v(i, j) * zy(i, j);  // base-flow terms are implicit
-      if (fringe && lam_(i) > 0) {
+  for (int j = 0; j < ny_; ++j)
+    for (int i = 0; i < nx_; ++i) nl(i, j) = -u(i, j) * zx(i, j) - v(i, j) * zy(i, j);  // base-flow terms are implicit
+  if (opt_.fringe.enabled) {
+    // fringe forcing lambda (zeta_in - zeta), zeta_in = Re sum_modes F e^{-i omega t}
+    std::vector<cdouble> rot;
+    for (const auto& md : inflow_) rot.push_back(std::exp(cdouble(0, -md.omega * t_)));
+#pragma omp parallel for schedule(static)
+    for (int j = 0; j < ny_; ++j)
+      for (std::size_t q = 0; q < fringe_idx_.size(); ++q) {
+        const int i = fringe_idx_[q];
         double target = 0;
-        const double xr = x_(i) - lx_;  // upstream of the inlet x = 0 (= Lx)
-        for (const auto& md : inflow_) {
-          const cdouble zi = md.phi2(j) - md.alpha * md.alpha * md.phi(j);
-          target += std::real(md.amplitude * zi * std::exp(cdouble(0, 1) * (md.alpha * xr - md.omega * t_)));
-        }
-        val += lam_(i) * (target - z(i, j));
+        for (std::size_t md = 0; md < fringe_zeta_.size(); ++md) target += std::real(fringe_zeta_[md](long(q), j) * rot[md]);
+        nl(i, j) += lam_(i) * (target - z(i, j));
       }
-      nl(i, j) = val;
-    }
   }
   fft_forward(nl, nh);
 }

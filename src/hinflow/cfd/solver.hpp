@@ -109,7 +109,7 @@ class ChannelDns {
   long step_count() const { return step_; }
 
   /// Inlet disturbances imposed by the fringe (ignored when the fringe is off).
-  void set_inflow(std::vector<InflowMode> modes) { inflow_ = std::move(modes); }
+  void set_inflow(std::vector<InflowMode> modes);
 
   /// Sets psi' (Nx x Ny, physical, column j = y_j) at time t; restarts the time stepping (SBDF1 next).
   void set_state(const Eigen::MatrixXd& psi, double t);
@@ -183,6 +183,8 @@ class ChannelDns {
   Eigen::VectorXd g_;
   Eigen::VectorXcd gh_;
   std::vector<InflowMode> inflow_;
+  std::vector<int> fringe_idx_;                 // grid points with lambda > 0
+  std::vector<Eigen::MatrixXcd> fringe_zeta_;   // per mode: a (phi'' - alpha^2 phi) e^{i alpha (x - Lx)} there
 };
 
 }  // namespace hinflow::cfd
