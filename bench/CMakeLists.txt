@@ -3,5 +3,5 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cp
 foreach(src IN LISTS bench_sources)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE hinflow::cfd hinflow::control hinflow::channel hinflow::stability)
+  target_link_libraries(${name} PRIVATE hinflow::cfd hinflow::design hinflow::control hinflow::channel hinflow::stability)
 endforeach()

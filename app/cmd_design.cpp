@@ -1,0 +1,47 @@
+// hinflow design CONFIG.toml --out DIR: the robust H-infinity design of Sections II-B to III-B.
+#include <filesystem>
+
+#include "command.hpp"
+#include "hinflow/channel/freqresp.hpp"
+#include "hinflow/design/design.hpp"
+#include "hinflow/report/report.hpp"
+
+namespace hinflow::app {
+namespace {
+struct Args {
+  std::string config, out;
+  std::vector<std::string> sets;
+  bool json = false, no_figures = false;
+};
+Register reg("design", "robust H-infinity design from the channel's frequency data (Figs. 6-11)", [](CLI::App& sub) {
+  auto a = std::make_shared<Args>();
+  sub.add_option("config", a->config, "TOML configuration ([channel], [freqresp], [design]; see examples/paper.toml)");
+  sub.add_option("--set", a->sets, "override a configuration key")->type_name("KEY=VALUE");
+  sub.add_option("--out", a->out, "output folder")->required();
+  sub.add_flag("--json", a->json, "print design.json to stdout");
+  sub.add_flag("--no-figures", a->no_figures, "skip the figures");
+  return [a]() {
+    io::Config cfg = load_config(a->config, a->sets);
+    auto chan = channel::read_model_parameters(cfg);
+    auto job = channel::read_freqresp_job(cfg);
+    auto p = design::read_design_parameters(cfg);
+    cfg.check_unknown({"channel", "freqresp", "design"}, known_sections());
+    auto r = design::run_design(chan, p, job.omega, !a->json);
+    design::write_design(a->out, r, cfg.resolved_toml());
+    if (!a->no_figures) {
+      namespace fs = std::filesystem;
+      report::run_plot("plot_design.py", {(fs::path(a->out) / "design_data.h5").string(),
+                                          (fs::path(a->out) / "closedloop.h5").string(),
+                                          (fs::path(a->out) / "design.json").string(), a->out});
+    }
+    if (a->json) print_json(r.report);
+    else
+      std::printf("gamma = %.6g (closed loop %s), plant order %d, controller order %d; wrote %s\n",
+                  r.report["synthesis"]["gamma"].get<double>(),
+                  r.report["synthesis"]["closed_loop_stable"].get<bool>() ? "stable" : "UNSTABLE", r.plant.states(),
+                  r.controller.states(), a->out.c_str());
+    return 0;
+  };
+});
+}  // namespace
+}  // namespace hinflow::app
