@@ -63,9 +63,15 @@ TEST(Hinf, MitMixedSensitivityKnownAnswer) {
   EXPECT_NEAR(r.gamma, 0.923430, 1e-3);
   EXPECT_TRUE(r.closed_loop_stable);
   EXPECT_LE(r.closed_loop_norm, r.gamma * (1 + 1e-6));
-  // Independent closed loop: rebuild F_l(P, K) and evaluate with the Eigen bisection.
+  // Independent closed loop: rebuild F_l(P, K) and evaluate with the Eigen
+  // Hamiltonian iteration (attained gains). Near the optimum the central controller
+  // has a pole near -4e6 next to the weight pole at -1e-3; AB13DD's value is then
+  // accurate only to ~1e-5 (it over-estimates: its peak at w = 0 is not attained by
+  // sigma_max(G(0))), so the two are compared at 1e-4; the bound itself is exact.
   const auto b = linf_norm_bisection(lft(p, r.controller, 1, 1), 1e-9);
-  EXPECT_NEAR(b.norm, r.closed_loop_norm, 1e-6 * r.closed_loop_norm);
+  std::printf("  independent closed-loop norm %.8f (AB13DD %.8f)\n", b.norm, r.closed_loop_norm);
+  EXPECT_LE(b.norm, r.gamma * (1 + 1e-6));
+  EXPECT_NEAR(b.norm, r.closed_loop_norm, 1e-4 * r.closed_loop_norm);
 }
 
 // SLICOT SB10FD example (SLICOT Library documentation of SB10FD, example program data;

@@ -242,16 +242,32 @@ HinfResult hinf_synthesis(const StateSpace& p, int nmeas, int ncon, const HinfOp
   };
   accept(std::move(a));
   const bool each = !o.defer_norm_check;
+  // A controller that failed only (ii) still gives a stable closed loop of norm N:
+  // it is a verified design at the level N (1 + 2 norm_tolerance) > its gamma. Keep it
+  // when that improves the upper end (the rejected gamma raises the lower end).
+  auto salvage = [&](HinfAttempt& t) {
+    const double level = t.closed_loop_norm * (1.0 + 2.0 * o.norm_tolerance);
+    if (t.feasible || !(t.closed_loop_norm > 0.0) || !std::isfinite(level) || !(level < hi)) return false;
+    t.gamma = level;
+    t.feasible = true;
+    t.norm_verified = true;
+    t.reason.clear();
+    accept(std::move(t));
+    if (hi <= lo) lo = hi / (1.0 + 4.0 * o.gamma_tolerance);
+    return true;
+  };
   for (int round = 0; round < 8; ++round) {
     // Lower end: step down by a factor of 4 until a gamma is rejected.
     while (lo <= 0.0 && calls < o.max_iterations) {
       if (hi <= std::numeric_limits<double>::min()) break;  // the optimum is 0
       const double g = hi / 4.0;
       HinfAttempt t = run(g, each);
-      if (t.feasible)
+      if (t.feasible) {
         accept(std::move(t));
-      else
+      } else {
         lo = g;
+        salvage(t);
+      }
     }
     // Geometric bisection on (lo, hi].
     while (lo > 0.0 && hi / lo - 1.0 > o.gamma_tolerance && calls < o.max_iterations) {
@@ -262,6 +278,7 @@ HinfResult hinf_synthesis(const StateSpace& p, int nmeas, int ncon, const HinfOp
         if (hi <= lo) lo = hi / (1.0 + 4.0 * o.gamma_tolerance);  // lo was a numerical false negative
       } else {
         lo = g;
+        salvage(t);
       }
     }
     if (best.norm_verified) break;
@@ -273,8 +290,10 @@ HinfResult hinf_synthesis(const StateSpace& p, int nmeas, int ncon, const HinfOp
       break;
     }
     lo = std::max(lo, best.gamma);
+    HinfAttempt failed = std::move(best);
     best = verified;
     hi = verified_hi;
+    salvage(failed);
   }
   r.controller = best.controller;
   r.gamma = hi;

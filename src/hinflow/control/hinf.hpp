@@ -37,7 +37,10 @@
 //             unscaled plant. The gamma search is a bracketed geometric bisection:
 //             every verified gamma lowers the upper end to the achieved closed-loop
 //             norm (the controller found at gamma attains ||T_zw|| <= gamma, often much
-//             less), every rejected gamma raises the lower end; it stops when
+//             less), every rejected gamma raises the lower end (and a controller
+//             rejected only by (ii) — stable loop, norm N > gamma — is kept as a
+//             verified design at the level N(1 + 2 norm_tolerance) when that lowers
+//             the upper end); it stops when
 //             gamma_hi / gamma_lo - 1 <= gamma_tolerance. All loops are bounded by
 //             options.max_iterations.
 //   References Glover & Doyle, Systems & Control Letters 11 (1988) 167-172; SLICOT
