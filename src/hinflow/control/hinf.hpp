@@ -76,6 +76,9 @@ struct HinfOptions {
   /// gammas of the search are accepted on (i) alone and only the final candidate is
   /// checked with AB13DD; if it fails, its gamma is rejected and the search resumes
   /// from the last fully verified controller. The result is verified either way.
+  /// Not recommended: near the optimum SB10FD often returns STABLE loops whose norm is
+  /// far above gamma, so deferred checks fail and restart (bench_synth, order 142:
+  /// 54 SB10FD calls deferred vs 15 strict).
   bool defer_norm_check = false;
 };
 
