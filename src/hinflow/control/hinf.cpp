@@ -206,6 +206,7 @@ HinfAttempt hinf_controller(const StateSpace& p, int nmeas, int ncon, double gam
 HinfResult hinf_synthesis(const StateSpace& p, int nmeas, int ncon, const HinfOptions& o) {
   require(o.gamma_tolerance > 0.0 && o.gamma_tolerance < 1.0, "hinf_synthesis: gamma_tolerance must lie in (0, 1)");
   require(o.gamma_max > 0.0 && std::isfinite(o.gamma_max), "hinf_synthesis: gamma_max must be positive and finite");
+  require(o.probe_fraction > 0.05 && o.probe_fraction < 0.95, "hinf_synthesis: probe_fraction must lie in (0.05, 0.95)");
   if (o.check_assumptions)
     check_hinf_assumptions(p, nmeas, ncon, o);
   else
@@ -271,7 +272,7 @@ HinfResult hinf_synthesis(const StateSpace& p, int nmeas, int ncon, const HinfOp
     }
     // Geometric bisection on (lo, hi].
     while (lo > 0.0 && hi / lo - 1.0 > o.gamma_tolerance && calls < o.max_iterations) {
-      const double g = std::sqrt(lo * hi);
+      const double g = lo * std::pow(hi / lo, o.probe_fraction);
       HinfAttempt t = run(g, each);
       if (t.feasible) {
         accept(std::move(t));

@@ -40,7 +40,7 @@
 //             less), every rejected gamma raises the lower end (and a controller
 //             rejected only by (ii) — stable loop, norm N > gamma — is kept as a
 //             verified design at the level N(1 + 2 norm_tolerance) when that lowers
-//             the upper end); it stops when
+//             the upper end). Probes sit at lo (hi/lo)^probe_fraction; it stops when
 //             gamma_hi / gamma_lo - 1 <= gamma_tolerance. All loops are bounded by
 //             options.max_iterations.
 //   References Glover & Doyle, Systems & Control Letters 11 (1988) 167-172; SLICOT
@@ -72,6 +72,10 @@ struct HinfOptions {
   bool check_assumptions = true;   ///< run the assumption checks (InputError on violation)
   double rank_tolerance = 1.4901161193847656e-08;  ///< relative rank tolerance (sqrt(eps))
   bool use_norm_bound = true;      ///< lower gamma_hi to the achieved closed-loop norm
+  /// Next probe at lo * (hi/lo)^probe_fraction (0.5: geometric bisection). A rejected
+  /// gamma costs one SB10FD call, an accepted one SB10FD + poles + AB13DD (about 4x
+  /// more at order 142), so probing nearer the lower end lowers the expected cost.
+  double probe_fraction = 0.35;
   /// false (default): every accepted gamma passes (i) and (ii). true: intermediate
   /// gammas of the search are accepted on (i) alone and only the final candidate is
   /// checked with AB13DD; if it fails, its gamma is rejected and the search resumes
