@@ -143,6 +143,7 @@ ReportResult make_report(const std::string& dir_in) {
     any = true;
     md << "## Nonlinear simulation `" << e.path().filename().string() << "`\n\n";
     if (fs::exists(e.path() / "summary.json")) md << "```json\n" << read_json(e.path() / "summary.json").dump(2) << "\n```\n\n";
+    if (fs::exists(e.path() / "simulation.h5")) run_plot("plot_cfd.py", {e.path().string()});
     for (auto& f : fs::directory_iterator(e.path()))
       if (f.path().extension() == ".png") res.figures.push_back(f.path().string());
   }
