@@ -49,7 +49,8 @@ TEST(DesignWeights, PrintedFormulas) {
     EXPECT_NEAR(std::abs(W4.eval(s)(0, 0) - W4s) / std::abs(W4s), 0.0, 1e-12) << w;
     EXPECT_NEAR(std::abs(w2.eval(s)(0, 0) - w2s) / std::abs(w2s), 0.0, 1e-12) << w;
     const cd w3s = 5.12e5 / (W4s * W4s * W4s);
-    EXPECT_NEAR(std::abs(w3.eval(s)(0, 0) - w3s) / std::abs(w3s), 0.0, 1e-9) << w;
+    // 12 lightly damped states and a 1e8 gain range: evaluating C (sI - A)^{-1} B loses ~8 digits.
+    EXPECT_NEAR(std::abs(w3.eval(s)(0, 0) - w3s) / std::abs(w3s), 0.0, 1e-7) << w;
   }
   // band-pass / band-stop shapes of the text
   auto mag = [](const StateSpace& g, double w) { return std::abs(g.eval({0.0, w})(0, 0)); };
