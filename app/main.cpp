@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int rc = app.exit(e);  // prints help/version, or the usage error
+    return rc == 0 ? 0 : 1;
   }
   io::Progress::set_quiet(quiet);
   try {
