@@ -106,10 +106,10 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
 
 // Solution operator of [lambda L_k - nu L_k^2 + ik (U L_k + 2)] psi = r (interior rows), psi(1) = b_0,
 // psi(-1) = b_{Ny-1}, psi_y(+-1) = 0, via the coupled (psi, zeta) collocation system.
-void ChannelDns::build_operators(double lambda, std::vector<Eigen::MatrixXcd>& s) const {
+void ChannelDns::build_operators(double lambda, std::vector<ModeOperator>& s) const {
   const int n = ny_;
   const double nu = 1.0 / opt_.re;
-  s.assign(kmax_ + 1, Eigen::MatrixXcd());
+  s.assign(kmax_ + 1, ModeOperator());
 #pragma omp parallel for schedule(dynamic)
   for (int m = 0; m <= kmax_; ++m) {
     const double k = k_(m), k2 = k * k;
@@ -133,7 +133,23 @@ void ChannelDns::build_operators(double lambda, std::vector<Eigen::MatrixXcd>& s
     Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(2 * n, n);
     rhs.topRows(n).setIdentity();
     Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
-    s[m] = lu.solve(rhs).topRows(n);
+    const Eigen::MatrixXcd full = lu.solve(rhs).topRows(n);
+    const int h = n / 2, c = n % 2;
+    ModeOperator op;
+    op.even.resize(h + c, h + c);
+    op.odd.resize(h, h);
+    for (int j = 0; j < h; ++j) {
+      const Eigen::VectorXcd pe = full.col(j) + full.col(n - 1 - j), po = full.col(j) - full.col(n - 1 - j);
+      op.even.col(j).head(h) = pe.head(h);
+      op.odd.col(j) = po.head(h);
+      if (c) op.even(h, j) = pe(h);
+    }
+    if (c) {
+      op.even.col(h).head(h) = full.col(h).head(h);
+      op.even(h, h) = full(h, h);
+    }
+    op.wall = full.col(n - 1);
+    s[m] = std::move(op);
   }
 }
 
@@ -230,7 +246,20 @@ void ChannelDns::step() {
                   : zetah(m, j) / dt + nh(m, j);
     b(0) = 0.0;
     b(ny_ - 1) = gh_(m);
-    next.row(m).noalias() = ((bdf2 ? s2_[m] : s1_[m]) * b).transpose();
+    const ModeOperator& op = bdf2 ? s2_[m] : s1_[m];
+    const int h = ny_ / 2, c = ny_ % 2;
+    Eigen::VectorXcd be(h + c), bo(h);
+    for (int j = 0; j < h; ++j) {
+      be(j) = 0.5 * (b(j) + b(ny_ - 1 - j));
+      bo(j) = 0.5 * (b(j) - b(ny_ - 1 - j));
+    }
+    if (c) be(h) = b(h);
+    const Eigen::VectorXcd pe = op.even * be, po = op.odd * bo;
+    for (int j = 0; j < h; ++j) {
+      next(m, j) = pe(j) + po(j);
+      next(m, ny_ - 1 - j) = pe(j) - po(j);
+    }
+    if (c) next(m, h) = pe(h);
   }
   psih_ = std::move(next);
   last_bdf2_ = bdf2;
@@ -312,7 +341,7 @@ void ChannelDns::add_wall_correction(const Eigen::VectorXd& dg) {
   Eigen::MatrixXcd dh;
   fft_forward(Eigen::MatrixXd(dg), dh);
   const auto& s = last_bdf2_ ? s2_ : s1_;
-  for (int m = 0; m <= kmax_; ++m) psih_.row(m) += dh(m, 0) * s[m].col(ny_ - 1).transpose();
+  for (int m = 0; m <= kmax_; ++m) psih_.row(m) += dh(m, 0) * s[m].wall.transpose();
   g_ += dg;
   gh_ += dh.col(0);
 }
@@ -323,7 +352,7 @@ Eigen::VectorXd ChannelDns::wall_shear_response(const Eigen::VectorXd& dg, bool 
   fft_forward(Eigen::MatrixXd(dg), dh);
   const auto& s = bdf2 ? s2_ : s1_;
   Eigen::VectorXcd th = Eigen::VectorXcd::Zero(nk_);
-  for (int m = 0; m <= kmax_; ++m) th(m) = dh(m, 0) * (d2_.row(ny_ - 1).cast<cdouble>() * s[m].col(ny_ - 1))(0);
+  for (int m = 0; m <= kmax_; ++m) th(m) = dh(m, 0) * (d2_.row(ny_ - 1).cast<cdouble>() * s[m].wall)(0);
   if (xs.empty()) {
     Eigen::MatrixXd t;
     fft_inverse(th, t);

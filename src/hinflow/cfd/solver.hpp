@@ -165,7 +165,14 @@ class ChannelDns {
   void restore(const State& s);
 
  private:
-  void build_operators(double lambda, std::vector<Eigen::MatrixXcd>& s) const;
+  // Per-mode solution operator, split by y-parity (the operator commutes with y -> -y:
+  // U is even): even block (h + c) x (h + c), odd block h x h, h = Ny/2, c = Ny odd; plus the
+  // full column answering a unit lower-wall value (for the implicit wall feedback).
+  struct ModeOperator {
+    Eigen::MatrixXcd even, odd;
+    Eigen::VectorXcd wall;
+  };
+  void build_operators(double lambda, std::vector<ModeOperator>& s) const;
   void nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const;
   void fft_forward(const Eigen::MatrixXd& phys, Eigen::MatrixXcd& spec) const;
   void fft_inverse(const Eigen::MatrixXcd& spec, Eigen::MatrixXd& phys) const;
@@ -178,7 +185,7 @@ class ChannelDns {
   bool have_prev_ = false, last_bdf2_ = false;
   Eigen::VectorXd x_, y_, k_, lam_, ubase_;
   Eigen::MatrixXd d1_, d2_, d1t_, d2t_;
-  std::vector<Eigen::MatrixXcd> s2_, s1_;  // SBDF2 and SBDF1 solution operators per mode
+  std::vector<ModeOperator> s2_, s1_;  // SBDF2 and SBDF1 solution operators per mode
   Eigen::MatrixXcd psih_, zetah_prev_, nh_prev_;
   Eigen::VectorXd g_;
   Eigen::VectorXcd gh_;
