@@ -130,10 +130,13 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   if (!(p.shear_scale > 0)) io::Config::invalid("design.weights.shear_scale", "must be positive");
   p.performance_scale = cfg.get("design.weights.performance_scale", p.performance_scale);
   if (!(p.performance_scale > 0)) io::Config::invalid("design.weights.performance_scale", "must be positive");
+  p.w2_gain = cfg.get("design.weights.w2_gain", p.w2_gain);
+  if (!(p.w2_gain > 0)) io::Config::invalid("design.weights.w2_gain", "must be positive");
   p.w5 = cfg.get("design.weights.w5", p.w5);
   p.w6 = cfg.get("design.weights.w6", p.w6);
   if (!(p.w5 > 0)) io::Config::invalid("design.weights.w5", "must be positive (D21 full row rank)");
   if (!(p.w6 > 0)) io::Config::invalid("design.weights.w6", "must be positive (D21 full row rank)");
+  p.prime_factors = vec_or(cfg, "design.weights.prime_factors", p.prime_factors, 3);
   p.lmi_scalings = cfg.get("design.lmi_scalings", p.lmi_scalings);
   p.lmi_alpha = vec_or(cfg, "design.lmi_alpha", p.lmi_alpha, 3);
   p.lmi_epsilon = cfg.get("design.lmi_epsilon", p.lmi_epsilon);
@@ -273,7 +276,7 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   // ---- 3. coprime factors, validation, LMI scalings ----------------------------------------
   say("3/8 coprime factors, model validation (Theorem 1) and LMI scalings");
   auto cf = control::normalized_lcf(fit.model);
-  StateSpace w2 = weight_w2(), w3 = weight_w3(), W4 = weight_W4();
+  StateSpace w2 = weight_w2(p.w2_gain), w3 = weight_w3(), W4 = weight_W4();
   auto weights_of = [&](const std::vector<double>& q1, const std::vector<double>& q2, const std::vector<double>& q3) {
     std::vector<StateSpace> a, b2, b3;
     for (double q : q1) a.push_back(gain(MatrixXd::Constant(1, 1, q)));
@@ -296,12 +299,20 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   jval["paper_weights_consistent"] = val0.all_consistent;
   jval["paper_weights_worst_norm_ratio"] = val0.worst_norm_ratio;
   jval["paper_weights_worst_omega"] = val0.worst_index >= 0 ? omega[static_cast<std::size_t>(val0.worst_index)] : 0.0;
-  // W1' = max(1, r) Q1_paper: the smallest uniform enlargement of W1 that makes the model set
-  // (22) consistent with our data (Theorem 1) — the premise of the LMI step.
-  double w1_scale = val0.all_consistent ? 1.0 : val0.worst_norm_ratio * 1.001;
+  // The primed weights W' of the LMI step: the printed weights times prime_factors (see
+  // DesignParameters::prime_factors), then W1' = max(1, r) W1' — the smallest uniform
+  // enlargement of W1' that makes the model set (22) consistent with our data (Theorem 1),
+  // the premise of the LMI step.
+  for (double& q : q1) q *= p.prime_factors[0];
+  for (double& q : q2) q *= p.prime_factors[1];
+  for (double& q : q3) q *= p.prime_factors[2];
+  auto udp = weights_of(q1, q2, q3);
+  auto valp = control::validate_consistency(udp);
+  double w1_scale = valp.all_consistent ? 1.0 : valp.worst_norm_ratio * 1.001;
   for (double& q : q1) q *= w1_scale;
   auto ud1 = weights_of(q1, q2, q3);
   auto val1 = control::validate_consistency(ud1);
+  jval["prime_factors"] = p.prime_factors;
   jval["w1_enlargement"] = w1_scale;
   jval["primed_weights_consistent"] = val1.all_consistent;
   jval["primed_worst_norm_ratio"] = val1.worst_norm_ratio;
@@ -335,7 +346,7 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
                              std::to_string(valf.worst_norm_ratio) + ")");
   jval["frequencies"] = omega.size();
   J["validation"] = jval;
-  J["weights"] = {{"q1", q1}, {"q2", q2}, {"q3", q3}, {"w5", p.w5}, {"w6", p.w6},
+  J["weights"] = {{"w2_gain", p.w2_gain}, {"shear_scale", p.shear_scale}, {"performance_scale", p.performance_scale}, {"q1", q1}, {"q2", q2}, {"q3", q3}, {"w5", p.w5}, {"w6", p.w6},
                   {"w2_order", w2.states()}, {"w3_order", w3.states()}, {"W4_order", W4.states()}};
 
   // ---- 4. disturbance model ---------------------------------------------------------------

@@ -67,7 +67,7 @@ void write_design(const std::string& dir, const DesignResult& r, const std::stri
     std::vector<double> wl;
     for (int i = 0; i < 400; ++i) wl.push_back(std::pow(10.0, -3 + 4.0 * i / 399));
     w.write("weight_omega", wl);
-    w.write("w2_mag", magnitudes(weight_w2(), wl));
+    w.write("w2_mag", magnitudes(weight_w2(r.report["weights"]["w2_gain"].get<double>()), wl));
     w.write("w3_mag", magnitudes(weight_w3(), wl));
     w.write("W4_mag", magnitudes(weight_W4(), wl));
     io::write_provenance(w, toml);

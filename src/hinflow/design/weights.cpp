@@ -34,13 +34,13 @@ StateSpace inverse(const StateSpace& g) {
 
 }  // namespace
 
-StateSpace weight_w2() {
+StateSpace weight_w2(double gain) {
   // 2.8e4 (s + 2.135)(s + 0.0248)/(s^2 + 0.2847 s + 0.2) * (s^2 + 2.136 s + 4.7197)/(s^2 + 0.36 s + 0.0529)
   //       * (s^2 + 0.0239 s + 6e-4)/(s^2 + 0.0753 s + 0.014)
   StateSpace a = biquad(2.135 + 0.0248, 2.135 * 0.0248, 0.2847, 0.2);
   StateSpace b = biquad(2.136, 4.7197, 0.36, 0.0529);
   StateSpace c = biquad(0.0239, 6e-4, 0.0753, 0.014);
-  return scaled(control::series(control::series(a, b), c), 2.8e4);
+  return scaled(control::series(control::series(a, b), c), gain);
 }
 
 StateSpace weight_W4() {
