@@ -470,23 +470,30 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   MatrixXcd Zu(nw, nx), Zc(nw, nx), U(nw, m);
   std::vector<double> ysens = {x5};
   for (int i = 0; i < k; ++i) ysens.push_back(xs(i));
-  for (int q = 0; q < nw; ++q) {
-    MatrixXcd Gy(k + 1, m);
-    Eigen::VectorXcd dy(k + 1);
-    for (int i = 0; i <= k; ++i) {
-      dy(i) = pa.at(q, ysens[static_cast<std::size_t>(i)] - p.disturbance_pair);
-      for (int j = 0; j < m; ++j) Gy(i, j) = pa.at(q, ysens[static_cast<std::size_t>(i)] - xp(j));
+  // Shear along x for a controller K (physical units): u = (I - K G_y)^{-1} K d_y at each omega,
+  // with the "true" (data) responses G_y from the pairs to the sensors [upstream, 1..k].
+  auto analyse = [&](const StateSpace& K, MatrixXcd& Zc_out, MatrixXcd& U_out, MatrixXcd* Zu_out) {
+    Zc_out.resize(nw, nx);
+    U_out.resize(nw, m);
+    for (int q = 0; q < nw; ++q) {
+      MatrixXcd Gy(k + 1, m);
+      Eigen::VectorXcd dy(k + 1);
+      for (int i = 0; i <= k; ++i) {
+        dy(i) = pa.at(q, ysens[static_cast<std::size_t>(i)] - p.disturbance_pair);
+        for (int j = 0; j < m; ++j) Gy(i, j) = pa.at(q, ysens[static_cast<std::size_t>(i)] - xp(j));
+      }
+      MatrixXcd Kj = K.eval({0.0, wa[static_cast<std::size_t>(q)]});
+      Eigen::VectorXcd u = (MatrixXcd::Identity(m, m) - Kj * Gy).partialPivLu().solve(Kj * dy);
+      U_out.row(q) = u.transpose();
+      for (int i = 0; i < nx; ++i) {
+        cd d = pa.at(q, xgrid[static_cast<std::size_t>(i)] - p.disturbance_pair), z = d;
+        for (int j = 0; j < m; ++j) z += pa.at(q, xgrid[static_cast<std::size_t>(i)] - xp(j)) * u(j);
+        if (Zu_out) (*Zu_out)(q, i) = d;
+        Zc_out(q, i) = z;
+      }
     }
-    MatrixXcd K = res.controller.eval({0.0, wa[static_cast<std::size_t>(q)]});
-    Eigen::VectorXcd u = (MatrixXcd::Identity(m, m) - K * Gy).partialPivLu().solve(K * dy);
-    U.row(q) = u.transpose();
-    for (int i = 0; i < nx; ++i) {
-      cd d = pa.at(q, xgrid[static_cast<std::size_t>(i)] - p.disturbance_pair), z = d;
-      for (int j = 0; j < m; ++j) z += pa.at(q, xgrid[static_cast<std::size_t>(i)] - xp(j)) * u(j);
-      Zu(q, i) = d;
-      Zc(q, i) = z;
-    }
-  }
+  };
+  analyse(res.controller, Zc, U, &Zu);
   // downstream reduction factor (Fig. 11)
   const double xd = x_last + p.analysis_downstream;
   int id = 0;
@@ -495,18 +502,31 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   int i22 = 0;
   for (int q = 0; q < nw; ++q)
     if (std::abs(wa[static_cast<std::size_t>(q)] - 0.22) < std::abs(wa[static_cast<std::size_t>(i22)] - 0.22)) i22 = q;
-  double rmin = 1e300, rmax = 0;
-  for (int q = 0; q < nw; ++q) {
-    if (wa[static_cast<std::size_t>(q)] < 0.17 || wa[static_cast<std::size_t>(q)] > 0.27) continue;
-    double r = std::abs(Zu(q, id)) / std::abs(Zc(q, id));
-    rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+  auto factors = [&](const MatrixXcd& Z) {
+    double rmin = 1e300, rmax = 0;
+    for (int q = 0; q < nw; ++q) {
+      if (wa[static_cast<std::size_t>(q)] < 0.17 || wa[static_cast<std::size_t>(q)] > 0.27) continue;
+      double r = std::abs(Zu(q, id)) / std::abs(Z(q, id));
+      rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+    }
+    return io::Json{{"reduction_factor_at_0.22", std::abs(Zu(i22, id)) / std::abs(Z(i22, id))},
+                    {"reduction_factor_min_in_growth_band", rmin},
+                    {"reduction_factor_max_in_growth_band", rmax}};
+  };
+  J["closed_loop_analysis"] = factors(Zc);
+  J["closed_loop_analysis"]["disturbance_pair"] = p.disturbance_pair;
+  J["closed_loop_analysis"]["downstream_x"] = xgrid[static_cast<std::size_t>(id)];
+  // The same physical analysis with each reduced (Hankel) controller.
+  io::Json jr = io::Json::array();
+  for (const auto& kr : res.reduced) {
+    if (kr.states() == 0) continue;
+    MatrixXcd Zr, Ur;
+    analyse(kr, Zr, Ur, nullptr);
+    io::Json e = factors(Zr);
+    e["order"] = kr.states();
+    jr.push_back(e);
   }
-  J["closed_loop_analysis"] = {
-      {"disturbance_pair", p.disturbance_pair},
-      {"downstream_x", xgrid[static_cast<std::size_t>(id)]},
-      {"reduction_factor_at_0.22", std::abs(Zu(i22, id)) / std::abs(Zc(i22, id))},
-      {"reduction_factor_min_in_growth_band", rmin},
-      {"reduction_factor_max_in_growth_band", rmax}};
+  J["closed_loop_analysis"]["reduced_controllers"] = jr;
   res.analysis_omega = wa;
   res.analysis_x = xgrid;
   res.Zu = Zu;
