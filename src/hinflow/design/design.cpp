@@ -359,7 +359,7 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   StateSpace F = cascade(ffit.model, 2, k);  // eq. (26)
   double fpeak = 0, fpeak_w = 0;
   for (std::size_t q = 0; q < omega.size(); ++q)
-    if (std::abs(f2pi[q]) > fpeak && omega[q] > 0.1 && omega[q] < 0.4) fpeak = std::abs(f2pi[q]), fpeak_w = omega[q];
+    if (std::abs(f2pi[q]) > fpeak && omega[q] >= p.disturbance_lo && omega[q] <= p.disturbance_hi) fpeak = std::abs(f2pi[q]), fpeak_w = omega[q];
   J["disturbance"] = {{"x", p.disturbance_x},
                       {"order_F2pi", ffit.model.states()},
                       {"order_F", F.states()},
