@@ -13,7 +13,7 @@
 namespace hinflow::channel {
 using Mat = Eigen::MatrixXcd;
 
-SpatialModes::SpatialModes(const ChannelModel& model, int parity, cd s, double min_gap)
+SpatialModes::SpatialModes(const ChannelModel& model, int parity, cd s)
     : delta_(model.parameters().delta) {
   const auto A = model.stencil(parity, s);
   const int K = static_cast<int>(A[0].rows()), n = 4 * K;
@@ -73,7 +73,7 @@ SpatialModes::SpatialModes(const ChannelModel& model, int parity, cd s, double m
   for (int j = 0; j < n; ++j) mods[static_cast<std::size_t>(j)] = std::abs(lambda_(j));
   std::sort(mods.begin(), mods.end());
   gap_ = mods[static_cast<std::size_t>(2 * K)] / mods[static_cast<std::size_t>(2 * K - 1)];
-  if (std::getenv("HINFLOW_DEBUG_MODES"))
+  if (std::getenv("HINFLOW_DEBUG_MODES"))  // diagnostics: the modes near the unit circle
     for (int j = 0; j < n; ++j)
       if (std::abs(std::log(std::abs(lambda_(j)))) < 2 * tau)
         std::fprintf(stderr, "mode %d |lam|=%.6f alpha=%.5f%+.5fi drift=%.3e down=%d\n", j, std::abs(lambda_(j)),
@@ -82,7 +82,6 @@ SpatialModes::SpatialModes(const ChannelModel& model, int parity, cd s, double m
     throw std::runtime_error("SpatialModes: " + std::to_string(ndown) + " downstream modes found, expected " +
                              std::to_string(2 * K) + " (s = " + std::to_string(s.real()) + " + " +
                              std::to_string(s.imag()) + "i); the causal split failed");
-  (void)min_gap;
 }
 
 int SpatialModes::least_stable_downstream() const {

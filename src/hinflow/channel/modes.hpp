@@ -36,7 +36,7 @@ namespace hinflow::channel {
 
 class SpatialModes {
  public:
-  SpatialModes(const ChannelModel& model, int parity, cd s, double min_gap = 1.0 + 1e-6);
+  SpatialModes(const ChannelModel& model, int parity, cd s);  // std::runtime_error if the causal split fails
   int count() const { return static_cast<int>(lambda_.size()); }
   const Eigen::VectorXcd& lambda() const { return lambda_; }
   bool downstream(int j) const { return down_[static_cast<std::size_t>(j)]; }
