@@ -132,7 +132,32 @@ ReportResult make_report(const std::string& dir_in) {
   if (fs::exists(dir / "design" / "design.json")) {
     any = true;
     auto j = read_json(dir / "design" / "design.json");
-    md << "## Robust H-infinity design\n\n```json\n" << j.dump(2) << "\n```\n\n";
+    md << "## Robust H-infinity design (design/design.json)\n\n";
+    try {
+      const auto& s = j.at("synthesis");
+      md << "- gamma = " << s.at("gamma").get<double>() << " (closed loop "
+         << (s.at("closed_loop_stable").get<bool>() ? "stable" : "UNSTABLE") << "; robust stability guaranteed: "
+         << (s.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no") << "; paper: 0.945)\n";
+      md << "- plant order " << j.at("plant").at("order").get<int>() << " (paper: 142), controller order "
+         << s.at("controller_order").get<int>() << "\n- row fits (orders";
+      for (const auto& r : j.at("fit").at("rows")) md << " " << r.at("order").get<int>();
+      md << "): relative errors in [0.03, 0.4]:";
+      for (const auto& r : j.at("fit").at("rows")) md << " " << r.at("relative_error_in_band").get<double>();
+      md << "\n- model set consistent with the data (Theorem 1): "
+         << (j.at("validation").at("final_consistent").get<bool>() ? "yes" : "no") << "\n";
+      for (const auto& r : j.at("reduction"))
+        if (r.contains("hankel") && r.at("hankel").contains("closed_loop_gamma"))
+          md << "- Hankel-reduced controller, " << r.at("order").get<int>() << " states: closed-loop gamma "
+             << r.at("hankel").at("closed_loop_gamma").dump() << "\n";
+      const auto& a = j.at("closed_loop_analysis");
+      md << "- downstream shear reduction at omega = 0.22: " << a.at("reduction_factor_at_0.22").get<double>()
+         << "x (full controller)";
+      for (const auto& r : a.at("reduced_controllers"))
+        md << ", " << r.at("reduction_factor_at_0.22").get<double>() << "x (" << r.at("order").get<int>() << " states)";
+      md << "\n\n";
+    } catch (const std::exception& e) {
+      md << "(design.json lacks an expected entry: " << e.what() << ")\n\n";
+    }
     for (auto& e : fs::directory_iterator(dir / "design"))
       if (e.path().extension() == ".png") res.figures.push_back(e.path().string());
   }
