@@ -27,6 +27,18 @@ fi
 if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ]; then
   echo "== 4. cfd: short nonlinear simulation"
   "$hf" simulate "$here/examples/cfd_short.toml" --out "$out/cfd_short"
+  if [ -f "$out/design/controller.mat" ]; then
+    # Fig. 12 on a shortened, coarser run (768 x 49, t = 0..600; the paper's t = 2000 at
+    # 1536 x 65 is examples/cfd_controller.toml as it stands): the single inlet mode without
+    # control and with the full-order H-infinity controller of step 3 in the loop, side by side.
+    echo "== 4b. cfd: single inlet mode, uncontrolled and with the H-infinity controller (2 runs, ~2 min)"
+    short=(--set cfd.grid.nx=768 --set cfd.grid.ny=49 --set cfd.t_end=600 --set "cfd.output.wall_times=[300.0,600.0]"
+           --set "cfd.output.field_times=[600.0]" --set cfd.threads=1)
+    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_single_mode.toml" --out "$out/cfd_single_uncontrolled" "${short[@]}" &
+    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_controller.toml" --out "$out/cfd_single_hinf" "${short[@]}" \
+      --set "cfd.control.file=\"$out/design/controller.mat\""
+    wait
+  fi
 fi
 echo "== 5. report: figures and summary"
 "$hf" report "$out"
