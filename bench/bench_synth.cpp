@@ -22,18 +22,12 @@
 #include "hinflow/control/hinf.hpp"
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
+#include "hinflow/control/random.hpp"
 
 using namespace hinflow::control;
 using Eigen::MatrixXd;
 
 namespace {
-MatrixXd randn(int r, int c, std::mt19937_64& rng) {
-  std::normal_distribution<double> N(0.0, 1.0);
-  MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = N(rng);
-  return m;
-}
 
 // A lightly damped random plant: complex pole pairs with Re in [-2, 0.05] (a few
 // unstable), |Im| in [0, 3], in a random orthogonal basis.

@@ -10,19 +10,13 @@
 #include "hinflow/control/hinf.hpp"
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
+#include "hinflow/control/random.hpp"
 #include "hinflow/io/error.hpp"
 
 using namespace hinflow::control;
 using Eigen::MatrixXd;
 
 namespace {
-MatrixXd randn(int r, int c, std::mt19937_64& rng) {
-  std::normal_distribution<double> N(0.0, 1.0);
-  MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = N(rng);
-  return m;
-}
 MatrixXd rows(std::initializer_list<std::initializer_list<double>> v) {
   MatrixXd m(v.size(), v.begin()->size());
   int i = 0;

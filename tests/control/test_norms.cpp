@@ -9,33 +9,15 @@
 
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
+#include "hinflow/control/random.hpp"
 #include "hinflow/io/error.hpp"
 
 using namespace hinflow::control;
 using Eigen::MatrixXd;
 
 namespace {
-MatrixXd randn(int r, int c, std::mt19937_64& rng) {
-  std::normal_distribution<double> N(0.0, 1.0);
-  MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = N(rng);
-  return m;
-}
 // Random stable system with lightly damped modes (sharp peaks are the hard case).
-StateSpace rss_stable(int n, int p, int m, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> U(0.0, 1.0);
-  MatrixXd J = MatrixXd::Zero(n, n);
-  for (int i = 0; i + 1 < n; i += 2) {
-    const double re = -(0.02 + 1.5 * U(rng)), im = 5.0 * U(rng);
-    J(i, i) = J(i + 1, i + 1) = re;
-    J(i, i + 1) = im;
-    J(i + 1, i) = -im;
-  }
-  if (n % 2) J(n - 1, n - 1) = -(0.1 + U(rng));
-  const MatrixXd Q = Eigen::HouseholderQR<MatrixXd>(randn(n, n, rng)).householderQ();
-  return StateSpace(Q * J * Q.transpose(), randn(n, m, rng), randn(p, n, rng), 0.3 * randn(p, m, rng));
-}
+StateSpace rss_stable(int n, int p, int m, std::mt19937_64& rng) { return rss(n, p, m, rng, {0.02, 1.5, 5.0, 0.3}); }
 double sweep_max(const StateSpace& g) {
   double best = 0.0;
   for (int k = 0; k <= 4000; ++k) best = std::max(best, sigma_max(g, std::pow(10.0, -3.0 + 6.0 * k / 4000.0)));

@@ -10,6 +10,7 @@
 
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
+#include "hinflow/control/random.hpp"
 #include "hinflow/control/reduce.hpp"
 #include "hinflow/io/error.hpp"
 
@@ -17,26 +18,7 @@ using namespace hinflow::control;
 using Eigen::MatrixXd;
 
 namespace {
-MatrixXd randn(int r, int c, std::mt19937_64& rng) {
-  std::normal_distribution<double> N(0.0, 1.0);
-  MatrixXd m(r, c);
-  for (int j = 0; j < c; ++j)
-    for (int i = 0; i < r; ++i) m(i, j) = N(rng);
-  return m;
-}
-StateSpace rss_stable(int n, int p, int m, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> U(0.0, 1.0);
-  MatrixXd J = MatrixXd::Zero(n, n);
-  for (int i = 0; i + 1 < n; i += 2) {
-    const double re = -(0.05 + 2.0 * U(rng)), im = 4.0 * U(rng);
-    J(i, i) = J(i + 1, i + 1) = re;
-    J(i, i + 1) = im;
-    J(i + 1, i) = -im;
-  }
-  if (n % 2) J(n - 1, n - 1) = -(0.1 + U(rng));
-  const MatrixXd Q = Eigen::HouseholderQR<MatrixXd>(randn(n, n, rng)).householderQ();
-  return StateSpace(Q * J * Q.transpose(), randn(n, m, rng), randn(p, n, rng), randn(p, m, rng));
-}
+StateSpace rss_stable(int n, int p, int m, std::mt19937_64& rng) { return rss(n, p, m, rng, {0.05, 2.0, 4.0, 1.0}); }
 MatrixXd kron(const MatrixXd& P, const MatrixXd& Q) {
   MatrixXd K(P.rows() * Q.rows(), P.cols() * Q.cols());
   for (int i = 0; i < P.rows(); ++i)
