@@ -38,6 +38,11 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
     OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_controller.toml" --out "$out/cfd_single_hinf" "${short[@]}" \
       --set "cfd.control.file=\"$out/design/controller.mat\""
     wait
+    echo "== 4c. cfd: the five-mode wave packet (Figs. 14–16), uncontrolled and with the H-infinity controller"
+    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_packet.toml" --out "$out/cfd_packet_uncontrolled" "${short[@]}" &
+    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_packet.toml" --out "$out/cfd_packet_hinf" "${short[@]}" \
+      --set 'cfd.control.type="statespace"' --set "cfd.control.file=\"$out/design/controller.mat\""
+    wait
   fi
 fi
 echo "== 5. report: figures and summary"
