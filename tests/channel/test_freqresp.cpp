@@ -43,37 +43,11 @@ double rel_error(const Eigen::MatrixXcd& A, const Eigen::MatrixXcd& B) {
   return worst;
 }
 
-// Least-squares slope of y(x) over x in [a, b].
-double slope(const std::vector<double>& x, const std::vector<double>& y, double a, double b) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  int n = 0;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (x[i] >= a && x[i] <= b) {
-      sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i];
-      ++n;
-    }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
-
-struct Downstream {
-  double growth_per_2pi, alpha_r;
-};
-
-// Growth per 2 pi and wavenumber from the response along x (x relative to x0) in [a, b].
-Downstream downstream_fit(const FrequencyResponseData& d, int k, double a, double b) {
-  std::vector<double> logmag, phase;
-  double prev = 0, offset = 0;
-  for (std::size_t p = 0; p < d.x.size(); ++p) {
-    logmag.push_back(std::log(std::abs(d.G(k, static_cast<Eigen::Index>(p)))));
-    double ph = std::arg(d.G(k, static_cast<Eigen::Index>(p)));
-    if (p > 0) {
-      while (ph + offset - prev > M_PI) offset -= 2 * M_PI;
-      while (ph + offset - prev < -M_PI) offset += 2 * M_PI;
-    }
-    prev = ph + offset;
-    phase.push_back(prev);
-  }
-  return {std::exp(slope(d.x, logmag, a, b) * 2 * M_PI), -slope(d.x, phase, a, b)};
+// Growth per 2 pi and wavenumber of row k along x (relative to x0) in [a, b].
+DownstreamFit downstream_fit(const FrequencyResponseData& d, int k, double a, double b) {
+  std::vector<std::complex<double>> g(d.x.size());
+  for (std::size_t p = 0; p < d.x.size(); ++p) g[p] = d.G(k, static_cast<Eigen::Index>(p));
+  return fit_downstream(d.x, g, a, b);
 }
 
 }  // namespace

@@ -65,4 +65,13 @@ FreqRespJob read_freqresp_job(io::Config& cfg);
 void write_frequency_response(const std::string& path, const FrequencyResponseData& data, const ChannelModel& model,
                               FreqRespMethod method, const std::string& resolved_toml);
 FrequencyResponseData read_frequency_response(const std::string& path);
+
+/// Spatial growth and wavenumber of a response along x: least-squares slopes of ln|G| and of
+/// the unwrapped phase over x in [a, b] (Figs. 5–6; the TS mode far downstream).
+struct DownstreamFit {
+  double growth_per_2pi = 0;  ///< |G(x + 2 pi)| / |G(x)|
+  double alpha_r = 0;         ///< minus the phase slope (responses exp(+j omega t))
+};
+DownstreamFit fit_downstream(const std::vector<double>& x, const std::vector<std::complex<double>>& g, double a,
+                             double b);
 }  // namespace hinflow::channel

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "hinflow/channel/freqresp.hpp"
 #include "hinflow/io/error.hpp"
@@ -53,6 +54,28 @@ FrequencyResponseData read_frequency_response(const std::string& path) {
   d.x = r.read("x");
   d.G = r.read_complex_matrix("G_uz");
   return d;
+}
+
+DownstreamFit fit_downstream(const std::vector<double>& x, const std::vector<std::complex<double>>& g, double a,
+                             double b) {
+  if (x.size() != g.size()) throw std::invalid_argument("fit_downstream: x and g differ in length");
+  double sx = 0, sxx = 0, sm = 0, sxm = 0, sp = 0, sxp = 0, prev = 0, off = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    double ph = std::arg(g[i]);
+    if (i > 0) {  // unwrap
+      while (ph + off - prev > M_PI) off -= 2 * M_PI;
+      while (ph + off - prev < -M_PI) off += 2 * M_PI;
+    }
+    prev = ph + off;
+    if (x[i] < a || x[i] > b) continue;
+    const double lm = std::log(std::abs(g[i]));
+    sx += x[i], sxx += x[i] * x[i], sm += lm, sxm += x[i] * lm, sp += prev, sxp += x[i] * prev;
+    ++n;
+  }
+  if (n < 2) throw InputError("fit_downstream: fewer than two points in [a, b]");
+  const double den = n * sxx - sx * sx;
+  return {std::exp((n * sxm - sx * sm) / den * 2 * M_PI), -(n * sxp - sx * sp) / den};
 }
 
 }  // namespace hinflow::channel

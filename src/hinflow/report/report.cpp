@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "hinflow/channel/freqresp.hpp"
 #include "hinflow/io/atomic.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/h5.hpp"
@@ -31,28 +32,6 @@ io::Json read_json(const fs::path& p) {
   } catch (const std::exception& e) {
     throw InputError("'" + p.string() + "' is not valid JSON: " + e.what());
   }
-}
-
-// Growth per 2 pi and wavenumber from |G|, arg G along x over [a, b] (least squares).
-void downstream_fit(const std::vector<double>& x, const std::vector<std::complex<double>>& g, double a, double b,
-                    double& growth, double& alpha_r) {
-  double sx = 0, sxx = 0, sm = 0, sxm = 0, sp = 0, sxp = 0, prev = 0, off = 0;
-  int n = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    double ph = std::arg(g[i]);
-    if (i > 0) {
-      while (ph + off - prev > M_PI) off -= 2 * M_PI;
-      while (ph + off - prev < -M_PI) off += 2 * M_PI;
-    }
-    prev = ph + off;
-    if (x[i] < a || x[i] > b) continue;
-    double lm = std::log(std::abs(g[i]));
-    sx += x[i], sxx += x[i] * x[i], sm += lm, sxm += x[i] * lm, sp += prev, sxp += x[i] * prev;
-    ++n;
-  }
-  double den = n * sxx - sx * sx;
-  growth = std::exp((n * sxm - sx * sm) / den * 2 * M_PI);
-  alpha_r = -(n * sxp - sx * sp) / den;
 }
 
 }  // namespace
@@ -113,8 +92,8 @@ ReportResult make_report(const std::string& dir_in) {
     io::H5Reader r((dir / "freqresp_w022.h5").string());
     auto x = r.read("x");
     auto g = r.read_complex("G_uz");
-    double growth = 0, ar = 0;
-    downstream_fit(x, g, 40 * M_PI, 90 * M_PI, growth, ar);
+    const auto fit = channel::fit_downstream(x, g, 40 * M_PI, 90 * M_PI);
+    const double growth = fit.growth_per_2pi, ar = fit.alpha_r;
     io::H5Reader rf((dir / "freqresp.h5").string());
     md << "## Frequency responses of the channel (Figs. 3–5)\n\n"
        << "- " << rf.dims("omega")[0] << " frequencies x " << rf.dims("x")[0] << " points, method "
