@@ -136,7 +136,9 @@ TEST(ChannelDns, SpaceConvergenceInY) {
   for (int ny : {33, 41, 49}) {
     const double e = std::abs(ts_growth(7500, ny, 0.02, 5.0, 25.0).rate / ref - 1);
     std::printf("Ny = %d: growth rel. error %.3e\n", ny, e);
-    if (ny > 33) EXPECT_LT(e, prev);
+    if (ny > 33) {
+      EXPECT_LT(e, prev);
+    }
     prev = e;
   }
   EXPECT_LT(prev, 1e-3);

@@ -100,3 +100,40 @@ void check(double omega) {
 
 TEST(SpatialChannel, OrrSommerfeldInletOmega022) { check(0.22); }
 TEST(SpatialChannel, OrrSommerfeldInletOmega025) { check(0.25); }
+
+// The sparse-direct-LU baseline (DnsOptions::implicit = SparseLu, the solver bench_cfd times the
+// default against) solves the same discrete systems: after 80 steps of a fringe channel with an
+// inlet mode of finite amplitude (nonlinear terms active) and a moving lower wall, both give the
+// same state to round-off. Deterministic (no random input).
+TEST(SpatialChannel, SparseLuBaselineMatchesPrecomputedOperators) {
+  stability::OrrSommerfeld os(1e4);
+  const auto mode = os.spatial_mode_for_alpha_r(1.0);
+  cfd::DnsOptions o;
+  o.re = 1e4;
+  o.dt = 0.05;
+  o.length = 8 * kPi;
+  o.fringe.length = 4 * kPi;
+  o.nx = 96;
+  o.ny = 25;
+  Eigen::MatrixXcd psih[2];
+  for (int v = 0; v < 2; ++v) {
+    o.implicit = v == 0 ? cfd::ImplicitSolve::Precomputed : cfd::ImplicitSolve::SparseLu;
+    cfd::ChannelDns dns(o);
+    std::vector<cfd::InflowMode> modes{cfd::inflow_mode(mode, dns.y(), 1e-2)};
+    dns.set_inflow(modes);
+    dns.set_state(cfd::mode_field(dns, modes, 0.0), 0.0);
+    for (int n = 0; n < 80; ++n) {
+      Eigen::VectorXd g(dns.nx());
+      for (int i = 0; i < dns.nx(); ++i)
+        g(i) = 1e-3 * std::sin(0.3 * dns.time()) * std::exp(-std::pow(dns.x()(i) - 10.0, 2));
+      dns.set_lower_wall(g);
+      dns.step();
+    }
+    ASSERT_TRUE(dns.finite());
+    psih[v] = dns.psi_hat();
+  }
+  const double rel = (psih[1] - psih[0]).cwiseAbs().maxCoeff() / psih[0].cwiseAbs().maxCoeff();
+  std::printf("sparse LU vs precomputed operators after 80 steps: relative difference %.3e\n", rel);
+  EXPECT_LT(rel, 1e-10);
+  EXPECT_GT(psih[0].cwiseAbs().maxCoeff(), 1e-4);  // the state is not trivially zero
+}

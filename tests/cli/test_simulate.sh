@@ -5,8 +5,9 @@
 #   2. checkpoint/restart: 0..T/2 then --restart to T equals a straight 0..T run BIT-FOR-BIT
 #      (time series, wall profiles, final checkpoint state);
 #   3. bad input: an unknown key and a bad value exit with status 2 and name the key;
-#   4. divergence: an over-large proportional gain (eq. (33)) blows up; the run exits 4,
-#      reports time and place, and keeps its last checkpoint.
+#   4. divergence: the paper's destabilising proportional gain 0.0075 (eq. (33) read literally,
+#      v_w = -0.0075 tau) blows up; the run exits 4, reports time and place, and keeps its last
+#      checkpoint; the same gain with the stabilising sign (k = -0.0075) runs to the end.
 # $1 = hinflow executable, $2 = source directory.
 set -euo pipefail
 HF="$1"; SRC="$2"
@@ -46,12 +47,14 @@ set -e
 [ "$rc1" = 2 ] && grep -q "nxx" "$T/err1" || { echo "unknown key: rc=$rc1"; cat "$T/err1"; exit 1; }
 [ "$rc2" = 2 ] && grep -q "cfd.dt" "$T/err2" || { echo "bad value: rc=$rc2"; cat "$T/err2"; exit 1; }
 
-# 4: divergence with an over-large proportional gain
+# 4: divergence with the paper's k = 0.0075 (literal sign of eq. (33)); the other sign survives
+PROP=(--set cfd.t_end=200.0 --set 'cfd.control.type="proportional"' --set cfd.control.x_start=28.3
+      --set cfd.control.x_end=40.8 --set cfd.output.checkpoint_every=2.0)
 set +e
-"$HF" simulate "$CFG" --out "$T/div" "${SMALL[@]}" --set cfd.t_end=200.0 --set 'cfd.control.type="proportional"' \
-  --set cfd.control.k=0.05 --set cfd.control.x_start=28.3 --set cfd.control.x_end=40.8 \
-  --set cfd.output.checkpoint_every=2.0 2> "$T/err3"; rc3=$?
+"$HF" simulate "$CFG" --out "$T/div" "${SMALL[@]}" "${PROP[@]}" --set cfd.control.k=0.0075 2> "$T/err3"; rc3=$?
+"$HF" simulate "$CFG" --out "$T/stab" "${SMALL[@]}" "${PROP[@]}" --set cfd.control.k=-0.0075 2> "$T/err4"; rc4=$?
 set -e
+[ "$rc4" = 0 ] || { echo "k = -0.0075 should run to the end: rc=$rc4"; cat "$T/err4"; exit 1; }
 [ "$rc3" = 4 ] || { echo "divergence: rc=$rc3"; cat "$T/err3"; exit 1; }
 grep -q "diverged at t = " "$T/err3" || { cat "$T/err3"; exit 1; }
 test -s "$T/div/checkpoint.h5" || { echo "no checkpoint kept"; exit 1; }

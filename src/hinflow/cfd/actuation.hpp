@@ -80,7 +80,19 @@ class DiscreteLoop {
   double pc_;
 };
 
-struct ProportionalLaw {  // eq. (33)
+// The proportional law of eq. (33), v_w = -k tau (tau = lower-wall shear perturbation).
+//
+// SIGN (reading of the paper, measured; hinflow keeps eq. (33) literally, the user picks k):
+//   With the paper's own conventions (eq. (5): v = -psi_x, v_w = -q dl/dx > 0 is blowing), the
+//   printed gain k = +0.005 ("v_w = -0.005 du/dy") is NOT stable here: with the 8 pi window of
+//   examples/cfd_proportional.toml (768 x 49 grid, single mode alpha_r = 1) the run diverges at
+//   t = 85.8 (k = 0.0025), 20.3 (0.005), 16.6 (0.0075, net flux), growing inside the window.
+//   The opposite sign, k < 0, is stable and reduces the shear downstream (zero net flux:
+//   stable for |k| = 0.005 ... 0.1; sensor-4 rms 5.4e-4, 2.5e-4, 1.4e-4, 6.4e-5 for
+//   k = -0.005, -0.0075, -0.01, -0.02). So the physical reading of the paper's "-0.005" is
+//   k = -0.005 here, and its remark that |k| = 0.0075 destabilises the system is reproduced
+//   only in the literal sign (the divergence test, tests/cli/test_simulate.sh, uses k = +0.0075).
+struct ProportionalLaw {
   double k = 0.005;       ///< v_w = -k tau
   double x_start = 0, x_end = 8.0 * 3.14159265358979323846;
   /// Length of a smooth (C-infinity) taper of the gain at both ends of [x_start, x_end].

@@ -66,6 +66,10 @@ SimulationConfig read_simulation_config(io::Config& c) {
   d.threads = c.get("cfd.threads", 0);
   d.nx = c.get("cfd.grid.nx", 1536);
   d.ny = c.get("cfd.grid.ny", 65);
+  const std::string solve = c.get("cfd.implicit_solve", std::string("precomputed"));
+  if (solve == "precomputed") d.implicit = ImplicitSolve::Precomputed;
+  else if (solve == "sparse_lu") d.implicit = ImplicitSolve::SparseLu;
+  else io::Config::invalid("cfd.implicit_solve", "must be \"precomputed\" or \"sparse_lu\"");
   s.t_end = c.get("cfd.t_end", 100.0);
   if (!(s.t_end > 0)) io::Config::invalid("cfd.t_end", "must be positive");
   d.fringe.enabled = c.get("cfd.fringe.enabled", true);

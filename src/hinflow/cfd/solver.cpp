@@ -94,8 +94,25 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
       lam_(i) = f.strength * (smooth_step(xi / f.rise) - smooth_step((xi - 1.0) / f.fall + 1.0));
     }
   }
-  build_operators(1.5 / opt.dt, s2_);
-  build_operators(1.0 / opt.dt, s1_);
+  if (opt.implicit == ImplicitSolve::SparseLu) {
+    const int nsys = 2 * ny_ * (kmax_ + 1);
+    auto factor = [&](double lambda, std::vector<ModeOperator>& s) {
+      std::vector<Eigen::Triplet<cdouble>> trip;
+      build_operators(lambda, s, &trip);
+      Eigen::SparseMatrix<cdouble> a(nsys, nsys);
+      a.setFromTriplets(trip.begin(), trip.end());
+      a.makeCompressed();
+      auto lu = std::make_shared<SparseLuSolver>();
+      lu->compute(a);
+      require(lu->info() == Eigen::Success, "cfd: sparse LU factorisation of the implicit system failed");
+      return lu;
+    };
+    lu2_ = factor(1.5 / opt.dt, s2_);
+    lu1_ = factor(1.0 / opt.dt, s1_);
+  } else {
+    build_operators(1.5 / opt.dt, s2_, nullptr);
+    build_operators(1.0 / opt.dt, s1_, nullptr);
+  }
   psih_ = Eigen::MatrixXcd::Zero(nk_, ny_);
   zetah_prev_ = psih_;
   nh_prev_ = psih_;
@@ -106,10 +123,14 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
 
 // Solution operator of [lambda L_k - nu L_k^2 + ik (U L_k + 2)] psi = r (interior rows), psi(1) = b_0,
 // psi(-1) = b_{Ny-1}, psi_y(+-1) = 0, via the coupled (psi, zeta) collocation system.
-void ChannelDns::build_operators(double lambda, std::vector<ModeOperator>& s) const {
+// With `sparse`, the nonzeros of every mode's system M_k are also appended (block m at rows and
+// columns 2 Ny m ...), for the sparse-LU baseline.
+void ChannelDns::build_operators(double lambda, std::vector<ModeOperator>& s,
+                                 std::vector<Eigen::Triplet<cdouble>>* sparse) const {
   const int n = ny_;
   const double nu = 1.0 / opt_.re;
   s.assign(kmax_ + 1, ModeOperator());
+  std::vector<std::vector<Eigen::Triplet<cdouble>>> blocks(sparse ? kmax_ + 1 : 0);
 #pragma omp parallel for schedule(dynamic)
   for (int m = 0; m <= kmax_; ++m) {
     const double k = k_(m), k2 = k * k;
@@ -130,6 +151,12 @@ void ChannelDns::build_operators(double lambda, std::vector<ModeOperator>& s) co
     M(n - 1, n - 1) = 1.0;                  // psi(-1) = b_{Ny-1}    (eq. (29))
     M.block(n, 0, 1, n) = d1_.row(0).cast<cdouble>();       // psi_y(1) = 0   (eq. (30))
     M.block(2 * n - 1, 0, 1, n) = d1_.row(n - 1).cast<cdouble>();  // psi_y(-1) = 0  (eq. (29))
+    if (sparse) {
+      const int off = 2 * n * m;
+      for (int c = 0; c < 2 * n; ++c)
+        for (int r = 0; r < 2 * n; ++r)
+          if (M(r, c) != 0.0) blocks[m].emplace_back(off + r, off + c, M(r, c));
+    }
     Eigen::MatrixXcd rhs = Eigen::MatrixXcd::Zero(2 * n, n);
     rhs.topRows(n).setIdentity();
     Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
@@ -151,6 +178,27 @@ void ChannelDns::build_operators(double lambda, std::vector<ModeOperator>& s) co
     op.wall = full.col(n - 1);
     s[m] = std::move(op);
   }
+  if (sparse)
+    for (auto& b : blocks) sparse->insert(sparse->end(), b.begin(), b.end());
+}
+
+// The baseline step: the same right-hand side, solved with the stored sparse LU factors of the
+// block-diagonal system of all modes (rows 0..Ny-1 of a block: wall and zeta rows, rows Ny..2Ny-1:
+// Poisson and wall-derivative rows, whose right-hand side is zero).
+void ChannelDns::step_sparse_lu(const Eigen::MatrixXcd& zetah, const Eigen::MatrixXcd& nh, bool bdf2,
+                                Eigen::MatrixXcd& next) const {
+  const double dt = opt_.dt;
+  const int n = ny_;
+  Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(2 * n * (kmax_ + 1));
+  for (int m = 0; m <= kmax_; ++m) {
+    const int off = 2 * n * m;
+    for (int j = 1; j < n - 1; ++j)
+      rhs(off + j) = bdf2 ? (4.0 * zetah(m, j) - zetah_prev_(m, j)) / (2.0 * dt) + 2.0 * nh(m, j) - nh_prev_(m, j)
+                          : zetah(m, j) / dt + nh(m, j);
+    rhs(off + n - 1) = gh_(m);
+  }
+  const Eigen::VectorXcd sol = (bdf2 ? lu2_ : lu1_)->solve(rhs);
+  for (int m = 0; m <= kmax_; ++m) next.row(m) = sol.segment(2 * n * m, n).transpose();
 }
 
 void ChannelDns::set_inflow(std::vector<InflowMode> modes) {
@@ -238,6 +286,9 @@ void ChannelDns::step() {
   const double dt = opt_.dt;
   const bool bdf2 = have_prev_;
   Eigen::MatrixXcd next = Eigen::MatrixXcd::Zero(nk_, ny_);
+  if (opt_.implicit == ImplicitSolve::SparseLu) {
+    step_sparse_lu(zetah, nh, bdf2, next);
+  } else {
 #pragma omp parallel for schedule(static)
   for (int m = 0; m <= kmax_; ++m) {
     Eigen::VectorXcd b(ny_);
@@ -260,6 +311,7 @@ void ChannelDns::step() {
       next(m, ny_ - 1 - j) = pe(j) - po(j);
     }
     if (c) next(m, h) = pe(h);
+  }
   }
   psih_ = std::move(next);
   last_bdf2_ = bdf2;

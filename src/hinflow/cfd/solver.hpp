@@ -43,7 +43,10 @@
 //     both walls — the influence-matrix idea without a separate tau correction) and its
 //     solution operator S_k (Ny x Ny, complex) is precomputed once. A step costs a few FFTs,
 //     a few GEMMs with the Chebyshev matrices and one Ny x Ny matrix-vector product per
-//     mode: O(Nx Ny^2), no sparse factorisation, no iteration.
+//     mode: O(Nx Ny^2), no sparse factorisation, no iteration. The baseline it replaces —
+//     one sparse direct LU of the same systems, factorised once, a substitution per step —
+//     is kept as DnsOptions::implicit = ImplicitSolve::SparseLu (config cfd.implicit_solve =
+//     "sparse_lu") and timed against it in bench/bench_cfd.cpp.
 //
 // Errors
 //   InputError for non-physical options (names the option); the step never throws:
@@ -57,6 +60,9 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+#include <memory>
 
 namespace hinflow::cfd {
 
@@ -71,6 +77,16 @@ struct FringeOptions {
   double strength = 1.0;   ///< lambda_max (1/time); explicit: strength * dt must be < ~1
 };
 
+/// How the implicit (psi, zeta) systems of a step are solved.
+///   Precomputed: per Fourier mode and y-parity, the inverse S_k is formed once; a step costs one
+///                small matrix-vector product per mode (the default, see the file comment).
+///   SparseLu:    the BASELINE of issue 4 ("a sparse direct solve per step"): all modes' coupled
+///                collocation systems are assembled into one sparse matrix, factorised once by a
+///                general sparse direct LU (Eigen's supernodal SparseLU, COLAMD ordering), and
+///                every step is one forward/back substitution with that factorisation. Same
+///                discretisation, same answers (to round-off, tested); only slower.
+enum class ImplicitSolve { Precomputed, SparseLu };
+
 struct DnsOptions {
   double re = 1.0e4;   ///< Reynolds number (centre-line velocity, half height)
   double dt = 0.025;   ///< time step
@@ -79,6 +95,7 @@ struct DnsOptions {
   int ny = 65;         ///< Chebyshev–Lobatto points in y (odd or even, >= 9)
   FringeOptions fringe;
   int threads = 0;     ///< OpenMP threads, 0: default
+  ImplicitSolve implicit = ImplicitSolve::Precomputed;
 };
 
 /// One inlet disturbance mode of eq. (31): psi_1 = Re[amplitude phi(y) exp(i(alpha x - omega t))].
@@ -172,7 +189,8 @@ class ChannelDns {
     Eigen::MatrixXcd even, odd;
     Eigen::VectorXcd wall;
   };
-  void build_operators(double lambda, std::vector<ModeOperator>& s) const;
+  void build_operators(double lambda, std::vector<ModeOperator>& s, std::vector<Eigen::Triplet<cdouble>>* sparse) const;
+  void step_sparse_lu(const Eigen::MatrixXcd& zetah, const Eigen::MatrixXcd& nh, bool bdf2, Eigen::MatrixXcd& next) const;
   void nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const;
   void fft_forward(const Eigen::MatrixXd& phys, Eigen::MatrixXcd& spec) const;
   void fft_inverse(const Eigen::MatrixXcd& spec, Eigen::MatrixXd& phys) const;
@@ -186,6 +204,8 @@ class ChannelDns {
   Eigen::VectorXd x_, y_, k_, lam_, ubase_;
   Eigen::MatrixXd d1_, d2_, d1t_, d2t_;
   std::vector<ModeOperator> s2_, s1_;  // SBDF2 and SBDF1 solution operators per mode
+  using SparseLuSolver = Eigen::SparseLU<Eigen::SparseMatrix<cdouble>, Eigen::COLAMDOrdering<int>>;
+  std::shared_ptr<SparseLuSolver> lu2_, lu1_;  // ImplicitSolve::SparseLu only
   Eigen::MatrixXcd psih_, zetah_prev_, nh_prev_;
   Eigen::VectorXd g_;
   Eigen::VectorXcd gh_;
