@@ -43,6 +43,20 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
     OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_packet.toml" --out "$out/cfd_packet_hinf" "${short[@]}" \
       --set 'cfd.control.type="statespace"' --set "cfd.control.file=\"$out/design/controller.mat\""
     wait
+    # The proportional law (33) on the same single-mode case (Fig. 17; k = -0.005, the stabilising
+    # sign, see src/hinflow/cfd/actuation.hpp) and the panel-based proportional variant (a sensor at
+    # the centre of each pair's first panel); then the upstream panel pair at x = 20 driven at
+    # omega = 0.22 so hard that the uncontrolled shear perturbation exceeds 25 % of the mean
+    # (amplitude 2e-3), without and with the H-infinity controller.
+    echo "== 4d. cfd: proportional laws (Fig. 17); large-amplitude upstream pair, uncontrolled and H-infinity (4 runs)"
+    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_proportional.toml" --out "$out/cfd_single_proportional" "${short[@]}" &
+    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_panel_proportional.toml" --out "$out/cfd_single_panelgain" "${short[@]}"
+    wait
+    pair=(--set "cfd.inflow.amplitude=[0.0]" --set cfd.disturbance_pair.enabled=true --set cfd.disturbance_pair.amplitude=2e-3)
+    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_single_mode.toml" --out "$out/cfd_pair_uncontrolled" "${short[@]}" "${pair[@]}" &
+    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_controller.toml" --out "$out/cfd_pair_hinf" "${short[@]}" "${pair[@]}" \
+      --set "cfd.control.file=\"$out/design/controller.mat\""
+    wait
   fi
 fi
 echo "== 5. report: figures and summary"

@@ -44,6 +44,7 @@ PanelPairGeometry read_geometry(io::Config& c, const std::string& p, double x0) 
 struct Series {
   std::vector<double> t, y, q, u;  // row-major (nt x ns), (nt x na), (nt x na)
   std::vector<double> wall_t, wall_tau, wall_v;  // (nw x nx)
+  std::vector<double> vmax, taumax;  // per sample: max |v_w| and max |tau| over the physical channel x < L
 };
 
 void write_matrix_rows(io::H5Writer& w, const std::string& name, const std::vector<double>& d, std::size_t cols) {
@@ -297,7 +298,8 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
     w.write_scalar("/loop/have_prev", loop.have_prev_ ? 1.0 : 0.0);
     w.write_scalar("/last_bdf2", s.last_bdf2 ? 1.0 : 0.0);
     for (auto [name, v] : {std::pair{"t", &ser.t}, {"y", &ser.y}, {"q", &ser.q}, {"u", &ser.u},
-                           {"wall_t", &ser.wall_t}, {"wall_tau", &ser.wall_tau}, {"wall_v", &ser.wall_v}})
+                           {"wall_t", &ser.wall_t}, {"wall_tau", &ser.wall_tau}, {"wall_v", &ser.wall_v},
+                           {"vmax", &ser.vmax}, {"taumax", &ser.taumax}})
       if (!v->empty()) w.write(std::string("/series/") + name, *v);
     w.commit();
   };
@@ -327,6 +329,8 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
     ser.wall_t = read_or_empty(r, "/series/wall_t");
     ser.wall_tau = read_or_empty(r, "/series/wall_tau");
     ser.wall_v = read_or_empty(r, "/series/wall_v");
+    ser.vmax = read_or_empty(r, "/series/vmax");
+    ser.taumax = read_or_empty(r, "/series/taumax");
   } else if (cfg.init_with_modes && !modes.empty()) {
     dns.set_state(mode_field(dns, modes, 0.0), 0.0);
   }
@@ -379,6 +383,12 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
         ser.q.push_back(qa);
         ser.u.push_back(ua);
       }
+      const Eigen::VectorXd vw = dns.wall_velocity();
+      double vm = 0, tm = 0;
+      for (int i = 0; i < nx; ++i)
+        if (dns.x()(i) < cfg.dns.length) vm = std::max(vm, std::abs(vw(i))), tm = std::max(tm, std::abs(tau(i)));
+      ser.vmax.push_back(vm);
+      ser.taumax.push_back(tm);
     }
     for (double wt : cfg.wall_times)
       if (record && step_of(wt) == n) {
@@ -438,6 +448,10 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
       for (std::size_t i = from; i < nt; ++i) acc += ser.y[i * ns + s] * ser.y[i * ns + s];
       res.sensor_rms[s] = std::sqrt(acc / double(nt - from));
     }
+    for (std::size_t i = from; i < nt && i < ser.vmax.size(); ++i) {
+      res.max_wall_velocity = std::max(res.max_wall_velocity, ser.vmax[i]);
+      res.max_wall_shear = std::max(res.max_wall_shear, ser.taumax[i]);
+    }
   }
 
   io::H5Writer w(opt.out_dir + "/simulation.h5");
@@ -446,6 +460,10 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   write_matrix_rows(w, "/series/sensor_shear", ser.y, ns);
   write_matrix_rows(w, "/series/q", ser.q, na);
   write_matrix_rows(w, "/series/u", ser.u, na);
+  if (ser.vmax.size() == nt) {  // (older checkpoints lack them)
+    w.write("/series/max_abs_wall_velocity", ser.vmax);
+    w.write("/series/max_abs_wall_shear", ser.taumax);
+  }
   w.write("/sensors/x", cfg.sensor_x.empty() ? std::vector<double>{} : cfg.sensor_x);
   std::vector<double> ax;
   for (const auto& a : cfg.actuators) ax.push_back(a.x0);
@@ -473,6 +491,8 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   j["ms_per_step"] = res.ms_per_step;
   j["sensor_x"] = cfg.sensor_x;
   j["sensor_rms_last_quarter"] = res.sensor_rms;
+  j["max_abs_wall_velocity_last_quarter"] = res.max_wall_velocity;
+  j["max_abs_wall_shear_last_quarter"] = res.max_wall_shear;
   io::add_provenance(j, toml);
   io::write_json(opt.out_dir + "/summary.json", j);
   return res;

@@ -8,12 +8,14 @@
 //   panel pairs with pumps (eqs. (18)–(20)), the sensors and the controller (none, a
 //   state-space file, a static gain, or the proportional law (33)), and integrates.
 // Outputs (all with provenance: configuration, version, git revision)
-//   OUT/simulation.h5  time series /series/{t, sensor_shear, q, u}, wall profiles
+//   OUT/simulation.h5  time series /series/{t, sensor_shear, q, u, max_abs_wall_velocity,
+//                      max_abs_wall_shear (both over x < L)}, wall profiles
 //                      /wall/{x, t, shear, v} at cfd.output.wall_times, grid, summary attributes
 //   OUT/fields.h5 + OUT/fields.xmf   field snapshots (u', v', psi', u total) for ParaView
 //   OUT/checkpoint.h5  complete state (solver, controller, time series so far); restart with
 //                      RunOptions::restart continues bit-identically
-//   OUT/summary.json   status, timings, final sensor amplitudes
+//   OUT/summary.json   status, timings, sensor rms and max |v_w|, max |tau| (x < L) over the
+//                      last quarter of the run
 // Errors
 //   InputError for configuration problems (names the key); divergence is not an exception:
 //   RunResult::diverged with time and place, the last checkpoint is kept.
@@ -74,6 +76,8 @@ struct RunResult {
   long steps = 0;
   double wall_seconds = 0, ms_per_step = 0;
   std::vector<double> sensor_rms;  ///< rms of each sensor shear over the last quarter of the run
+  double max_wall_velocity = 0;    ///< max |v_w| over x < L and the last quarter of the run (series samples)
+  double max_wall_shear = 0;       ///< max |wall shear perturbation| over x < L, same samples
 };
 
 /// Runs the simulation; writes the outputs listed above. resolved_toml goes into every file.

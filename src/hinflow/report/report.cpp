@@ -1,10 +1,13 @@
 #include "hinflow/report/report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <fmt/format.h>
 
 #include "hinflow/channel/freqresp.hpp"
 #include "hinflow/io/atomic.hpp"
@@ -147,9 +150,78 @@ ReportResult make_report(const std::string& dir_in) {
     any = true;
     md << "## Nonlinear simulation `" << e.path().filename().string() << "`\n\n";
     if (fs::exists(e.path() / "summary.json")) md << "```json\n" << read_json(e.path() / "summary.json").dump(2) << "\n```\n\n";
-    if (fs::exists(e.path() / "simulation.h5")) run_plot("plot_cfd.py", {e.path().string()});
+    if (fs::exists(e.path() / "simulation.h5")) {
+      // a controlled run cfd_<case>_<controller> is drawn against its cfd_<case>_uncontrolled sibling
+      const std::string name = e.path().filename().string();
+      const auto cut = name.rfind('_');
+      const fs::path open_loop = cut == std::string::npos ? fs::path() : dir / (name.substr(0, cut) + "_uncontrolled");
+      if (cut != std::string::npos && name.substr(cut) != "_uncontrolled" && fs::exists(open_loop / "simulation.h5"))
+        run_plot("plot_cfd.py", {e.path().string(), "--compare", open_loop.string()});
+      else
+        run_plot("plot_cfd.py", {e.path().string()});
+    }
     for (auto& f : fs::directory_iterator(e.path()))
       if (f.path().extension() == ".png") res.figures.push_back(f.path().string());
+  }
+
+  // ---- closed loop against open loop: cfd_<case>_uncontrolled vs cfd_<case>_<controller> ----
+  {
+    std::ostringstream tab;
+    std::vector<fs::path> runs;
+    for (auto& e : fs::directory_iterator(dir))
+      if (e.is_directory() && fs::exists(e.path() / "summary.json")) runs.push_back(e.path());
+    std::sort(runs.begin(), runs.end());
+    const std::string suffix = "_uncontrolled";
+    auto num = [](const io::Json& j, const char* key) {  // "–" for summaries written before the key existed
+      return j.contains(key) ? fmt::format("{:.2e}", j.at(key).get<double>()) : std::string("–");
+    };
+    for (const auto& u : runs) {
+      const std::string un = u.filename().string();
+      if (un.rfind("cfd_", 0) != 0 || un.size() <= suffix.size() || un.substr(un.size() - suffix.size()) != suffix) continue;
+      const std::string prefix = un.substr(0, un.size() - suffix.size() + 1);
+      const auto ju = read_json(u / "summary.json");
+      if (ju.value("status", "") != "ok") continue;
+      const auto ru = ju.at("sensor_rms_last_quarter").get<std::vector<double>>();
+      const auto xs = ju.at("sensor_x").get<std::vector<double>>();
+      for (const auto& c : runs) {
+        const std::string cn = c.filename().string();
+        if (cn == un || cn.rfind(prefix, 0) != 0) continue;
+        const auto jc = read_json(c / "summary.json");
+        if (jc.value("status", "") != "ok") {
+          tab << "| `" << cn << "` vs `" << un << "` | " << jc.value("status", "?") << " | | | |\n";
+          continue;
+        }
+        const auto rc = jc.at("sensor_rms_last_quarter").get<std::vector<double>>();
+        const auto xc = jc.at("sensor_x").get<std::vector<double>>();
+        // sensors common to both runs (same x); the most downstream one is reported separately
+        std::vector<std::pair<std::size_t, std::size_t>> common;  // (index in open loop, in closed loop)
+        for (std::size_t i = 0; i < xs.size() && i < ru.size(); ++i)
+          for (std::size_t q = 0; q < xc.size() && q < rc.size(); ++q)
+            if (std::abs(xs[i] - xc[q]) < 1e-6) common.emplace_back(i, q);
+        if (common.empty()) continue;
+        std::size_t last = 0;
+        for (std::size_t i = 1; i < common.size(); ++i)
+          if (xs[common[i].first] > xs[common[last].first]) last = i;
+        auto factor = [&](const std::pair<std::size_t, std::size_t>& p) {
+          return rc[p.second] > 0 ? ru[p.first] / rc[p.second] : 0.0;
+        };
+        std::ostringstream fac;
+        for (std::size_t i = 0; i < common.size(); ++i)
+          fac << (i ? ", " : "") << fmt::format("{:.3g} (x = {:.1f})", factor(common[i]), xs[common[i].first]);
+        tab << "| `" << cn << "` vs `" << un << "` | " << fmt::format("{:.1f}", factor(common[last]))
+            << " (x = " << fmt::format("{:.2f}", xs[common[last].first]) << ") | " << fac.str() << " | "
+            << num(jc, "max_abs_wall_velocity_last_quarter") << " | " << num(ju, "max_abs_wall_shear_last_quarter")
+            << " → " << num(jc, "max_abs_wall_shear_last_quarter") << " |\n";
+      }
+    }
+    if (!tab.str().empty()) {
+      md << "## Closed loop against open loop (nonlinear runs)\n\n"
+         << "Reduction factor = rms of the sensor shear over the last quarter of the run, uncontrolled / controlled "
+            "(at the sensors both runs have); max |v_w| and max |wall shear| over x < L, same interval.\n\n"
+         << "| runs | reduction at the most downstream sensor | all sensors | max abs v_w | max abs shear, open → closed |\n"
+         << "|---|---|---|---|---|\n"
+         << tab.str() << "\n";
+    }
   }
 
   if (!any) throw InputError("'" + dir_in + "' holds no hinflow results (os_*.json, freqresp.h5, design/, cfd*/)");

@@ -7,6 +7,7 @@ stored times; transpiration scaled by Re/24 as in Figs. 15 and 17) and OUTDIR/se
 (shear at the sensors against time, Figs. 13 and 16). With --compare, the other run's wall
 shear is drawn dashed (e.g. the uncontrolled run).
 """
+import os
 import sys
 
 import h5py
@@ -38,7 +39,7 @@ def main(argv):
         if other:
             g = h5py.File(other + "/simulation.h5", "r")
             if g["wall/t"].shape[0] > 0:
-                ax.plot(g["wall/x"][()][keep], g["wall/shear"][()][-1, keep], "k--", lw=0.6, label="compare run")
+                ax.plot(g["wall/x"][()][keep], g["wall/shear"][()][-1, keep], "k--", lw=0.6, label=f"shear, {os.path.basename(os.path.normpath(other))}")
         for xs in f["sensors/x"][()]:
             ax.axvline(xs, color="0.8", lw=0.5)
         ax.set_xlabel("x")
