@@ -3,7 +3,7 @@
 //    exact cubic steady state (checks the wall conditions (29)-(30) and the implicit solve);
 //  - Tollmien–Schlichting growth at Re = 7500 and 10^4 against the temporal Orr–Sommerfeld
 //    eigenvalues of REFERENCES.md (Channelflow dnsOrrsommTest / Orszag 1971);
-//  - measured convergence orders in time (SBDF2: 2) and in y (spectral).
+//  - measured convergence orders in time (SBDF2: 2), in y (spectral) and in x (Fourier: > 4, rising).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -142,4 +142,44 @@ TEST(ChannelDns, SpaceConvergenceInY) {
     prev = e;
   }
   EXPECT_LT(prev, 1e-3);
+}
+
+// x-convergence (Fourier, spectral): a finite-amplitude TS wave (amplitude 0.05 of the
+// alpha = 1 mode, Re = 7500) generates harmonics through the nonlinear terms; the state at t = 10
+// on Nx = 8, 14, 20 points (2, 4, 6 retained harmonics after the 2/3 rule) against Nx = 48. The
+// error falls by far more than a 4th-order method would give (factor 1.75^4 = 9.4 from 8 to 14,
+// 1.43^4 = 4.2 from 14 to 20). Asserted: observed order > 4 (issue 4: at least 4th order in
+// space) and rising with Nx (the spectral signature; measured 5.2, then 6.8). Compared: the retained coefficients divided
+// by Nx (the solver's FFT is unnormalised) and the harmonics the coarse grid drops.
+TEST(ChannelDns, SpaceConvergenceInX) {
+  stability::OrrSommerfeld os(7500);
+  const auto mode = os.temporal_mode(1.0);
+  auto run = [&](int nx) {
+    cfd::ChannelDns dns(periodic(7500, nx, 33, 0.02, 2 * std::numbers::pi));
+    dns.set_state(mode_field(dns, mode, 0.05), 0.0);
+    for (int n = 0; n < 500; ++n) dns.step();
+    EXPECT_TRUE(dns.finite());
+    return Eigen::MatrixXcd(dns.psi_hat() / double(nx));
+  };
+  const Eigen::MatrixXcd ref = run(48);
+  const int kref = 48 / 3;
+  double prev = 0, prev_dx = 0, prev_order = 0;
+  for (int nx : {8, 14, 20}) {
+    const Eigen::MatrixXcd c = run(nx);
+    const int kc = nx / 3;
+    const double e = std::sqrt((c.topRows(kc + 1) - ref.topRows(kc + 1)).squaredNorm() +
+                               ref.middleRows(kc + 1, kref - kc).squaredNorm()) / ref.topRows(kref + 1).norm();
+    const double dx = 2 * std::numbers::pi / nx;
+    if (prev > 0) {
+      const double order = std::log(prev / e) / std::log(prev_dx / dx);
+      std::printf("Nx = %d: rel. error %.3e, observed order %.1f\n", nx, e, order);
+      EXPECT_GT(order, 4.0);
+      EXPECT_GT(order, prev_order);
+      prev_order = order;
+    } else {
+      std::printf("Nx = %d: rel. error %.3e\n", nx, e);
+    }
+    prev = e, prev_dx = dx;
+  }
+  EXPECT_LT(prev, 1e-4);
 }

@@ -100,8 +100,12 @@ struct ProportionalLaw {
   /// the implicit loop blows up there at the first step; 0 = sharp (paper's eq. (33) as written).
   double taper = 3.14159265358979323846 / 2;
   /// Remove the net mass flux of v_w over the window (subtract w(x) * mean). The paper's law
-  /// has a net flux; with it, the sudden flux change seen by the whole downstream channel
-  /// makes the implicit loop ill-conditioned here (divergence at the first steps for k < 0).
+  /// has a net flux. With it and k < 0 (the stabilising sign), blowing raises the flow rate
+  /// downstream of each window point, whose wall shear answers like a Stokes layer,
+  /// ~ flux / sqrt(nu t): a positive feedback whose gain grows without bound at short times.
+  /// The discrete loop then blows up at the first step once the wall layer of one step is
+  /// resolved (768 x 49, k = -0.005: diverged at t = 0.025; the coarse 120 x 25 test grid:
+  /// stable). With zero net flux (and for k > 0) this mechanism is absent.
   bool zero_mass_flux = false;
 };
 

@@ -54,6 +54,13 @@ def main(argv):
         xs = f["sensors/x"][()]
         for s in range(y.shape[1]):
             ax.plot(t, y[:, s], lw=0.6, label=f"sensor at x = {xs[s]:.2f}")
+        if other:  # the other run's most downstream sensor, for the reduction at a glance (Figs. 13, 16)
+            g = h5py.File(other + "/simulation.h5", "r")
+            go, gx = g["series/sensor_shear"][()], g["sensors/x"][()]
+            if go.size:
+                k = int(gx.argmax())
+                ax.plot(g["series/t"][()], go[:, k], "k--", lw=0.4,
+                        label=f"x = {gx[k]:.2f}, {os.path.basename(os.path.normpath(other))}")
         ax.set_xlabel("t")
         ax.set_ylabel("wall shear perturbation")
         ax.legend(fontsize=8)
