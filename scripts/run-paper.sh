@@ -52,7 +52,11 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
     OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_proportional.toml" --out "$out/cfd_single_proportional" "${short[@]}" &
     OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_panel_proportional.toml" --out "$out/cfd_single_panelgain" "${short[@]}"
     wait
-    pair=(--set "cfd.inflow.amplitude=[0.0]" --set cfd.disturbance_pair.enabled=true --set cfd.disturbance_pair.amplitude=2e-3)
+    # Near the outflow the uncontrolled wave then brings the total wall shear close to zero
+    # (max |tau'| = 2.05 at t = 507, bounded afterwards): a real nonlinear event, not a numerical
+    # blow-up, so the divergence threshold (default: the mean shear 2) is raised for these runs.
+    pair=(--set "cfd.inflow.amplitude=[0.0]" --set cfd.disturbance_pair.enabled=true --set cfd.disturbance_pair.amplitude=2e-3
+          --set cfd.divergence.max_shear=10.0)
     OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_single_mode.toml" --out "$out/cfd_pair_uncontrolled" "${short[@]}" "${pair[@]}" &
     OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_controller.toml" --out "$out/cfd_pair_hinf" "${short[@]}" "${pair[@]}" \
       --set "cfd.control.file=\"$out/design/controller.mat\""
