@@ -149,7 +149,12 @@ ReportResult make_report(const std::string& dir_in) {
     if (!e.is_directory() || e.path().filename().string().rfind("cfd", 0) != 0) continue;
     any = true;
     md << "## Nonlinear simulation `" << e.path().filename().string() << "`\n\n";
-    if (fs::exists(e.path() / "summary.json")) md << "```json\n" << read_json(e.path() / "summary.json").dump(2) << "\n```\n\n";
+    if (fs::exists(e.path() / "summary.json")) {
+      auto j = read_json(e.path() / "summary.json");
+      j.erase("configuration");  // the resolved TOML stays in the file; here it would bury the numbers
+      md << "```json\n" << j.dump(2) << "\n```\n\n(the resolved configuration: `" << e.path().filename().string()
+         << "/summary.json` and every HDF5 file of the run)\n\n";
+    }
     if (fs::exists(e.path() / "simulation.h5")) {
       // a controlled run cfd_<case>_<controller> is drawn against its cfd_<case>_uncontrolled sibling
       const std::string name = e.path().filename().string();
