@@ -144,31 +144,6 @@ ReportResult make_report(const std::string& dir_in) {
       if (e.path().extension() == ".png") res.figures.push_back(e.path().string());
   }
 
-  // ---- cfd -----------------------------------------------------------------------------
-  for (auto& e : fs::directory_iterator(dir)) {
-    if (!e.is_directory() || e.path().filename().string().rfind("cfd", 0) != 0) continue;
-    any = true;
-    md << "## Nonlinear simulation `" << e.path().filename().string() << "`\n\n";
-    if (fs::exists(e.path() / "summary.json")) {
-      auto j = read_json(e.path() / "summary.json");
-      j.erase("configuration");  // the resolved TOML stays in the file; here it would bury the numbers
-      md << "```json\n" << j.dump(2) << "\n```\n\n(the resolved configuration: `" << e.path().filename().string()
-         << "/summary.json` and every HDF5 file of the run)\n\n";
-    }
-    if (fs::exists(e.path() / "simulation.h5")) {
-      // a controlled run cfd_<case>_<controller> is drawn against its cfd_<case>_uncontrolled sibling
-      const std::string name = e.path().filename().string();
-      const auto cut = name.rfind('_');
-      const fs::path open_loop = cut == std::string::npos ? fs::path() : dir / (name.substr(0, cut) + "_uncontrolled");
-      if (cut != std::string::npos && name.substr(cut) != "_uncontrolled" && fs::exists(open_loop / "simulation.h5"))
-        run_plot("plot_cfd.py", {e.path().string(), "--compare", open_loop.string()});
-      else
-        run_plot("plot_cfd.py", {e.path().string()});
-    }
-    for (auto& f : fs::directory_iterator(e.path()))
-      if (f.path().extension() == ".png") res.figures.push_back(f.path().string());
-  }
-
   // ---- closed loop against open loop: cfd_<case>_uncontrolled vs cfd_<case>_<controller> ----
   {
     std::ostringstream tab;
@@ -227,6 +202,34 @@ ReportResult make_report(const std::string& dir_in) {
          << "|---|---|---|---|---|\n"
          << tab.str() << "\n";
     }
+  }
+
+  // ---- cfd (runs in name order) ---------------------------------------------------------
+  std::vector<fs::directory_entry> cfd_runs;
+  for (auto& e : fs::directory_iterator(dir))
+    if (e.is_directory() && e.path().filename().string().rfind("cfd", 0) == 0) cfd_runs.push_back(e);
+  std::sort(cfd_runs.begin(), cfd_runs.end());
+  for (auto& e : cfd_runs) {
+    any = true;
+    md << "## Nonlinear simulation `" << e.path().filename().string() << "`\n\n";
+    if (fs::exists(e.path() / "summary.json")) {
+      auto j = read_json(e.path() / "summary.json");
+      j.erase("configuration");  // the resolved TOML stays in the file; here it would bury the numbers
+      md << "```json\n" << j.dump(2) << "\n```\n\n(the resolved configuration: `" << e.path().filename().string()
+         << "/summary.json` and every HDF5 file of the run)\n\n";
+    }
+    if (fs::exists(e.path() / "simulation.h5")) {
+      // a controlled run cfd_<case>_<controller> is drawn against its cfd_<case>_uncontrolled sibling
+      const std::string name = e.path().filename().string();
+      const auto cut = name.rfind('_');
+      const fs::path open_loop = cut == std::string::npos ? fs::path() : dir / (name.substr(0, cut) + "_uncontrolled");
+      if (cut != std::string::npos && name.substr(cut) != "_uncontrolled" && fs::exists(open_loop / "simulation.h5"))
+        run_plot("plot_cfd.py", {e.path().string(), "--compare", open_loop.string()});
+      else
+        run_plot("plot_cfd.py", {e.path().string()});
+    }
+    for (auto& f : fs::directory_iterator(e.path()))
+      if (f.path().extension() == ".png") res.figures.push_back(f.path().string());
   }
 
   if (!any) throw InputError("'" + dir_in + "' holds no hinflow results (os_*.json, freqresp.h5, design/, cfd*/)");
