@@ -188,7 +188,7 @@ ReportResult make_report(const std::string& dir_in) {
         std::ostringstream fac;
         for (std::size_t i = 0; i < common.size(); ++i)
           fac << (i ? ", " : "") << fmt::format("{:.3g} (x = {:.1f})", factor(common[i]), xs[common[i].first]);
-        tab << "| `" << cn << "` vs `" << un << "` | " << fmt::format("{:.1f}", factor(common[last]))
+        tab << "| `" << cn << "` vs `" << un << "` | " << fmt::format("{:.3g}", factor(common[last]))
             << " (x = " << fmt::format("{:.2f}", xs[common[last].first]) << ") | " << fac.str() << " | "
             << num(jc, "max_abs_wall_velocity_last_quarter") << " | " << num(ju, "max_abs_wall_shear_last_quarter")
             << " → " << num(jc, "max_abs_wall_shear_last_quarter") << " |\n";
