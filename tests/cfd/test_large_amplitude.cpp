@@ -32,7 +32,7 @@ constexpr double kPi = std::numbers::pi;
 namespace {
 
 struct Harmonics {
-  Eigen::VectorXd h0, h1, h2;  // |mean|, |omega|, |2 omega| parts of the wall shear along x
+  Eigen::VectorXd h1, h2;      // |omega|, |2 omega| parts of the wall shear along x
   Eigen::VectorXd x;
   Eigen::MatrixXd tau;         // wall shear over the last period (Nx x steps per period)
   double max_shear = 0;        // max |tau'| over [6 pi, 14 pi] during the last period
@@ -51,7 +51,7 @@ Harmonics drive(double amp, double dt) {
   const long n_settle = std::lround(120.0 / dt), n_per = std::lround(period / dt);
   Harmonics h;
   h.x = dns.x();
-  Eigen::VectorXcd a0 = Eigen::VectorXcd::Zero(dns.nx()), a1 = a0, a2 = a0;
+  Eigen::VectorXcd a1 = Eigen::VectorXcd::Zero(dns.nx()), a2 = a1;
   h.tau.resize(dns.nx(), n_per);
   for (long n = 0; n < n_settle + n_per; ++n) {
     dns.set_lower_wall(amp * std::sin(w * (dns.time() + dt)) * shape);
@@ -64,14 +64,12 @@ Harmonics drive(double amp, double dt) {
       const Eigen::VectorXd tau = dns.wall_shear();
       h.tau.col(n - n_settle) = tau;
       const double t = dns.time();
-      a0 += tau.cast<cdouble>();
       a1 += tau.cast<cdouble>() * std::exp(cdouble(0, w * t));
       a2 += tau.cast<cdouble>() * std::exp(cdouble(0, 2 * w * t));
       for (int i = 0; i < dns.nx(); ++i)
         if (h.x(i) > 6 * kPi && h.x(i) < 14 * kPi) h.max_shear = std::max(h.max_shear, std::abs(tau(i)));
     }
   }
-  h.h0 = (a0 / double(n_per)).cwiseAbs();
   h.h1 = (a1 * (2.0 / double(n_per))).cwiseAbs();
   h.h2 = (a2 * (2.0 / double(n_per))).cwiseAbs();
   return h;

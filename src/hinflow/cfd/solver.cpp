@@ -182,19 +182,25 @@ void ChannelDns::build_operators(double lambda, std::vector<ModeOperator>& s,
     for (auto& b : blocks) sparse->insert(sparse->end(), b.begin(), b.end());
 }
 
+// Right-hand side of the zeta row j of mode m: SBDF2 (or the SBDF1 start-up step) history of
+// zeta and of the explicit terms N.
+cdouble ChannelDns::interior_rhs(const Eigen::MatrixXcd& zetah, const Eigen::MatrixXcd& nh, bool bdf2, int m,
+                                 int j) const {
+  const double dt = opt_.dt;
+  return bdf2 ? (4.0 * zetah(m, j) - zetah_prev_(m, j)) / (2.0 * dt) + 2.0 * nh(m, j) - nh_prev_(m, j)
+              : zetah(m, j) / dt + nh(m, j);
+}
+
 // The baseline step: the same right-hand side, solved with the stored sparse LU factors of the
 // block-diagonal system of all modes (rows 0..Ny-1 of a block: wall and zeta rows, rows Ny..2Ny-1:
 // Poisson and wall-derivative rows, whose right-hand side is zero).
 void ChannelDns::step_sparse_lu(const Eigen::MatrixXcd& zetah, const Eigen::MatrixXcd& nh, bool bdf2,
                                 Eigen::MatrixXcd& next) const {
-  const double dt = opt_.dt;
   const int n = ny_;
   Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(2 * n * (kmax_ + 1));
   for (int m = 0; m <= kmax_; ++m) {
     const int off = 2 * n * m;
-    for (int j = 1; j < n - 1; ++j)
-      rhs(off + j) = bdf2 ? (4.0 * zetah(m, j) - zetah_prev_(m, j)) / (2.0 * dt) + 2.0 * nh(m, j) - nh_prev_(m, j)
-                          : zetah(m, j) / dt + nh(m, j);
+    for (int j = 1; j < n - 1; ++j) rhs(off + j) = interior_rhs(zetah, nh, bdf2, m, j);
     rhs(off + n - 1) = gh_(m);
   }
   const Eigen::VectorXcd sol = (bdf2 ? lu2_ : lu1_)->solve(rhs);
@@ -292,9 +298,7 @@ void ChannelDns::step() {
 #pragma omp parallel for schedule(static)
   for (int m = 0; m <= kmax_; ++m) {
     Eigen::VectorXcd b(ny_);
-    for (int j = 1; j < ny_ - 1; ++j)
-      b(j) = bdf2 ? (4.0 * zetah(m, j) - zetah_prev_(m, j)) / (2.0 * dt) + 2.0 * nh(m, j) - nh_prev_(m, j)
-                  : zetah(m, j) / dt + nh(m, j);
+    for (int j = 1; j < ny_ - 1; ++j) b(j) = interior_rhs(zetah, nh, bdf2, m, j);
     b(0) = 0.0;
     b(ny_ - 1) = gh_(m);
     const ModeOperator& op = bdf2 ? s2_[m] : s1_[m];

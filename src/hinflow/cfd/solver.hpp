@@ -190,6 +190,7 @@ class ChannelDns {
     Eigen::VectorXcd wall;
   };
   void build_operators(double lambda, std::vector<ModeOperator>& s, std::vector<Eigen::Triplet<cdouble>>* sparse) const;
+  cdouble interior_rhs(const Eigen::MatrixXcd& zetah, const Eigen::MatrixXcd& nh, bool bdf2, int m, int j) const;
   void step_sparse_lu(const Eigen::MatrixXcd& zetah, const Eigen::MatrixXcd& nh, bool bdf2, Eigen::MatrixXcd& next) const;
   void nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const;
   void fft_forward(const Eigen::MatrixXd& phys, Eigen::MatrixXcd& spec) const;
