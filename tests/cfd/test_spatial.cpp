@@ -21,6 +21,18 @@ constexpr double kPi = std::numbers::pi;
 
 namespace {
 
+// Re = 10^4, dt = 0.05: a channel of the given length with a fringe, on nx x ny points.
+cfd::DnsOptions fringe_channel(double length, double fringe, int nx, int ny) {
+  cfd::DnsOptions o;
+  o.re = 1e4;
+  o.dt = 0.05;
+  o.length = length;
+  o.fringe.length = fringe;
+  o.nx = nx;
+  o.ny = ny;
+  return o;
+}
+
 struct SpatialFit {
   double alpha_r, alpha_i, ripple;
 };
@@ -28,13 +40,7 @@ struct SpatialFit {
 SpatialFit run(double omega, stability::OsMode& mode) {
   stability::OrrSommerfeld os(1e4);
   mode = os.spatial_mode(omega);
-  cfd::DnsOptions o;
-  o.re = 1e4;
-  o.dt = 0.05;
-  o.length = 16 * kPi;
-  o.fringe.length = 8 * kPi;
-  o.nx = 240;
-  o.ny = 49;
+  const cfd::DnsOptions o = fringe_channel(16 * kPi, 8 * kPi, 240, 49);
   cfd::ChannelDns dns(o);
   std::vector<cfd::InflowMode> modes{cfd::inflow_mode(mode, dns.y(), 1e-5)};
   dns.set_inflow(modes);
@@ -108,13 +114,7 @@ TEST(SpatialChannel, OrrSommerfeldInletOmega025) { check(0.25); }
 TEST(SpatialChannel, SparseLuBaselineMatchesPrecomputedOperators) {
   stability::OrrSommerfeld os(1e4);
   const auto mode = os.spatial_mode_for_alpha_r(1.0);
-  cfd::DnsOptions o;
-  o.re = 1e4;
-  o.dt = 0.05;
-  o.length = 8 * kPi;
-  o.fringe.length = 4 * kPi;
-  o.nx = 96;
-  o.ny = 25;
+  cfd::DnsOptions o = fringe_channel(8 * kPi, 4 * kPi, 96, 25);
   Eigen::MatrixXcd psih[2];
   for (int v = 0; v < 2; ++v) {
     o.implicit = v == 0 ? cfd::ImplicitSolve::Precomputed : cfd::ImplicitSolve::SparseLu;

@@ -76,7 +76,9 @@ TEST(ChannelSolvers, FastMatchesDirectAndDifferenceShrinksWithPadding) {
       // reflections from its far ends, which decay with the padding.
       EXPECT_LT(e, prev);
       prev = e;
-      if (pad >= 40) EXPECT_LT(e, 1e-6);
+      if (pad >= 40) {
+        EXPECT_LT(e, 1e-6);
+      }
     }
   }
 }

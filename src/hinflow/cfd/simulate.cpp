@@ -20,15 +20,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::vector<int> to_int(const std::vector<double>& v, const std::string& key) {
-  std::vector<int> r;
-  for (double d : v) {
-    if (d != std::floor(d) || d < 0) io::Config::invalid(key, "entries must be non-negative integers");
-    r.push_back(static_cast<int>(d));
-  }
-  return r;
-}
-
 PanelPairGeometry read_geometry(io::Config& c, const std::string& p, double x0) {
   PanelPairGeometry g;
   g.x0 = x0;
@@ -123,11 +114,11 @@ SimulationConfig read_simulation_config(io::Config& c) {
     if (s.control_file.empty()) io::Config::invalid("cfd.control.file", "a controller file is required for type statespace");
   }
   if (s.control == ControlType::StateSpace || s.control == ControlType::Gain) {
-    std::vector<double> def_s, def_a;
-    for (std::size_t i = 0; i < s.sensor_x.size(); ++i) def_s.push_back(double(i));
-    for (std::size_t i = 0; i < s.actuators.size(); ++i) def_a.push_back(double(i));
-    s.sensor_order = to_int(c.get("cfd.control.sensor_order", def_s), "cfd.control.sensor_order");
-    s.actuator_order = to_int(c.get("cfd.control.actuator_order", def_a), "cfd.control.actuator_order");
+    std::vector<int> def_s, def_a;
+    for (std::size_t i = 0; i < s.sensor_x.size(); ++i) def_s.push_back(int(i));
+    for (std::size_t i = 0; i < s.actuators.size(); ++i) def_a.push_back(int(i));
+    s.sensor_order = c.get_ints("cfd.control.sensor_order", def_s, 0);
+    s.actuator_order = c.get_ints("cfd.control.actuator_order", def_a, 0);
     for (int i : s.sensor_order)
       if (i >= int(s.sensor_x.size())) io::Config::invalid("cfd.control.sensor_order", "index beyond cfd.sensors.x");
     for (int i : s.actuator_order)

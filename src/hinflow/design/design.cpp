@@ -106,15 +106,9 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.first_sensor = cfg.get_pi("design.first_sensor", p.first_sensor);
   p.upstream_sensor = cfg.get_pi("design.upstream_sensor", p.upstream_sensor);
   if (!(p.upstream_sensor > 0)) io::Config::invalid("design.upstream_sensor", "must be positive (distance upstream of sensor 1)");
-  std::vector<double> orders(p.row_orders.begin(), p.row_orders.end());
-  orders = cfg.get("design.row_orders", orders);
-  if (static_cast<int>(orders.size()) != p.sensors)
+  p.row_orders = cfg.get_ints("design.row_orders", p.row_orders, 1);
+  if (static_cast<int>(p.row_orders.size()) != p.sensors)
     io::Config::invalid("design.row_orders", "needs one order per sensor (" + std::to_string(p.sensors) + ")");
-  p.row_orders.clear();
-  for (double o : orders) {
-    if (o < 1 || o != std::floor(o)) io::Config::invalid("design.row_orders", "orders must be positive integers");
-    p.row_orders.push_back(static_cast<int>(o));
-  }
   p.error_band_lo = cfg.get("design.error_band_lo", p.error_band_lo);
   p.error_band_hi = cfg.get("design.error_band_hi", p.error_band_hi);
   p.disturbance_x = cfg.get_pi("design.disturbance.x", p.disturbance_x);
@@ -143,13 +137,7 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   if (!(p.lmi_epsilon > 0 && p.lmi_epsilon < 1)) io::Config::invalid("design.lmi_epsilon", "must be in (0, 1)");
   p.gamma_tolerance = cfg.get("design.gamma_tolerance", p.gamma_tolerance);
   if (!(p.gamma_tolerance > 0 && p.gamma_tolerance < 0.5)) io::Config::invalid("design.gamma_tolerance", "must be in (0, 0.5)");
-  std::vector<double> red(p.reduced_orders.begin(), p.reduced_orders.end());
-  red = cfg.get("design.reduced_orders", red);
-  p.reduced_orders.clear();
-  for (double o : red) {
-    if (o < 1 || o != std::floor(o)) io::Config::invalid("design.reduced_orders", "orders must be positive integers");
-    p.reduced_orders.push_back(static_cast<int>(o));
-  }
+  p.reduced_orders = cfg.get_ints("design.reduced_orders", p.reduced_orders, 1);
   p.disturbance_pair = cfg.get_pi("design.analysis.disturbance_pair", p.disturbance_pair);
   p.analysis_lo = cfg.get("design.analysis.omega_lo", p.analysis_lo);
   p.analysis_hi = cfg.get("design.analysis.omega_hi", p.analysis_hi);

@@ -284,6 +284,17 @@ bool parse_pi_expression(std::string s, double& out) {
 }
 }  // namespace
 
+std::vector<int> Config::get_ints(std::string_view key, const std::vector<int>& def, int min_value) {
+  const std::vector<double> v = get(key, std::vector<double>(def.begin(), def.end()));
+  std::vector<int> r;
+  for (double d : v) {
+    if (d != std::floor(d) || d < min_value)
+      invalid(key, "entries must be integers >= " + std::to_string(min_value));
+    r.push_back(static_cast<int>(d));
+  }
+  return r;
+}
+
 double Config::get_pi(std::string_view key, double def) {
   double v = def;
   auto* n = find(key);

@@ -48,6 +48,9 @@ class Config {
   std::string get(std::string_view key, const char* def) { return get(key, std::string(def)); }
   std::vector<double> get(std::string_view key, const std::vector<double>& def);
   std::vector<std::string> get(std::string_view key, const std::vector<std::string>& def);
+  /// A list of integers, each >= min_value (e.g. model orders: 1, indices: 0); InputError naming
+  /// the key otherwise.
+  std::vector<int> get_ints(std::string_view key, const std::vector<int>& def, int min_value);
   /// A length or any real number that may be written with pi: 0.5, "pi/50", "100pi", "2.3*pi", "9 * pi".
   double get_pi(std::string_view key, double def);
   /// Number of entries of an array of tables (e.g. [[channel.panel]]), 0 when absent.

@@ -48,7 +48,10 @@ void run_plot(const std::string& script, const std::vector<std::string>& args) {
   std::string path = (fs::path(plots_dir()) / script).string();
   if (!fs::exists(path)) throw InputError("plotting script not found: '" + path + "'");
   std::string cmd = "/usr/bin/python3 " + quote(path);
-  for (const auto& a : args) cmd += " " + quote(a);
+  for (const auto& a : args) {
+    cmd += ' ';
+    cmd += quote(a);
+  }
   int rc = std::system(cmd.c_str());
   if (rc != 0) throw InputError("plotting script " + script + " failed (status " + std::to_string(rc) + ")");
 }

@@ -15,6 +15,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plotting import save  # noqa: E402
 
 
 def main(argv):
@@ -46,8 +47,7 @@ def main(argv):
         ax.set_ylabel("lower wall")
         ax.legend(fontsize=8)
         ax.set_title(f"hinflow simulate {out} ({rev})", fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out + "/wall_shear.png", dpi=130)
+        save(fig, out + "/wall_shear.png")
     t, y = f["series/t"][()], f["series/sensor_shear"][()] if "series/sensor_shear" in f else None
     if y is not None and y.size:
         fig, ax = plt.subplots(figsize=(10, 4))
@@ -64,8 +64,7 @@ def main(argv):
         ax.set_xlabel("t")
         ax.set_ylabel("wall shear perturbation")
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out + "/sensors.png", dpi=130)
+        save(fig, out + "/sensors.png")
     print("figures written to", out)
     return 0
 

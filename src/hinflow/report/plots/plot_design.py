@@ -13,14 +13,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-
-
-def cplx(a):
-    return a if np.iscomplexobj(a) else a["r"] + 1j * a["i"]
-
-
-def stamp(fig, rev):
-    fig.text(0.99, 0.005, f"hinflow git {rev}", ha="right", va="bottom", fontsize=6, color="0.5")
+from plotting import cplx, save  # noqa: E402
 
 
 def main(data_path, cl_path, json_path, out):
@@ -50,10 +43,7 @@ def main(data_path, cl_path, json_path, out):
     a2.set_xlabel(r"$\omega$")
     a2.grid(True, which="both", alpha=0.3)
     a1.set_title(rf"Fig. 6: $F_{{2\pi}}(j\omega, x)$, x - x0 = {rep['disturbance']['x'] / pi:.0f}$\pi$ (grey: fitting range)")
-    stamp(fig, rev)
-    fig.tight_layout()
-    fig.savefig(f"{out}/fig6_disturbance_model.png", dpi=130)
-    plt.close(fig)
+    save(fig, f"{out}/fig6_disturbance_model.png", rev)
 
     # Fig. 8: weights
     wl = d["weight_omega"][()]
@@ -66,10 +56,7 @@ def main(data_path, cl_path, json_path, out):
     ax.legend(fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     ax.set_title("Fig. 8: frequency-dependent weights")
-    stamp(fig, rev)
-    fig.tight_layout()
-    fig.savefig(f"{out}/fig8_weights.png", dpi=130)
-    plt.close(fig)
+    save(fig, f"{out}/fig8_weights.png", rev)
 
     # Fit quality: |data| and |fit| for the diagonal and first-column entries
     G = cplx(d["G_data"][()])
@@ -85,10 +72,7 @@ def main(data_path, cl_path, json_path, out):
         ax.axvspan(0.03, 0.4, color="0.93")
         ax.grid(True, which="both", alpha=0.3)
     fig.suptitle("Row fits of G_uz (solid: data, dashed: fit; one colour per panel pair)")
-    stamp(fig, rev)
-    fig.tight_layout()
-    fig.savefig(f"{out}/fit_rows.png", dpi=130)
-    plt.close(fig)
+    save(fig, f"{out}/fit_rows.png", rev)
 
     # Figs. 9-11: closed loop
     c = h5py.File(cl_path, "r")
@@ -109,10 +93,7 @@ def main(data_path, cl_path, json_path, out):
             ax.axvline(s / pi, color="w", ls=":", lw=0.8)
         fig.colorbar(pcm, ax=ax, label=r"$\log_{10}|z|$")
     a2.set_xlabel(r"$(x - x_{0,1})/\pi$")
-    stamp(fig, rev)
-    fig.tight_layout()
-    fig.savefig(f"{out}/fig9_closed_loop_map.png", dpi=130)
-    plt.close(fig)
+    save(fig, f"{out}/fig9_closed_loop_map.png", rev)
 
     q = int(np.argmin(np.abs(w - 0.22)))
     fig, ax = plt.subplots(figsize=(8, 4.2))
@@ -125,10 +106,7 @@ def main(data_path, cl_path, json_path, out):
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
     ax.set_title(rf"Fig. 10: magnitude versus distance, $\omega$ = {w[q]:.3f}")
-    stamp(fig, rev)
-    fig.tight_layout()
-    fig.savefig(f"{out}/fig10_along_x.png", dpi=130)
-    plt.close(fig)
+    save(fig, f"{out}/fig10_along_x.png", rev)
 
     xd = rep["closed_loop_analysis"]["downstream_x"]
     i = int(np.argmin(np.abs(x - xd)))
@@ -141,10 +119,7 @@ def main(data_path, cl_path, json_path, out):
     ax.grid(True, which="both", alpha=0.3)
     r = rep["closed_loop_analysis"]["reduction_factor_at_0.22"]
     ax.set_title(rf"Fig. 11: shear at x - x0,1 = {xd / pi:.1f}$\pi$ (reduction {r:.1f}x at $\omega$=0.22)", fontsize=10)
-    stamp(fig, rev)
-    fig.tight_layout()
-    fig.savefig(f"{out}/fig11_downstream.png", dpi=130)
-    plt.close(fig)
+    save(fig, f"{out}/fig11_downstream.png", rev)
 
 
 if __name__ == "__main__":

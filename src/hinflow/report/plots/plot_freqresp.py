@@ -18,21 +18,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from plotting import cplx, save  # noqa: E402
 
 
 def load(path):
     with h5py.File(path, "r") as f:
-        g = f["G_uz"][()]
-        # h5py maps the compound {r, i} to complex128 by itself; accept both.
-        G = g if np.iscomplexobj(g) else g["r"] + 1j * g["i"]
+        G = cplx(f["G_uz"][()])
         panels = f["panels"][()] if "panels" in f else np.zeros((0, 2))
         return f["omega"][()], f["x"][()], G, panels, f.attrs.get("git_revision", b"")
-
-
-def stamp(fig, rev):
-    if isinstance(rev, bytes):
-        rev = rev.decode()
-    fig.text(0.99, 0.005, f"hinflow git {rev}", ha="right", va="bottom", fontsize=6, color="0.5")
 
 
 def main(fr_path, w_path, os_path, out):
@@ -52,10 +45,7 @@ def main(fr_path, w_path, os_path, out):
     ax.set_xlabel(r"$(x - x_0)/\pi$")
     ax.set_ylabel(r"$\omega$")
     ax.set_title("Fig. 3: shear magnitude along the channel (dashed: panels)")
-    stamp(fig, rev)
-    fig.tight_layout()
-    fig.savefig(f"{out}/fig3_magnitude_map.png", dpi=130)
-    plt.close(fig)
+    save(fig, f"{out}/fig3_magnitude_map.png", rev)
 
     # ---- Fig. 4: Bode plots at x0 + 10 pi, 20 pi, 40 pi --------------------------------
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
@@ -70,10 +60,7 @@ def main(fr_path, w_path, os_path, out):
     a2.set_xlabel(r"$\omega$")
     a2.grid(True, which="both", alpha=0.3)
     a1.set_title("Fig. 4: Bode plots downstream of the panels")
-    stamp(fig, rev)
-    fig.tight_layout()
-    fig.savefig(f"{out}/fig4_bode.png", dpi=130)
-    plt.close(fig)
+    save(fig, f"{out}/fig4_bode.png", rev)
 
     # ---- Fig. 5: magnitude and phase along x at omega = 0.22 ---------------------------
     w, xw, Gw, _, _ = load(w_path)
@@ -97,10 +84,7 @@ def main(fr_path, w_path, os_path, out):
     a2.legend(fontsize=8)
     a2.grid(True, alpha=0.3)
     a1.set_title(rf"Fig. 5: magnitude and phase along x at $\omega$ = {w[0]:.2f}")
-    stamp(fig, rev)
-    fig.tight_layout()
-    fig.savefig(f"{out}/fig5_along_x.png", dpi=130)
-    plt.close(fig)
+    save(fig, f"{out}/fig5_along_x.png", rev)
 
 
 if __name__ == "__main__":
