@@ -1,7 +1,9 @@
 // hinflow — command-line front end.
 //
 // Exit status: 0 success; 1 command-line usage error; 2 bad input (InputError:
-// one message naming the key, value or file); 3 internal error (a bug: please report).
+// one message naming the key, value or file); 3 internal error (a bug: please report);
+// 4 the run diverged (simulate); 128 + N stopped by signal N (SIGINT 130, SIGTERM 143) after
+// writing its outputs and checkpoint.
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -12,6 +14,7 @@
 #include "command.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/h5.hpp"
+#include "hinflow/io/interrupt.hpp"
 #include "hinflow/io/progress.hpp"
 #include "hinflow/io/version.hpp"
 
@@ -36,9 +39,13 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 1;
   }
   io::Progress::set_quiet(quiet);
+  io::install_interrupt_handlers();
   try {
     for (auto& [sub, run] : runs)
       if (sub->parsed()) return run();
+  } catch (const io::Interrupted& e) {
+    std::fprintf(stderr, "hinflow: %s\n", e.what());
+    return e.exit_status();
   } catch (const InputError& e) {
     std::fprintf(stderr, "hinflow: error: %s\n", e.what());
     return 2;
