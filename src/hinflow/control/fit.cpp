@@ -397,8 +397,13 @@ MimoFit fit_mimo(const FrequencyResponse& data, const std::vector<int>& orders, 
   for (int i = 0; i < k; ++i) {
     Eigen::MatrixXcd row(K, m);
     for (int f = 0; f < K; ++f) row.row(f) = data.data[f].row(i);
+    FitOptions row_options = options;
+    if (static_cast<std::size_t>(i) < options.row_initial_poles.size() &&
+        static_cast<int>(options.row_initial_poles[i].size()) == orders[i])
+      row_options.initial_poles = options.row_initial_poles[i];
+    row_options.row_initial_poles.clear();
     try {
-      out.rows.push_back(fit_row(data.omega, row, weight, orders[i], options));
+      out.rows.push_back(fit_row(data.omega, row, weight, orders[i], row_options));
     } catch (const InputError& e) {
       throw InputError("fit_mimo row " + std::to_string(i + 1) + ": " + e.what());
     }

@@ -26,6 +26,10 @@ struct FitOptions {
   /// -b/100 +- j b with b log-spaced over the fitting range (Gustavsen's choice),
   /// plus one real pole for odd orders.
   std::vector<std::complex<double>> initial_poles;
+  /// fit_mimo only: starting poles of each row (warm start from a neighbouring fit, e.g. the
+  /// previous point of a design study). Row i uses row_initial_poles[i] when it has exactly
+  /// orders[i] entries, otherwise the default start; empty: the default start for every row.
+  std::vector<std::vector<std::complex<double>>> row_initial_poles;
   double omega_min = 0.0;       ///< fitting range [omega_min, omega_max]; data outside are ignored
   double omega_max = std::numeric_limits<double>::infinity();
   bool strictly_proper = false; ///< true: D = 0

@@ -239,7 +239,10 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   // ---- 2. fitting --------------------------------------------------------------------------
   say("2/8 rational fits of the rows");
   const auto weight = control::magnitude_weight(fit_weight(), omega);
-  auto fit = control::fit_mimo(data, p.row_orders, weight);
+  control::FitOptions fo;
+  fo.row_initial_poles = p.warm_start_poles;
+  auto fit = control::fit_mimo(data, p.row_orders, weight, fo);
+  for (const auto& r : fit.rows) res.row_poles.push_back(r.poles);
   io::Json jfit;
   jfit["orders"] = p.row_orders;
   jfit["model_order"] = fit.model.states();

@@ -57,6 +57,10 @@ struct DesignParameters {
   double first_sensor = 2.3 * M_PI;      ///< x of eq. (21): sensor 1 relative to x0 of pair 1
   double upstream_sensor = 4 * M_PI;     ///< the fifth sensor, this far upstream of sensor 1
   std::vector<int> row_orders = {8, 10, 12, 16};
+  /// Starting poles of the row fits (one list per row; a row whose list does not have its
+  /// order's length starts from the default). Set by a design study from the neighbouring
+  /// point's DesignResult::row_poles; empty for a single design.
+  std::vector<std::vector<std::complex<double>>> warm_start_poles;
   double error_band_lo = 0.03, error_band_hi = 0.4;   ///< where fit errors are reported
   // disturbance model (Section II-C)
   double disturbance_x = 86 * M_PI;      ///< x - x0 where F_2pi(jw, x) is evaluated
@@ -148,6 +152,7 @@ struct DesignResult {
   int nmeas = 0, ncon = 0;
   // data behind the figures (written to design_data.h5 and closedloop.h5)
   control::StateSpace fit, f2pi_fit;
+  std::vector<std::vector<std::complex<double>>> row_poles;  ///< poles of each row fit (warm start of a neighbour)
   control::FrequencyResponse mimo_data;
   std::vector<double> f2pi_omega;
   std::vector<std::complex<double>> f2pi_data;
