@@ -4,6 +4,7 @@
 #include "command.hpp"
 #include "hinflow/channel/freqresp.hpp"
 #include "hinflow/design/design.hpp"
+#include "hinflow/io/atomic.hpp"
 #include "hinflow/report/report.hpp"
 
 namespace hinflow::app {
@@ -26,6 +27,7 @@ Register reg("design", "robust H-infinity design from the channel's frequency da
     auto job = channel::read_freqresp_job(cfg);
     auto p = design::read_design_parameters(cfg);
     cfg.check_unknown({"channel", "freqresp", "design"}, known_sections());
+    io::ensure_directory(a->out);  // an unwritable folder is reported before the work starts
     auto r = design::run_design(chan, p, job.omega, !a->json);
     design::write_design(a->out, r, cfg.resolved_toml());
     if (!a->no_figures) {
@@ -35,10 +37,19 @@ Register reg("design", "robust H-infinity design from the channel's frequency da
                                           (fs::path(a->out) / "design.json").string(), a->out});
     }
     if (a->json) print_json(r.report);
-    else
-      std::printf("gamma = %.6g (closed loop %s), plant order %d, controller order %d; wrote %s\n",
-                  r.report["synthesis"]["gamma"].get<double>(),
-                  r.report["synthesis"]["closed_loop_stable"].get<bool>() ? "stable" : "UNSTABLE", r.plant.states(),
+    const double gamma = r.report["synthesis"]["gamma"].get<double>();
+    if (!r.guaranteed) {
+      // the outputs are written (for diagnosis), but the design failed its purpose
+      std::fprintf(stderr, "hinflow: design: %s (outputs in %s)\n", r.status.c_str(), a->out.c_str());
+      return 5;
+    }
+    if (!a->json)
+      std::printf("gamma = %.6g < 1: robust stability guaranteed for the model set (rho = %.4g, robust-stability "
+                  "margin %.3g), downstream reduction %.3g at omega = 0.22; plant order %d, controller order %d; "
+                  "wrote %s\n",
+                  gamma, r.report["synthesis"]["rho"].get<double>(),
+                  r.report["synthesis"]["robust_stability_margin"].get<double>(),
+                  r.report["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>(), r.plant.states(),
                   r.controller.states(), a->out.c_str());
     return 0;
   };

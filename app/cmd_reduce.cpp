@@ -1,14 +1,23 @@
 // hinflow reduce --model G.mat --order r --method hankel|balanced --out Gr.mat [--json]
-// Model reduction (control::hankel_reduction / balanced_truncation); writes Gr.mat and
-// Gr.h5 with the reduced model, its error bounds and provenance.
+// hinflow reduce --model K.mat --plant P.mat --order r --method closed_loop|sb16ad|hankel|balanced --out Kr.mat
+// Model reduction (control::hankel_reduction / balanced_truncation) or closed-loop-aware
+// controller reduction (control/controller_reduction.hpp); writes Kr.mat and Kr.h5 with the
+// reduced model and provenance. With --plant (a generalised plant with scalars nmeas, ncon, as
+// hinflow design writes it), the closed-loop H-infinity norms of lft(P, K) and lft(P, Kr) are
+// verified and reported.
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include "command.hpp"
+#include "hinflow/control/controller_reduction.hpp"
+#include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
 #include "hinflow/control/reduce.hpp"
 #include "hinflow/control/statespace.hpp"
 #include "hinflow/io/error.hpp"
+#include "hinflow/io/matfile.hpp"
 
 namespace hinflow::app {
 namespace {
@@ -19,31 +28,77 @@ std::string h5_sibling(const std::string& path) {
   return (has_ext ? path.substr(0, dot) : path) + ".h5";
 }
 struct Args {
-  std::string model, out, method = "hankel";
+  std::string model, plant, out, method = "hankel";
   int order = -1;
   bool json = false;
 };
-Register reg("reduce", "reduce a state-space model (.mat): Hankel-norm or balanced truncation", [](CLI::App& sub) {
+double closed_loop_gamma(const control::StateSpace& p, const control::StateSpace& k, int nmeas, int ncon) {
+  const auto cl = control::lft(p, k, nmeas, ncon);
+  return control::is_stable(cl) ? control::hinf_norm(cl).norm : std::numeric_limits<double>::infinity();
+}
+Register reg("reduce", "reduce a model (.mat), or a controller in the closed loop of its plant (--plant)",
+             [](CLI::App& sub) {
   auto a = std::make_shared<Args>();
-  sub.add_option("--model", a->model, ".mat with A, B, C, D")->required();
+  sub.add_option("--model", a->model, ".mat with A, B, C, D (a controller u = K y when --plant is given)")->required();
+  sub.add_option("--plant", a->plant,
+                 "generalised plant .mat (A, B, C, D, nmeas, ncon; controls and measurements last) for closed-loop "
+                 "methods and verification");
   sub.add_option("--order", a->order, "order of the reduced model")->required();
-  sub.add_option("--method", a->method, "hankel | balanced")->capture_default_str();
+  sub.add_option("--method", a->method,
+                 "hankel | balanced (the model alone); closed_loop (weighted by the closed loop of --plant, keeps "
+                 "its H-infinity performance) | sb16ad (SLICOT SB16AD, stability/performance weights from P22)")
+      ->capture_default_str();
   sub.add_option("--out", a->out, "reduced model .mat (an .h5 copy is written next to it)")->required();
   sub.add_flag("--json", a->json, "machine-readable output");
   return [a]() {
-    require(a->method == "hankel" || a->method == "balanced",
-            "--method: expected 'hankel' or 'balanced', got '" + a->method + "'");
+    const bool closed = a->method == "closed_loop" || a->method == "sb16ad";
+    require(a->method == "hankel" || a->method == "balanced" || closed,
+            "--method: expected 'hankel', 'balanced', 'closed_loop' or 'sb16ad', got '" + a->method + "'");
+    require(!closed || !a->plant.empty(), "--method " + a->method + " needs --plant P.mat (the loop K sits in)");
     const control::StateSpace g = control::read_statespace_mat(a->model);
-    const control::ReductionResult r =
-        a->method == "hankel" ? control::hankel_reduction(g, a->order) : control::balanced_truncation(g, a->order);
+    control::StateSpace plant;
+    int nmeas = 0, ncon = 0;
+    if (!a->plant.empty()) {
+      plant = control::read_statespace_mat(a->plant);
+      io::MatReader pr(a->plant);
+      require(pr.has("nmeas") && pr.has("ncon"), a->plant + ": needs the scalars nmeas and ncon (as hinflow design writes them)");
+      nmeas = static_cast<int>(pr.scalar("nmeas"));
+      ncon = static_cast<int>(pr.scalar("ncon"));
+      require(nmeas >= 1 && ncon >= 1 && nmeas < plant.outputs() && ncon < plant.inputs(),
+              a->plant + ": nmeas = " + std::to_string(nmeas) + ", ncon = " + std::to_string(ncon) + " do not fit a " +
+                  std::to_string(plant.outputs()) + " x " + std::to_string(plant.inputs()) + " plant");
+      require(g.inputs() == nmeas && g.outputs() == ncon,
+              a->model + ": the controller is " + std::to_string(g.outputs()) + " x " + std::to_string(g.inputs()) +
+                  ", the plant needs " + std::to_string(ncon) + " x " + std::to_string(nmeas));
+    }
+    control::ReductionResult r;
+    if (a->method == "hankel") {
+      r = control::hankel_reduction(g, a->order);
+    } else if (a->method == "balanced") {
+      r = control::balanced_truncation(g, a->order);
+    } else {
+      const control::StateSpace p22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas),
+                                    plant.D.bottomRightCorner(nmeas, ncon));
+      const auto c = a->method == "closed_loop" ? control::closed_loop_reduction(plant, nmeas, ncon, g, a->order)
+                                                : control::sb16ad_reduction(p22, g, a->order, 'P');
+      r.model = c.controller;
+      r.hankel_singular_values = c.weighted_hsv;
+      r.unstable_order = c.unstable_order;
+    }
+    double gamma_full = 0, gamma_reduced = 0;
+    if (!a->plant.empty()) {
+      gamma_full = closed_loop_gamma(plant, g, nmeas, ncon);
+      gamma_reduced = closed_loop_gamma(plant, r.model, nmeas, ncon);
+    }
     io::Config cfg = load_config("", {});
     cfg.get("reduce.model", a->model);
     cfg.get("reduce.order", a->order);
     cfg.get("reduce.method", a->method);
+    if (!a->plant.empty()) cfg.get("reduce.plant", a->plant);
     const std::string toml = cfg.resolved_toml();
-    const std::vector<std::pair<std::string, double>> extra{{"error_bound", r.error_bound},
-                                                            {"error_lower_bound", r.error_lower_bound},
-                                                            {"unstable_order", double(r.unstable_order)}};
+    std::vector<std::pair<std::string, double>> extra{{"unstable_order", double(r.unstable_order)}};
+    if (!closed) extra.insert(extra.end(), {{"error_bound", r.error_bound}, {"error_lower_bound", r.error_lower_bound}});
+    if (!a->plant.empty()) extra.push_back({"closed_loop_gamma", gamma_reduced});
     control::write_statespace_mat(a->out, r.model, toml, extra);
     control::write_statespace_h5(h5_sibling(a->out), r.model, toml, extra);
     if (a->json) {
@@ -51,8 +106,15 @@ Register reg("reduce", "reduce a state-space model (.mat): Hankel-norm or balanc
       j["order"] = r.model.states();
       j["requested_order"] = a->order;
       j["method"] = a->method;
-      j["error_bound"] = r.error_bound;
-      j["error_lower_bound"] = r.error_lower_bound;
+      if (!closed) {
+        j["error_bound"] = r.error_bound;
+        j["error_lower_bound"] = r.error_lower_bound;
+      }
+      if (!a->plant.empty()) {
+        auto num = [](double x) { return std::isfinite(x) ? io::Json(x) : io::Json("unstable"); };
+        j["closed_loop_gamma_full"] = num(gamma_full);
+        j["closed_loop_gamma"] = num(gamma_reduced);
+      }
       j["unstable_order"] = r.unstable_order;
       j["hankel_singular_values"] =
           std::vector<double>(r.hankel_singular_values.data(),
@@ -61,6 +123,9 @@ Register reg("reduce", "reduce a state-space model (.mat): Hankel-norm or balanc
       j["out_h5"] = h5_sibling(a->out);
       io::add_provenance(j, toml);
       print_json(j);
+    } else if (!a->plant.empty()) {
+      std::printf("reduced %d -> %d states (%s): closed-loop gamma %.6g (full order %.6g) -> %s\n", g.states(),
+                  r.model.states(), a->method.c_str(), gamma_reduced, gamma_full, a->out.c_str());
     } else {
       std::printf("reduced %d -> %d states (%s), error bound %.6g (lower %.6g) -> %s\n", g.states(),
                   r.model.states(), a->method.c_str(), r.error_bound, r.error_lower_bound, a->out.c_str());

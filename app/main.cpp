@@ -2,7 +2,8 @@
 //
 // Exit status: 0 success; 1 command-line usage error; 2 bad input (InputError:
 // one message naming the key, value or file); 3 internal error (a bug: please report);
-// 4 the run diverged (simulate); 128 + N stopped by signal N (SIGINT 130, SIGTERM 143) after
+// 4 the run diverged (simulate); 5 the design gives no robust-stability guarantee (gamma >= 1,
+// outputs written for diagnosis); 128 + N stopped by signal N (SIGINT 130, SIGTERM 143) after
 // writing its outputs and checkpoint.
 #include <cstdio>
 #include <exception>

@@ -1,9 +1,9 @@
-// Verification of the design stage (paper Sections II-B, II-C, III-A, III-B).
+// Verification of the design stage's pieces that need no channel data (paper Section III-A,
+// Fig. 7): the printed weight formulas, the frequency shift of the weights, the generalised
+// plant against its block algebra, and the physical-unit conversion of plant and controller.
 //
-// Independent references: block algebra of the generalised plant at random frequencies
-// (printed seed), the printed weight formulas evaluated pointwise, the closed-loop norm
-// recomputed by a frequency sweep, and a time-domain simulation of the disturbance model
-// against the exact channel response.
+// Independent references: the printed formulas evaluated pointwise, the block algebra of Fig. 7
+// at random frequencies (printed seed), the closed loop recomputed by lft in both unit systems.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +12,7 @@
 
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
+#include "hinflow/control/random.hpp"
 #include "hinflow/design/design.hpp"
 
 using namespace hinflow;
@@ -30,6 +31,22 @@ StateSpace random_stable(int n, int in, int out, std::mt19937& rng) {
   for (int i = 0; i < C.size(); ++i) C.data()[i] = N(rng);
   for (int i = 0; i < D.size(); ++i) D.data()[i] = 0.1 * N(rng);
   return {A, B, C, D};
+}
+
+design::PlantBlocks random_blocks(std::mt19937& rng, int k, int m) {
+  design::PlantBlocks b;
+  b.G = random_stable(6, m, k, rng);
+  StateSpace mw = random_stable(6, k, k, rng);  // M^{-1} W1 shares A and C with G
+  b.Minv_W1 = StateSpace(b.G.A, mw.B, b.G.C, mw.D);
+  b.F = random_stable(5, 1, k, rng);
+  b.W4 = random_stable(2, 1, 1, rng);
+  b.w2 = random_stable(3, 1, 1, rng);
+  b.w3 = random_stable(2, 1, 1, rng);
+  for (int i = 0; i < k; ++i) b.q1.push_back(1 + i), b.q2.push_back(0.5 + 0.1 * i);
+  for (int j = 0; j < m; ++j) b.q3.push_back(1.5 + 0.1 * j);
+  b.w5 = 2.5;
+  b.w6 = 3.5;
+  return b;
 }
 
 }  // namespace
@@ -60,25 +77,26 @@ TEST(DesignWeights, PrintedFormulas) {
   EXPECT_LT(mag(w3, 0.22), 1e-3 * mag(w3, 10.0));
 }
 
+TEST(DesignWeights, FrequencyShiftAndNormalisation) {
+  // g(s / a) evaluated at j a w must equal g(j w); design_weights normalises w2, w3 at the centre.
+  const auto W4 = design::weight_W4();
+  for (double a : {0.75, 1.0, 1.25})
+    for (double w : {0.01, 0.2, 0.3, 5.0}) {
+      const cd ref = W4.eval({0.0, w})(0, 0), got = design::frequency_scaled(W4, a).eval({0.0, a * w})(0, 0);
+      EXPECT_LT(std::abs(got - ref) / std::abs(ref), 1e-12) << a << " " << w;
+    }
+  const auto wt = design::design_weights(1.2, 0.26);
+  EXPECT_NEAR(std::abs(wt.w2.eval({0.0, 0.26})(0, 0)), 1.0, 1e-12);
+  EXPECT_NEAR(std::abs(wt.w3.eval({0.0, 0.26})(0, 0)), 1.0, 1e-8);  // reached: 2.8e-9 (w3 loses ~8 digits, above)
+  EXPECT_LT(std::abs(wt.W4.eval({0.0, 1.2 * 0.22})(0, 0) - design::weight_W4().eval({0.0, 0.22})(0, 0)), 1e-9);
+}
+
 TEST(DesignPlant, MatchesBlockAlgebraAtRandomFrequencies) {
   const unsigned seed = 20261212;
-  std::printf("seed %u\n", seed);
+  std::printf("[seed] %u\n", seed);
   std::mt19937 rng(seed);
   const int k = 4, m = 4;
-  design::PlantBlocks b;
-  b.G = random_stable(6, m, k, rng);
-  // M^{-1} W1 shares A and C with G
-  StateSpace mw = random_stable(6, k, k, rng);
-  b.Minv_W1 = StateSpace(b.G.A, mw.B, b.G.C, mw.D);
-  b.F = random_stable(5, 1, k, rng);
-  b.W4 = random_stable(2, 1, 1, rng);
-  b.w2 = random_stable(3, 1, 1, rng);
-  b.w3 = random_stable(2, 1, 1, rng);
-  b.q1 = {1, 2, 3, 4};
-  b.q2 = {0.5, 0.6, 0.7, 0.8};
-  b.q3 = {1.5, 1.6, 1.7, 1.8};
-  b.w5 = 2.5;
-  b.w6 = 3.5;
+  const auto b = random_blocks(rng, k, m);
   auto P = design::generalized_plant(b);
   EXPECT_EQ(P.states(), 6 + 5 + 2 + k * 3 + m * 2);
   EXPECT_EQ(P.inputs(), k + 1 + 1 + k + m);
@@ -91,90 +109,73 @@ TEST(DesignPlant, MatchesBlockAlgebraAtRandomFrequencies) {
     Eigen::MatrixXcd R = Eigen::MatrixXcd::Zero(P.outputs(), P.inputs());
     // inputs [w1 (k) | w2 | w3 | w4 (k) | u (m)], outputs [z1 (k) | z2 (m) | y1 | y2 (k)]
     const int iw2 = k, iw3 = k + 1, iw4 = k + 2, iu = 2 * k + 2;
-    Eigen::MatrixXcd ys_w1 = MW, ys_u = G;
     Eigen::VectorXcd ys_w2 = F.col(0) * W4;
     for (int i = 0; i < k; ++i) {
       const cd W2 = b.q2[static_cast<std::size_t>(i)] * w2;
-      R.block(i, 0, 1, k) = W2 * ys_w1.row(i);
+      R.block(i, 0, 1, k) = W2 * MW.row(i);
       R(i, iw2) = W2 * ys_w2(i);
-      R.block(i, iu, 1, m) = W2 * ys_u.row(i);
+      R.block(i, iu, 1, m) = W2 * G.row(i);
     }
     for (int j = 0; j < m; ++j) R(k + j, iu + j) = b.q3[static_cast<std::size_t>(j)] * w3;
     R(k + m, iw2) = W4;
     R(k + m, iw3) = b.w5;
-    R.block(k + m + 1, 0, k, k) = ys_w1;
+    R.block(k + m + 1, 0, k, k) = MW;
     R.block(k + m + 1, iw2, k, 1) = ys_w2;
     R.block(k + m + 1, iw4, k, k) = b.w6 * Eigen::MatrixXd::Identity(k, k);
-    R.block(k + m + 1, iu, k, m) = ys_u;
-    EXPECT_LT((Ps - R).norm() / R.norm(), 1e-10) << "omega " << s.imag();
+    R.block(k + m + 1, iu, k, m) = G;
+    EXPECT_LT((Ps - R).norm() / R.norm(), 1e-10) << "omega " << s.imag();  // reached: ~1e-15
   }
 }
 
-TEST(DesignPipeline, PaperConfiguration) {
-  // The whole design on the paper's configuration (about half a minute).
-  channel::ModelParameters chan;
-  design::DesignParameters p;
-  auto r = design::run_design(chan, p, channel::paper_frequencies(), false);
-  const auto& J = r.report;
-  std::printf("%s\n", J.dump(1).c_str());
-  EXPECT_EQ(r.plant.states(), 142);  // the paper: 46 + 20 + weights
-  EXPECT_EQ(J["fit"]["model_order"].get<int>(), 46);
-  for (const auto& row : J["fit"]["rows"]) {
-    EXPECT_LT(row["max_pole_real_part"].get<double>(), 0.0);
-    EXPECT_LT(row["relative_error_in_band"].get<double>(), 0.1);
+TEST(DesignPlant, PhysicalUnitsKeepTheClosedLoop) {
+  // The exported plant measures physical shear (design y times shear_scale), the exported
+  // controller takes physical shear: lft of the pair is the design's closed loop.
+  const unsigned seed = 20261215;
+  std::printf("[seed] %u\n", seed);
+  std::mt19937 rng(seed);
+  const int k = 3, m = 2, nmeas = k + 1;
+  const auto P = design::generalized_plant(random_blocks(rng, k, m));
+  const StateSpace K = random_stable(4, nmeas, m, rng);
+  const double s = 1e4;
+  const auto cl = control::lft(P, K, nmeas, m);
+  const auto Pp = design::to_physical_plant(P, nmeas, s);
+  const auto Kp = design::to_physical_controller(K, s);
+  const auto clp = control::lft(Pp, Kp, nmeas, m);
+  for (double w : {1e-3, 0.1, 0.22, 3.0}) {
+    const Eigen::MatrixXcd a = cl.eval({0.0, w}), b = clp.eval({0.0, w});
+    EXPECT_LT((a - b).norm() / a.norm(), 1e-12) << w;  // reached: ~1e-16
   }
-  EXPECT_TRUE(J["validation"]["final_consistent"].get<bool>());
-  EXPECT_EQ(J["disturbance"]["order_F"].get<int>(), 20);
-  // the verified synthesis: stable closed loop, norm recomputed by a sweep <= gamma
-  const double gamma = J["synthesis"]["gamma"].get<double>();
-  EXPECT_TRUE(J["synthesis"]["closed_loop_stable"].get<bool>());
-  auto cl = control::lft(r.plant, [&] {
-    StateSpace k = r.controller;  // written in physical shear units: back to the design's units
-    k.B *= p.shear_scale;
-    k.D *= p.shear_scale;
-    return k;
-  }(), r.nmeas, r.ncon);
-  double sweep = 0;
-  for (int i = 0; i < 400; ++i) sweep = std::max(sweep, control::sigma_max(cl, std::pow(10.0, -3 + 5.0 * i / 399)));
-  std::printf("gamma %.6f, closed-loop sweep max %.6f\n", gamma, sweep);
-  EXPECT_LE(sweep, gamma * (1 + 1e-6));
-  EXPECT_LT(gamma, 1.0) << "robust stability for the model set needs gamma < 1 (paper: 0.945)";
-  // the controller reduces the downstream shear (Fig. 11)
-  EXPECT_GT(J["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>(), 2.0);
+  // the measured outputs of the physical plant are shear_scale times the design's
+  const Eigen::MatrixXcd g = P.eval({0.0, 0.2}), gp = Pp.eval({0.0, 0.2});
+  EXPECT_LT((gp.bottomRows(nmeas) - s * g.bottomRows(nmeas)).norm() / (s * g.bottomRows(nmeas).norm()), 1e-14);
+  EXPECT_LT((gp.topRows(P.outputs() - nmeas) - g.topRows(P.outputs() - nmeas)).norm(), 1e-14 * g.norm());
+  const auto back = design::to_design_controller(Kp, s);
+  EXPECT_LT((back.eval({0.0, 0.3}) - K.eval({0.0, 0.3})).norm(), 1e-14 * K.eval({0.0, 0.3}).norm());
+}
 
-  // Disturbance model: F_2pi predicts the shear 2 pi downstream, in the time domain.
-  // Input: a sum of sinusoids in [0.17, 0.27]; exact downstream signal from the channel data.
-  const auto& f = r.f2pi_fit;
-  std::vector<double> wk;
-  std::vector<cd> Fk;
-  for (std::size_t q = 0; q < r.f2pi_omega.size(); ++q)
-    if (r.f2pi_omega[q] > 0.17 && r.f2pi_omega[q] < 0.27 && wk.size() < 6 && q % 4 == 0) {
-      wk.push_back(r.f2pi_omega[q]);
-      Fk.push_back(r.f2pi_data[q]);
+TEST(DesignParameters, PerChannelValuesAndBadInput) {
+  auto cfg = io::Config::from_string("[design]\npairs = 3\nsensors = 5\nrow_orders = 10\n[design.weights]\nq2 = 2.0\n"
+                                     "control_penalty = [1e-4, 2e-4, 3e-4]\n");
+  const auto p = design::read_design_parameters(cfg);
+  EXPECT_EQ(p.row_orders, std::vector<int>(5, 10));
+  EXPECT_EQ(p.q2, std::vector<double>(5, 2.0));
+  EXPECT_EQ(p.control_penalty, (std::vector<double>{1e-4, 2e-4, 3e-4}));
+  // automatic orders for a sensor count without the paper's list; "auto" penalty by default
+  auto c2 = io::Config::from_string("[design]\nsensors = 3\n");
+  const auto p2 = design::read_design_parameters(c2);
+  EXPECT_TRUE(p2.row_orders.empty());
+  EXPECT_TRUE(p2.control_penalty.empty());
+  auto bad = [](const char* text, const char* needle) {
+    auto c = io::Config::from_string(text);
+    try {
+      design::read_design_parameters(c);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
-  ASSERT_GE(wk.size(), 3u);
-  const double dt = 0.05, T = 3000;
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(f.states());
-  auto input = [&](double t) {
-    double v = 0;
-    for (std::size_t i = 0; i < wk.size(); ++i) v += std::cos(wk[i] * t + i);
-    return v;
   };
-  double err2 = 0, ref2 = 0;
-  for (double t = 0; t < T; t += dt) {  // RK4
-    auto rhs = [&](const Eigen::VectorXd& xx, double tt) { return Eigen::VectorXd(f.A * xx + f.B.col(0) * input(tt)); };
-    Eigen::VectorXd k1 = rhs(x, t), k2 = rhs(x + 0.5 * dt * k1, t + 0.5 * dt), k3 = rhs(x + 0.5 * dt * k2, t + 0.5 * dt),
-                    k4 = rhs(x + dt * k3, t + dt);
-    x += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-    const double tn = t + dt;
-    if (tn < T / 2) continue;
-    const double pred = (f.C * x)(0) + f.D(0, 0) * input(tn);
-    double exact = 0;
-    for (std::size_t i = 0; i < wk.size(); ++i) exact += std::abs(Fk[i]) * std::cos(wk[i] * tn + i + std::arg(Fk[i]));
-    err2 += (pred - exact) * (pred - exact);
-    ref2 += exact * exact;
-  }
-  const double rel = std::sqrt(err2 / ref2);
-  std::printf("time-domain prediction 2 pi downstream: relative rms error %.3e\n", rel);
-  EXPECT_LT(rel, 0.05);
+  bad("[design]\npairs = 3\n[design.weights]\ncontrol_penalty = [1e-4, 2e-4]\n", "design.weights.control_penalty");
+  bad("[design]\nsensors = 3\nrow_orders = [8, 10]\n", "design.row_orders");
+  bad("[design]\ngamma_target = 1.2\n", "design.gamma_target");
+  bad("[design.weights]\nq2 = -1.0\n", "design.weights.q2");
 }

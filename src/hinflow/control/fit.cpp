@@ -335,11 +335,25 @@ RowFit fit_row(const std::vector<double>& omega, const Eigen::MatrixXcd& data, c
       best = r;
       best_p = p;
     }
+    out.last_pole_change = change;
+    out.error_history.push_back(std::sqrt(r.werr2) / wscale);
     if (change < opt.pole_tolerance) {
       out.converged = true;
+      out.convergence = "poles settled";
       break;
     }
+    const auto& h = out.error_history;
+    if (opt.stall_window > 1 && static_cast<int>(h.size()) >= opt.stall_window) {
+      const auto first = h.end() - opt.stall_window;
+      const auto [lo, hi] = std::minmax_element(first, h.end());
+      if (*hi - *lo <= opt.error_tolerance * *lo) {
+        out.converged = true;
+        out.convergence = "error stalled";
+        break;
+      }
+    }
   }
+  if (!out.converged) out.convergence = "iteration limit";
 
   const int N = order, m = static_cast<int>(data.cols());
   out.poles = best_p;

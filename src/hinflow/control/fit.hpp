@@ -22,6 +22,11 @@ namespace hinflow::control {
 struct FitOptions {
   int iterations = 30;          ///< maximum pole-relocation iterations
   double pole_tolerance = 1e-13;///< stop when the relative pole change drops below this
+  /// Also stop (converged) when the weighted error of the last `stall_window` iterates
+  /// varies by less than this (relative): the poles then wander along a flat valley of the
+  /// error (relaxed VF with nearly cancelling pole-zero pairs) without changing the fit.
+  double error_tolerance = 1e-10;
+  int stall_window = 4;
   /// Starting poles (size = order, closed under conjugation); empty: complex pairs
   /// -b/100 +- j b with b log-spaced over the fitting range (Gustavsen's choice),
   /// plus one real pole for odd orders.
@@ -49,7 +54,10 @@ struct RowFit {
   double weighted_rms_error = 0.0;          ///< sqrt(sum w^2 |e|^2 / (K_fit m)) over the fitting range
   double relative_error = 0.0;              ///< sqrt(sum w^2 |e|^2 / sum w^2 |data|^2) over the fitting range
   int iterations = 0;                       ///< pole relocations performed
-  bool converged = false;                   ///< poles settled below pole_tolerance
+  bool converged = false;                   ///< poles settled below pole_tolerance, or the error stalled
+  std::string convergence;                  ///< "poles settled", "error stalled" or "iteration limit"
+  double last_pole_change = 0.0;            ///< relative pole change of the last relocation
+  std::vector<double> error_history;        ///< relative weighted error after each relocation
   std::vector<int> negligible_residues;     ///< indices into poles whose residues are negligible
   /// Unweighted relative error sqrt(sum |e|^2 / sum |data|^2) over data with omega in [lo, hi].
   double relative_error_in(double lo, double hi) const;

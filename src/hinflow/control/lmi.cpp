@@ -120,7 +120,14 @@ ScalingResult minimize_scalings(const UncertaintyData& d, const std::array<doubl
     require(std::isfinite(alpha[g]) && alpha[g] >= 0,
             "minimize_scalings: alpha" + std::to_string(g + 1) + " = " + num(alpha[g]) + " must be finite and >= 0");
   require(opt.epsilon > 0 && opt.epsilon < 1, "minimize_scalings: epsilon = " + num(opt.epsilon) + " must be in (0, 1)");
-  const int K = static_cast<int>(d.omega.size()), k = d.outputs(), m = d.inputs(), n = m + k, nv = 2 * k + m;
+  const int K = static_cast<int>(d.omega.size()), k = d.outputs(), m = d.inputs(), n = m + k, nall = 2 * k + m;
+  require(opt.free[0] || opt.free[1] || opt.free[2], "minimize_scalings: no scaling group is free");
+  // all variables ordered s1 (k), s2 (k), s3 (m); the free ones are the SDP's unknowns
+  auto group = [&](int v) { return v < k ? 0 : (v < 2 * k ? 1 : 2); };
+  std::vector<int> vars;  // SDP unknown -> index into all variables
+  for (int v = 0; v < nall; ++v)
+    if (opt.free[group(v)]) vars.push_back(v);
+  const int nv = static_cast<int>(vars.size());
 
   // feasibility at S = I (the most favourable point: Lambda is increasing in S)
   {
@@ -138,10 +145,8 @@ ScalingResult minimize_scalings(const UncertaintyData& d, const std::array<doubl
     DSDP p;
     ~Guard() { DSDPDestroy(p); }
   } guard{dsdp};
-  for (int v = 0; v < nv; ++v) {
-    const double a = v < k ? alpha[0] : (v < 2 * k ? alpha[1] : alpha[2]);
-    dsdp_check(DSDPSetDualObjective(dsdp, v + 1, -a), "DSDPSetDualObjective");
-  }
+  for (int v = 0; v < nv; ++v)
+    dsdp_check(DSDPSetDualObjective(dsdp, v + 1, -alpha[group(vars[v])]), "DSDPSetDualObjective");
   SDPCone cone = nullptr;
   dsdp_check(DSDPCreateSDPCone(dsdp, K, &cone), "DSDPCreateSDPCone");
   // DSDP keeps pointers to the data arrays: they live here until DSDPDestroy.
@@ -150,9 +155,11 @@ ScalingResult minimize_scalings(const UncertaintyData& d, const std::array<doubl
   inds.reserve(static_cast<std::size_t>(K) * (nv + 1));
   vals.reserve(static_cast<std::size_t>(K) * (nv + 1));
   for (int i = 0; i < K; ++i) {
-    const Pieces p = pieces(d, i);
+    Pieces p = pieces(d, i);
     Eigen::MatrixXcd F1 = p.F0;
     for (const auto& F : p.Fv) F1 += F;
+    for (int v = 0; v < nall; ++v)  // fixed groups at S = I are constants
+      if (!opt.free[group(v)]) p.F0 += p.Fv[v];
     Eigen::VectorXd t(n);
     for (int a = 0; a < n; ++a) t(a) = F1(a, a).real() > 0 ? 1.0 / std::sqrt(F1(a, a).real()) : 1.0;
     dsdp_check(SDPConeSetBlockSize(cone, i, 2 * n), "SDPConeSetBlockSize");
@@ -163,7 +170,7 @@ ScalingResult minimize_scalings(const UncertaintyData& d, const std::array<doubl
       if (v == 0)
         embed(p.F0, t, 1.0, inds.back(), vals.back());
       else
-        embed(p.Fv[v - 1], t, -1.0, inds.back(), vals.back());
+        embed(p.Fv[vars[v - 1]], t, -1.0, inds.back(), vals.back());
       if (inds.back().empty()) continue;
       dsdp_check(SDPConeSetASparseVecMat(cone, i, v, 2 * n, 1.0, 0, inds.back().data(), vals.back().data(),
                                          static_cast<int>(inds.back().size())),
@@ -189,9 +196,16 @@ ScalingResult minimize_scalings(const UncertaintyData& d, const std::array<doubl
   DSDPGetSolutionType(dsdp, &type);
   DSDPGetIts(dsdp, &r.iterations);
   DSDPGetDualityGap(dsdp, &r.duality_gap);
-  std::vector<double> y(nv);
-  dsdp_check(DSDPGetY(dsdp, y.data(), nv), "DSDPGetY");
-  for (double& x : y) x = std::min(1.0, std::max(opt.epsilon, x));
+  std::vector<double> yfree(nv), y(nall, 1.0);
+  dsdp_check(DSDPGetY(dsdp, yfree.data(), nv), "DSDPGetY");
+  for (int v = 0; v < nv; ++v) {
+    const double x = std::min(1.0, std::max(opt.epsilon, yfree[v]));
+    y[vars[v]] = x;
+    const int g = group(vars[v]), j = vars[v] - (g == 0 ? 0 : (g == 1 ? k : 2 * k));
+    const std::string name = "S" + std::to_string(g + 1) + "[" + std::to_string(j + 1) + "]";
+    if (x <= opt.epsilon * (1 + opt.active_tolerance)) r.active_bounds.push_back(name + " >= eps");
+    if (x >= 1 - opt.active_tolerance) r.active_bounds.push_back(name + " <= 1");
+  }
   r.S1 = Eigen::Map<Eigen::VectorXd>(y.data(), k);
   r.S2 = Eigen::Map<Eigen::VectorXd>(y.data() + k, k);
   r.S3 = Eigen::Map<Eigen::VectorXd>(y.data() + 2 * k, m);

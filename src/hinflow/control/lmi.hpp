@@ -7,8 +7,17 @@
 //   Lambda_i(S) = [[W3'^* S3 W3' + G^* W2'^* S2 W2' G, E^*], [E, W1' S1 W1'^*]],
 //   E = M G - N.
 // minimize_scalings solves
-//   minimise  a1 trace S1 + a2 trace S2 + a3 trace S3
-//   subject to Lambda_i(S) >= 0 (every frequency), eps <= S_k(j, j) <= 1.
+//   minimise  a1 trace S1 + a2 trace S2 + a3 trace S3      (over the free groups only)
+//   subject to Lambda_i(S) >= 0 (every frequency), eps <= S_k(j, j) <= 1,
+// with the groups marked fixed held at S_k = I (their primed weights).
+//
+// Well-posedness. Lambda_i(c S1, S2 / c, S3 / c) = diag(I/sqrt c, sqrt c I) Lambda_i(S) (...)
+// is congruent to Lambda_i(S): the constraint set is invariant under that scaling, so
+// with all three groups free the optimum of any linear cost lies on the box or the floor
+// and is decided by alpha and eps, not by the data. Fixing at least one of S2, S3 removes
+// the invariance; the design stage fixes S2 (performance weight) and S3 (control penalty)
+// and minimises S1 alone, whose optimum is then unique and interior. ScalingResult lists
+// which bounds are active, so a caller can check that neither eps nor the box decided.
 #include <array>
 #include <string>
 #include <vector>
@@ -23,6 +32,9 @@ struct ScalingOptions {
   int max_iterations = 500;         ///< DSDP iteration limit
   double binding_tolerance = 1e-6;  ///< a frequency binds when its normalised min eigenvalue is below this
   double feasibility_tolerance = 1e-9;  ///< allowed normalised min eigenvalue violation at the solution
+  /// Which of S1, S2, S3 are decision variables; a fixed group stays at S = I.
+  std::array<bool, 3> free = {true, true, true};
+  double active_tolerance = 1e-6;   ///< a bound is active when S is within this (relative) of it
 };
 
 struct ScalingResult {
@@ -36,6 +48,8 @@ struct ScalingResult {
   std::string solver_status;    ///< DSDP stop reason and solution type, in words
   int iterations = 0;
   double duality_gap = 0.0;
+  /// Active bounds at the solution, e.g. "S3[2] >= eps", "S2[1] <= 1" (free groups only).
+  std::vector<std::string> active_bounds;
 };
 
 /// Purpose
@@ -48,7 +62,7 @@ struct ScalingResult {
 /// Errors
 ///   InputError: data fail check(); alpha negative/non-finite; the data are
 ///   inconsistent even with S1 = S2 = S3 = I (names the first failing frequency
-///   and its normalised min eigenvalue); epsilon not in (0, 1).
+///   and its normalised min eigenvalue); epsilon not in (0, 1); no group free.
 /// Method
 ///   Each Hermitian constraint H = Hr + i Hi becomes the real symmetric block
 ///   [[Hr, -Hi], [Hi, Hr]] >= 0 of size 2(m + k), diagonally (Jacobi) scaled so that

@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "hinflow/control/interconnect.hpp"
+#include "hinflow/control/lyapunov.hpp"
 #include "hinflow/control/slicot.hpp"
 #include "hinflow/io/error.hpp"
 
@@ -133,22 +134,7 @@ double h2_norm(const StateSpace& g) {
   if (g.D.size() > 0 && g.D.lpNorm<Eigen::Infinity>() != 0.0) throw InputError("h2_norm: D != 0, the H2 norm is infinite");
   if (n == 0) return 0.0;
   if (!is_stable(g)) throw InputError("h2_norm: the system is unstable, the H2 norm is infinite");
-  using Eigen::MatrixXcd;
-  Eigen::ComplexSchur<MatrixXcd> cs(g.A.cast<std::complex<double>>());
-  const MatrixXcd& T = cs.matrixT();
-  const MatrixXcd& U = cs.matrixU();
-  const MatrixXcd Q = -(U.adjoint() * g.B.cast<std::complex<double>>()) *
-                      (U.adjoint() * g.B.cast<std::complex<double>>()).adjoint();
-  // T X + X T^H = Q, solved column by column from the last.
-  MatrixXcd X = MatrixXcd::Zero(n, n);
-  for (int j = n - 1; j >= 0; --j) {
-    Eigen::VectorXcd rhs = Q.col(j);
-    for (int k = j + 1; k < n; ++k) rhs -= std::conj(T(j, k)) * X.col(k);
-    MatrixXcd M = T;
-    M.diagonal().array() += std::conj(T(j, j));
-    X.col(j) = M.triangularView<Eigen::Upper>().solve(rhs);
-  }
-  const MatrixXd P = (U * X * U.adjoint()).real();
+  const MatrixXd P = controllability_gramian(g.A, g.B);
   return std::sqrt(std::max(0.0, (g.C * P * g.C.transpose()).trace()));
 }
 

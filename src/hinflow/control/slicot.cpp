@@ -30,6 +30,21 @@ void ab09ed_(const char* dico, const char* equil, const char* ordsel, const int*
 void tb01pd_(const char* job, const char* equil, const int* n, const int* m, const int* p, double* a,
              const int* lda, double* b, const int* ldb, double* c, const int* ldc, int* nr, const double* tol,
              int* iwork, double* dwork, const int* ldwork, int* info, std::size_t, std::size_t);
+void tb01kd_(const char* dico, const char* stdom, const char* joba, const int* n, const int* m, const int* p,
+             const double* alpha, double* a, const int* lda, double* b, const int* ldb, double* c, const int* ldc,
+             int* ndim, double* u, const int* ldu, double* wr, double* wi, double* dwork, const int* ldwork,
+             int* info, std::size_t, std::size_t, std::size_t);
+void sb16ad_(const char* dico, const char* jobc, const char* jobo, const char* jobmr, const char* weight,
+             const char* equil, const char* ordsel, const int* n, const int* m, const int* p, const int* nc, int* ncr,
+             const double* alpha, double* a, const int* lda, double* b, const int* ldb, double* c, const int* ldc,
+             const double* d, const int* ldd, double* ac, const int* ldac, double* bc, const int* ldbc, double* cc,
+             const int* ldcc, double* dc, const int* lddc, int* ncs, double* hsvc, const double* tol1,
+             const double* tol2, int* iwork, double* dwork, const int* ldwork, int* iwarn, int* info, std::size_t,
+             std::size_t, std::size_t, std::size_t, std::size_t, std::size_t, std::size_t);
+void sb03md_(const char* dico, const char* job, const char* fact, const char* trana, const int* n, double* a,
+             const int* lda, double* u, const int* ldu, double* c, const int* ldc, double* scale, double* sep,
+             double* ferr, double* wr, double* wi, int* iwork, double* dwork, const int* ldwork, int* info,
+             std::size_t, std::size_t, std::size_t, std::size_t);
 void tb01id_(const char* job, const int* n, const int* m, const int* p, double* maxred, double* a, const int* lda,
              double* b, const int* ldb, double* c, const int* ldc, double* scale, int* info, std::size_t);
 }
@@ -181,6 +196,62 @@ MinimalCall tb01pd(const StateSpace& g, double tol) {
   tb01pd_("M", "S", &n, &m, &p, a.data(), &a.ld, b.data(), &b.ld, c.data(), &c.ld, &nr, &tol, iwork.data(),
           dwork.data(), &ldwork, &r.info, 1, 1);
   if (r.info == 0) r.model = StateSpace(a.take(nr, nr), b.take(nr, m), c.take(p, nr), g.D);
+  return r;
+}
+
+SplitCall tb01kd(const StateSpace& g, double alpha) {
+  const int n = g.states(), m = g.inputs(), p = g.outputs();
+  SplitCall r;
+  Mat a(g.A), b(g.B), c(g.C), u(Eigen::MatrixXd::Zero(n, n));
+  std::vector<double> wr(std::max(1, n)), wi(std::max(1, n));
+  const long lw = std::max<long>(1, 3L * n) * 4 + 64L * n + 1000;
+  std::vector<double> dwork(lw);
+  const int ldwork = static_cast<int>(lw);
+  tb01kd_("C", "S", "G", &n, &m, &p, &alpha, a.data(), &a.ld, b.data(), &b.ld, c.data(), &c.ld, &r.ndim, u.data(),
+          &u.ld, wr.data(), wi.data(), dwork.data(), &ldwork, &r.info, 1, 1, 1);
+  if (r.info == 0) r.model = StateSpace(a.take(n, n), b.take(n, m), c.take(p, n), g.D);
+  return r;
+}
+
+ReductionCall sb16ad(const StateSpace& g, const StateSpace& k, int order, char weight, char jobc, char jobo,
+                     double alpha) {
+  const int n = g.states(), m = g.inputs(), p = g.outputs(), nc = k.states();
+  Mat a(g.A), b(g.B), c(g.C), d(g.D), ac(k.A), bc(k.B), cc(k.C), dc(k.D);
+  std::vector<double> hsv(std::max(1, nc));
+  const long nn = n + nc, mp = m + p;
+  const long lfreq = nn * (nn + 2 * mp) + std::max(nn * (nn + std::max({nn, (long)m, (long)p}) + 7), mp * (mp + 4));
+  const long lw = 2L * nc * nc + std::max({1L, lfreq, 2L * nc * nc + 5L * nc}) + 64L * nn + 1000;
+  std::vector<double> dwork(lw);
+  std::vector<int> iwork(std::max<long>(1, 2 * nc + 2 * mp) + 16);
+  const int ldwork = static_cast<int>(lw);
+  const double tol1 = 0.0, tol2 = 0.0;
+  const char dico = 'C', jobmr = 'B', equil = 'S', ordsel = 'F';
+  int ncr = order;
+  ReductionCall r;
+  sb16ad_(&dico, &jobc, &jobo, &jobmr, &weight, &equil, &ordsel, &n, &m, &p, &nc, &ncr, &alpha, a.data(), &a.ld,
+          b.data(), &b.ld, c.data(), &c.ld, d.data(), &d.ld, ac.data(), &ac.ld, bc.data(), &bc.ld, cc.data(), &cc.ld,
+          dc.data(), &dc.ld, &r.ns, hsv.data(), &tol1, &tol2, iwork.data(), dwork.data(), &ldwork, &r.iwarn, &r.info,
+          1, 1, 1, 1, 1, 1, 1);
+  if (r.info == 0) {
+    r.model = StateSpace(ac.take(ncr, ncr), bc.take(ncr, p), cc.take(m, ncr), dc.take(m, p));
+    r.hsv = Eigen::Map<Eigen::VectorXd>(hsv.data(), r.ns);
+  }
+  return r;
+}
+
+LyapunovCall sb03md(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C) {
+  const int n = static_cast<int>(A.rows());
+  LyapunovCall r;
+  if (n == 0) return r;
+  Mat a(A), u(Eigen::MatrixXd::Zero(n, n)), c(C);
+  std::vector<double> wr(n), wi(n), dwork(std::max<long>(1, std::max(3L * n, 1L * n * n)) * 2 + 64L * n);
+  std::vector<int> iwork(n * n + 16);
+  const int ldwork = static_cast<int>(dwork.size());
+  double sep = 0, ferr = 0;
+  sb03md_("C", "X", "N", "T", &n, a.data(), &a.ld, u.data(), &u.ld, c.data(), &c.ld, &r.scale, &sep, &ferr, wr.data(),
+          wi.data(), iwork.data(), dwork.data(), &ldwork, &r.info, 1, 1, 1, 1);
+  if (r.info == 0 || r.info == n + 1) r.X = c.take(n, n);
+  r.eig_re = Eigen::Map<Eigen::VectorXd>(wr.data(), n);
   return r;
 }
 

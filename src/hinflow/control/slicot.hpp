@@ -14,6 +14,9 @@
 //   AB09ED  optimal Hankel-norm approximation of the ALPHA-stable part.
 //   TB01PD  minimal realisation (JOB='M').
 //   TB01ID  diagonal balancing of (A, B, C).
+//   TB01KD  additive stable/unstable decomposition (block-diagonal A).
+//   SB03MD  continuous Lyapunov equation A X + X A^T = scale C (Bartels-Stewart, real Schur).
+//   SB16AD  frequency-weighted balancing-related controller reduction (closed-loop weights).
 // References
 //   SLICOT Library documentation of each routine (src/<NAME>.f, sections ARGUMENTS,
 //   ERROR INDICATOR), release 5.0 as shipped by Debian (libslicot0).
@@ -60,6 +63,26 @@ struct MinimalCall {
 /// TB01PD, JOB='M', EQUIL='S'; tol <= 0 selects SLICOT's default.
 MinimalCall tb01pd(const StateSpace& g, double tol);
 
+struct SplitCall {
+  StateSpace model;  ///< A block-diagonal: leading ndim x ndim block ALPHA-stable, then the rest
+  int ndim = 0;
+  int info = 0;
+};
+struct LyapunovCall {
+  Eigen::MatrixXd X;
+  double scale = 1.0;  ///< X solves A X + X A^T = scale C (scale < 1 only to avoid overflow)
+  int info = 0;        ///< n + 1: A and -A^T have (nearly) common eigenvalues, X perturbed
+  Eigen::VectorXd eig_re;  ///< real parts of the eigenvalues of A (from its real Schur form)
+};
+/// SB03MD, DICO='C', JOB='X', FACT='N', TRANA='T'.
+LyapunovCall sb03md(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C);
+/// TB01KD, DICO='C', STDOM='S', JOBA='G': eigenvalues with Re < alpha first.
+SplitCall tb01kd(const StateSpace& g, double alpha);
+/// SB16AD, DICO='C', JOBMR='B', EQUIL='S', ORDSEL='F'. g: the open-loop plant G (inputs = controller
+/// outputs, outputs = controller inputs), positive feedback u = K y; weight 'N', 'O', 'I' or 'P';
+/// jobc, jobo 'S' (Enns) or 'E' (stability-enhanced).
+ReductionCall sb16ad(const StateSpace& g, const StateSpace& k, int order, char weight, char jobc, char jobo,
+                     double alpha);
 /// TB01ID, JOB='A': returns D^{-1} A D, D^{-1} B, C D (D unchanged) and the scaling.
 StateSpace tb01id(const StateSpace& g, Eigen::VectorXd* scale = nullptr);
 

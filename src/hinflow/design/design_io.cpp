@@ -1,24 +1,45 @@
+// write_design: the design's files (see design.hpp). Every model is in physical units (the
+// measured shear is du/dy at the wall), so that lft(plant, controller) of any two files written
+// here gives the closed loop whose norm design.json reports.
 #include <filesystem>
 
 #include "hinflow/design/design.hpp"
 #include "hinflow/io/atomic.hpp"
 #include "hinflow/io/h5.hpp"
 #include "hinflow/io/json.hpp"
+#include "hinflow/io/matfile.hpp"
 
 namespace fs = std::filesystem;
 
 namespace hinflow::design {
 namespace {
 
-void write_model(const std::string& base, const control::StateSpace& g, const std::string& toml,
-                 const std::vector<std::pair<std::string, double>>& extra) {
-  control::write_statespace_mat(base + ".mat", g, toml, extra);
+struct ModelFile {
+  std::string units, description;
+  std::vector<std::pair<std::string, double>> scalars;
+};
+
+void write_model(const std::string& base, const control::StateSpace& g, const std::string& toml, const ModelFile& f) {
+  {
+    io::MatWriter w(base + ".mat");
+    w.write("A", g.A);
+    w.write("B", g.B);
+    w.write("C", g.C);
+    w.write("D", g.D);
+    for (const auto& [name, v] : f.scalars) w.write(name, v);
+    w.write("units", f.units);
+    w.write("description", f.description);
+    w.provenance(toml);
+    w.commit();
+  }
   io::H5Writer w(base + ".h5");
   w.write("A", g.A);
   w.write("B", g.B);
   w.write("C", g.C);
   w.write("D", g.D);
-  for (const auto& [name, v] : extra) w.write_scalar(name, v);
+  for (const auto& [name, v] : f.scalars) w.write_scalar(name, v);
+  w.attr("/", "units", f.units);
+  w.attr("/", "description", f.description);
   io::write_provenance(w, toml);
   w.commit();
 }
@@ -34,10 +55,29 @@ std::vector<double> magnitudes(const control::StateSpace& g, const std::vector<d
 void write_design(const std::string& dir, const DesignResult& r, const std::string& toml) {
   io::ensure_directory(dir);
   const std::string d = (fs::path(dir) / "").string();
-  write_model(d + "plant", r.plant, toml, {{"nmeas", r.nmeas}, {"ncon", r.ncon}});
-  write_model(d + "controller", r.controller, toml, {});
-  for (const auto& g : r.reduced)
-    if (g.states() > 0) write_model(d + "controller_" + std::to_string(g.states()), g, toml, {});
+  const std::string shear = "measured shear y1 (upstream sensor), y2 (sensors 1..k): du/dy at the lower wall "
+                            "(nondimensional, U0/h), physical units";
+  ModelFile pf;
+  pf.units = shear + "; controls u: pump inputs of eqs. (18)-(19); performance outputs z1 = W2 (y/" +
+             std::to_string(r.shear_scale) + "), z2 = W3 u (unit free)";
+  pf.description = "generalised plant of Fig. 7: inputs [w1 (k); w2; w3; w4 (k); u (m)], outputs [z1 (k); z2 (m); y1; "
+                   "y2 (k)]; close with u = K y (positive feedback): lft(P, K, ncon, nmeas) in Octave/MATLAB";
+  pf.scalars = {{"nmeas", r.nmeas}, {"ncon", r.ncon}, {"shear_scale", r.shear_scale}};
+  write_model(d + "plant", r.plant, toml, pf);
+  ModelFile kf;
+  kf.units = "inputs: " + shear + "; outputs: pump inputs u";
+  kf.description = "H-infinity controller u = K y (positive feedback), gamma-optimal at the performance level rho";
+  kf.scalars = {{"gamma", r.report["synthesis"]["gamma"].get<double>()}};
+  write_model(d + "controller", r.controller, toml, kf);
+  for (const auto& red : r.reduced) {
+    if (!red.error.empty() || red.controller.states() == 0) continue;
+    ModelFile f = kf;
+    f.description = "reduced controller (" + red.method + ", " + std::to_string(red.order) + " states), u = K y";
+    f.scalars = {{"gamma", red.norms.total}};
+    const std::string name = red.method == "closed_loop" ? "controller_" + std::to_string(red.order)
+                                                         : "controller_" + red.method + "_" + std::to_string(red.order);
+    write_model(d + name, to_physical_controller(red.controller, r.shear_scale), toml, f);
+  }
   io::Json j = r.report;
   io::add_provenance(j, toml);
   io::write_json(d + "design.json", j);
@@ -60,6 +100,7 @@ void write_design(const std::string& dir, const DesignResult& r, const std::stri
     }
     w.write("G_data", data, {om.size(), static_cast<std::size_t>(k), static_cast<std::size_t>(m)});
     w.write("G_fit", fitted, {om.size(), static_cast<std::size_t>(k), static_cast<std::size_t>(m)});
+    w.attr("/", "G_units", "shear / shear_scale per pump input (design units)");
     w.write("F2pi_data", r.f2pi_data, {r.f2pi_data.size()});
     std::vector<std::complex<double>> ff;
     for (double v : r.f2pi_omega) ff.push_back(r.f2pi_fit.eval({0.0, v})(0, 0));
@@ -67,20 +108,23 @@ void write_design(const std::string& dir, const DesignResult& r, const std::stri
     std::vector<double> wl;
     for (int i = 0; i < 400; ++i) wl.push_back(std::pow(10.0, -3 + 4.0 * i / 399));
     w.write("weight_omega", wl);
-    w.write("w2_mag", magnitudes(weight_w2(r.report["weights"]["w2_gain"].get<double>()), wl));
-    w.write("w3_mag", magnitudes(weight_w3(), wl));
-    w.write("W4_mag", magnitudes(weight_W4(), wl));
+    w.write("w2_mag", magnitudes(r.weights.w2, wl));
+    w.write("w3_mag", magnitudes(r.weights.w3, wl));
+    w.write("W4_mag", magnitudes(r.weights.W4, wl));
+    w.attr("/", "weights", "shapes as used: w2, w3 normalised to 1 at the growth band centre, W4 as printed; "
+                           "frequency axis scaled by the band shift");
     io::write_provenance(w, toml);
     w.commit();
   }
   // closed-loop analysis (Figs. 9–11)
   {
+    const auto& a = r.analysis;
     io::H5Writer w(d + "closedloop.h5");
-    w.write("omega", r.analysis_omega);
-    w.write("x", r.analysis_x);
-    w.write("Z_uncontrolled", r.Zu);
-    w.write("Z_controlled", r.Zc);
-    w.write("U", r.U);
+    w.write("omega", a.omega);
+    w.write("x", a.x);
+    w.write("Z_uncontrolled", a.Zu);
+    w.write("Z_controlled", a.Zc);
+    w.write("U", a.U);
     w.write("sensors", r.sensors);
     w.write("pair_centres", r.panel_centres);
     w.attr("/", "description",

@@ -57,6 +57,11 @@ StateSpace weight_w3() {
   return scaled(control::series(control::series(inv, inv), inv), 5.12e5);
 }
 
+StateSpace frequency_scaled(const StateSpace& g, double a) {
+  // g(s / a) = C (s/a I - A)^{-1} B + D = C (s I - a A)^{-1} (a B) + D
+  return {a * g.A, a * g.B, g.C, g.D};
+}
+
 StateSpace fit_weight() {
   // (30 s + 1) / (2.5 s + 1)^2 = (12 s + 0.4)/(s^2 + 0.8 s + 0.16) in monic form... as a state-space model:
   MatrixXd A(2, 2), B(2, 1), C(1, 2), D(1, 1);

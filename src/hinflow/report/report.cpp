@@ -122,7 +122,13 @@ ReportResult make_report(const std::string& dir_in) {
       const auto& s = j.at("synthesis");
       md << "- gamma = " << s.at("gamma").get<double>() << " (closed loop "
          << (s.at("closed_loop_stable").get<bool>() ? "stable" : "UNSTABLE") << "; robust stability guaranteed: "
-         << (s.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no") << "; paper: 0.945)\n";
+         << (s.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no") << "; paper: 0.945) at the performance level rho = "
+         << s.at("rho").get<double>() << " (" << s.at("rho_rule").get<std::string>() << ")\n";
+      md << "- robust-stability channel alone: " << s.at("robust_stability_norm").get<double>()
+         << " (margin " << s.at("robust_stability_margin").get<double>() << ")\n";
+      if (j.contains("control_penalty_search"))
+        md << "- control penalty c = " << j.at("control_penalty_search").at("c").dump() << " ("
+           << j.at("control_penalty_search").at("rule").get<std::string>() << ")\n";
       md << "- plant order " << j.at("plant").at("order").get<int>() << " (paper: 142), controller order "
          << s.at("controller_order").get<int>() << "\n- row fits (orders";
       for (const auto& r : j.at("fit").at("rows")) md << " " << r.at("order").get<int>();
@@ -130,16 +136,23 @@ ReportResult make_report(const std::string& dir_in) {
       for (const auto& r : j.at("fit").at("rows")) md << " " << r.at("relative_error_in_band").get<double>();
       md << "\n- model set consistent with the data (Theorem 1): "
          << (j.at("validation").at("final_consistent").get<bool>() ? "yes" : "no") << "\n";
-      for (const auto& r : j.at("reduction"))
-        if (r.contains("hankel") && r.at("hankel").contains("closed_loop_gamma"))
-          md << "- Hankel-reduced controller, " << r.at("order").get<int>() << " states: closed-loop gamma "
-             << r.at("hankel").at("closed_loop_gamma").dump() << "\n";
       const auto& a = j.at("closed_loop_analysis");
       md << "- downstream shear reduction at omega = 0.22: " << a.at("reduction_factor_at_0.22").get<double>()
-         << "x (full controller)";
-      for (const auto& r : a.at("reduced_controllers"))
-        md << ", " << r.at("reduction_factor_at_0.22").get<double>() << "x (" << r.at("order").get<int>() << " states)";
-      md << "\n\n";
+         << "x (full controller), peak control effort |v_w| / |tau_upstream| = " << a.at("peak_control_effort").get<double>()
+         << "\n";
+      md << "\n| reduced controller | states | closed-loop gamma | guarantee (gamma < 1) | reduction at 0.22 |\n|---|---|---|---|---|\n";
+      for (const auto& r : j.at("reduction")) {
+        md << "| " << r.at("method").get<std::string>() << " | " << r.at("order").get<int>() << " | ";
+        if (r.contains("error")) {
+          md << "failed: " << r.at("error").get<std::string>() << " | | |\n";
+          continue;
+        }
+        md << r.at("gamma").dump() << " | " << (r.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no") << " | "
+           << (r.contains("reduction_factor_at_0.22") ? fmt::format("{:.3g}", r.at("reduction_factor_at_0.22").get<double>())
+                                                      : std::string("–"))
+           << " |\n";
+      }
+      md << "\n";
     } catch (const std::exception& e) {
       md << "(design.json lacks an expected entry: " << e.what() << ")\n\n";
     }

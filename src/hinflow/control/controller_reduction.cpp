@@ -1,0 +1,330 @@
+#include "hinflow/control/controller_reduction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "hinflow/control/interconnect.hpp"
+#include "hinflow/control/lyapunov.hpp"
+#include "hinflow/control/norms.hpp"
+#include "hinflow/control/slicot.hpp"
+#include "hinflow/io/error.hpp"
+
+namespace hinflow::control {
+namespace {
+
+using Eigen::MatrixXd;
+
+// S with S S^T = X for a symmetric positive semidefinite X (negative round-off eigenvalues clipped).
+MatrixXd psd_factor(const MatrixXd& x) {
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(0.5 * (x + x.transpose()));
+  return es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+}
+
+struct Split {
+  StateSpace stable, unstable;  // K = stable + unstable (unstable has D = 0)
+};
+
+// Additive stable/antistable split of K (TB01KD, after TB01ID balancing).
+Split split(const StateSpace& k) {
+  const StateSpace kb = slicot::tb01id(k);
+  const auto s = slicot::tb01kd(kb, 0.0);
+  if (s.info != 0) throw InputError("controller reduction: TB01KD failed (INFO = " + std::to_string(s.info) + ")");
+  const int n = k.states(), ns = s.ndim, nu = n - ns;
+  const StateSpace& g = s.model;
+  Split r;
+  r.stable = StateSpace(g.A.topLeftCorner(ns, ns), g.B.topRows(ns), g.C.leftCols(ns), g.D);
+  r.unstable = StateSpace(g.A.bottomRightCorner(nu, nu), g.B.bottomRows(nu), g.C.rightCols(nu),
+                          MatrixXd::Zero(k.outputs(), k.inputs()));
+  return r;
+}
+
+StateSpace sum(const StateSpace& a, const StateSpace& b) {  // a + b, states [a; b]
+  const int na = a.states(), nb = b.states();
+  MatrixXd A = MatrixXd::Zero(na + nb, na + nb), B(na + nb, a.inputs()), C(a.outputs(), na + nb);
+  A.topLeftCorner(na, na) = a.A;
+  A.bottomRightCorner(nb, nb) = b.A;
+  B << a.B, b.B;
+  C << a.C, b.C;
+  return {A, B, C, a.D + b.D};
+}
+
+}  // namespace
+
+ClosedLoopReduction& ClosedLoopReduction::compute(const StateSpace& p, int nmeas, int ncon, const StateSpace& k) {
+  p.check();
+  k.check();
+  require(k.inputs() == nmeas && k.outputs() == ncon,
+          "closed_loop_reduction: controller is " + std::to_string(k.outputs()) + "x" + std::to_string(k.inputs()) +
+              ", the plant has " + std::to_string(ncon) + " controls and " + std::to_string(nmeas) + " measurements");
+  const int nw = p.inputs() - ncon, nz = p.outputs() - nmeas;
+  // Augmented plant: inputs [w; v; u] (v added to u), outputs [z; y; y] (the last y is measured).
+  MatrixXd Ba(p.states(), nw + 2 * ncon), Ca(nz + 2 * nmeas, p.states()), Da(nz + 2 * nmeas, nw + 2 * ncon);
+  Ba << p.B.leftCols(nw), p.B.rightCols(ncon), p.B.rightCols(ncon);
+  Ca << p.C.topRows(nz), p.C.bottomRows(nmeas), p.C.bottomRows(nmeas);
+  const MatrixXd D11 = p.D.topLeftCorner(nz, nw), D12 = p.D.topRightCorner(nz, ncon);
+  const MatrixXd D21 = p.D.bottomLeftCorner(nmeas, nw), D22 = p.D.bottomRightCorner(nmeas, ncon);
+  Da << D11, D12, D12, D21, D22, D22, D21, D22, D22;
+  const StateSpace cl = lft(StateSpace(p.A, Ba, Ca, Da), k, nmeas, ncon);  // [w; v] -> [z; y]
+  require(is_stable(cl), "closed_loop_reduction: the controller does not stabilise the plant");
+  const StateSpace W(cl.A, cl.B.leftCols(nw), cl.C.bottomRows(nmeas), cl.D.bottomLeftCorner(nmeas, nw));  // y <- w
+  const StateSpace V(cl.A, cl.B.rightCols(ncon), cl.C.topRows(nz), cl.D.topRightCorner(nz, ncon));       // z <- v
+
+  const Split sp = split(k);
+  stable_ = sp.stable;
+  unstable_ = sp.unstable;
+  const StateSpace& ks = stable_;
+  const int ns = ks.states();
+  // K_s driven by W: controllability Gramian, K_s block.
+  const int nwx = W.states();
+  MatrixXd Ac = MatrixXd::Zero(nwx + ns, nwx + ns), Bc(nwx + ns, nw);
+  Ac.topLeftCorner(nwx, nwx) = W.A;
+  Ac.bottomLeftCorner(ns, nwx) = ks.B * W.C;
+  Ac.bottomRightCorner(ns, ns) = ks.A;
+  Bc << W.B, ks.B * W.D;
+  const MatrixXd Pk = controllability_gramian(Ac, Bc).bottomRightCorner(ns, ns);
+  // V after K_s: observability Gramian, K_s block.
+  const int nvx = V.states();
+  MatrixXd Ao = MatrixXd::Zero(ns + nvx, ns + nvx), Co(nz, ns + nvx);
+  Ao.topLeftCorner(ns, ns) = ks.A;
+  Ao.bottomLeftCorner(nvx, ns) = V.B * ks.C;
+  Ao.bottomRightCorner(nvx, nvx) = V.A;
+  Co << V.D * ks.C, V.C;
+  const MatrixXd Qk = observability_gramian(Ao, Co).topLeftCorner(ns, ns);
+  // square-root balancing of the weighted Gramians
+  R_ = psd_factor(Pk);
+  L_ = psd_factor(Qk);
+  Eigen::JacobiSVD<MatrixXd> svd(L_.transpose() * R_, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  hsv_ = svd.singularValues();
+  U_ = svd.matrixU();
+  V_ = svd.matrixV();
+  return *this;
+}
+
+ControllerReduction ClosedLoopReduction::reduce(int order) const {
+  const int nu = unstable_.states(), ns = stable_.states();
+  require(order >= 0 && order <= nu + ns,
+          "closed_loop_reduction: order " + std::to_string(order) + " outside [0, " + std::to_string(nu + ns) + "]");
+  int keep = std::max(0, order - nu);
+  while (keep > 0 && !(hsv_(keep - 1) > 1e-14 * hsv_(0))) --keep;
+  const Eigen::VectorXd si = hsv_.head(keep).cwiseSqrt().cwiseInverse();
+  const MatrixXd Tl = si.asDiagonal() * U_.leftCols(keep).transpose() * L_.transpose();
+  const MatrixXd Tr = R_ * V_.leftCols(keep) * si.asDiagonal();
+  const StateSpace ksr(Tl * stable_.A * Tr, Tl * stable_.B, stable_.C * Tr, stable_.D);
+  ControllerReduction r;
+  r.method = "closed_loop";
+  r.unstable_order = nu;
+  r.weighted_hsv = hsv_;
+  r.controller = nu > 0 ? sum(ksr, unstable_) : ksr;
+  return r;
+}
+
+ControllerReduction closed_loop_reduction(const StateSpace& p, int nmeas, int ncon, const StateSpace& k, int order) {
+  return ClosedLoopReduction(p, nmeas, ncon, k).reduce(order);
+}
+
+ControllerReduction sb16ad_reduction(const StateSpace& g, const StateSpace& k, int order, char weight) {
+  require(k.inputs() == g.outputs() && k.outputs() == g.inputs(),
+          "sb16ad_reduction: controller and plant sizes do not match (positive feedback u = K y)");
+  require(order >= 0 && order <= k.states(), "sb16ad_reduction: order " + std::to_string(order) + " outside [0, " +
+                                                 std::to_string(k.states()) + "]");
+  const auto c = slicot::sb16ad(g, k, order, weight, 'E', 'E', 0.0);
+  if (c.info != 0) {
+    static const char* why[] = {"",
+                                "the closed loop is not well posed (singular feedthrough)",
+                                "the real Schur form of the closed-loop state matrix failed",
+                                "the closed loop is not stable",
+                                "a symmetric eigenproblem failed",
+                                "the ordered real Schur form of the controller failed",
+                                "the controller's stable/unstable blocks could not be separated (close eigenvalues)",
+                                "the Hankel singular values could not be computed"};
+    const std::string w = c.info >= 1 && c.info <= 7 ? why[c.info] : "see the SLICOT documentation";
+    throw InputError("sb16ad_reduction: SB16AD INFO = " + std::to_string(c.info) + ": " + w);
+  }
+  ControllerReduction r;
+  r.method = std::string("sb16ad_") + weight;
+  r.controller = c.model;
+  r.weighted_hsv = c.hsv;
+  r.unstable_order = k.states() - c.ns;
+  return r;
+}
+
+}  // namespace hinflow::control
+
+namespace hinflow::control {
+namespace {
+
+using Eigen::MatrixXcd;
+using Eigen::VectorXcd;
+using cd = std::complex<double>;
+
+struct PlantGrid {
+  std::vector<double> omega;
+  std::vector<MatrixXcd> P11, P12, P21, P22;
+  void add(const StateSpace& p, int nmeas, int ncon, double w) {
+    const int nw = p.inputs() - ncon, nz = p.outputs() - nmeas;
+    const MatrixXcd G = p.eval({0.0, w});
+    omega.push_back(w);
+    P11.push_back(G.topLeftCorner(nz, nw));
+    P12.push_back(G.topRightCorner(nz, ncon));
+    P21.push_back(G.bottomLeftCorner(nmeas, nw));
+    P22.push_back(G.bottomRightCorner(nmeas, ncon));
+  }
+};
+
+struct Params {  // K = (A, B, C, D) flattened
+  int r, ny, nu;
+  Eigen::VectorXd pack(const StateSpace& k) const {
+    Eigen::VectorXd x(r * r + r * ny + nu * r + nu * ny);
+    x << Eigen::Map<const Eigen::VectorXd>(k.A.data(), r * r), Eigen::Map<const Eigen::VectorXd>(k.B.data(), r * ny),
+        Eigen::Map<const Eigen::VectorXd>(k.C.data(), nu * r), Eigen::Map<const Eigen::VectorXd>(k.D.data(), nu * ny);
+    return x;
+  }
+  StateSpace unpack(const Eigen::VectorXd& x) const {
+    int o = 0;
+    auto take = [&](int rows, int cols) {
+      MatrixXd m = Eigen::Map<const MatrixXd>(x.data() + o, rows, cols);
+      o += rows * cols;
+      return m;
+    };
+    MatrixXd A = take(r, r), B = take(r, ny), C = take(nu, r), D = take(nu, ny);
+    return {A, B, C, D};
+  }
+};
+
+// Soft maximum of sigma_max(T(j w_q)) over the grid and its gradient in the packed parameters.
+double softmax_and_gradient(const PlantGrid& g, const StateSpace& k, double beta, Eigen::VectorXd* grad, double* peak) {
+  const int r = k.states(), ny = k.inputs(), nu = k.outputs(), Q = static_cast<int>(g.omega.size());
+  std::vector<double> sig(Q);
+  std::vector<VectorXcd> av(Q), bv(Q);
+  std::vector<MatrixXcd> Rlu;
+  const MatrixXcd A = k.A.cast<cd>(), B = k.B.cast<cd>(), C = k.C.cast<cd>(), D = k.D.cast<cd>();
+  std::vector<Eigen::PartialPivLU<MatrixXcd>> lus(static_cast<std::size_t>(Q));
+  for (int q = 0; q < Q; ++q) {
+    lus[q].compute(cd(0.0, g.omega[q]) * MatrixXcd::Identity(r, r) - A);
+    const MatrixXcd K = C * lus[q].solve(B) + D;
+    const MatrixXcd S = (MatrixXcd::Identity(ny, ny) - g.P22[q] * K).inverse();        // (I - P22 K)^{-1}
+    const MatrixXcd T = g.P11[q] + g.P12[q] * K * S * g.P21[q];
+    Eigen::JacobiSVD<MatrixXcd> svd(T, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    sig[q] = svd.singularValues()(0);
+    if (grad) {
+      const MatrixXcd V = g.P12[q] * (MatrixXcd::Identity(nu, nu) - K * g.P22[q]).inverse();  // z <- dK output
+      av[q] = V.adjoint() * svd.matrixU().col(0);
+      bv[q] = S * g.P21[q] * svd.matrixV().col(0);
+    }
+  }
+  const double mx = *std::max_element(sig.begin(), sig.end());
+  if (peak) *peak = mx;
+  double sum = 0;
+  for (double s : sig) sum += std::exp(beta * (s - mx));
+  const double f = mx + std::log(sum) / beta;
+  if (grad) {
+    MatrixXd gA = MatrixXd::Zero(r, r), gB = MatrixXd::Zero(r, ny), gC = MatrixXd::Zero(nu, r), gD = MatrixXd::Zero(nu, ny);
+    for (int q = 0; q < Q; ++q) {
+      const double wq = std::exp(beta * (sig[q] - mx)) / sum;
+      if (wq < 1e-12) continue;
+      const VectorXcd x = lus[q].solve(B * bv[q]);                    // R B b
+      const VectorXcd y = lus[q].adjoint().solve(C.adjoint() * av[q]);  // R^* C^* a
+      gD += wq * (av[q].conjugate() * bv[q].transpose()).real();
+      gC += wq * (av[q].conjugate() * x.transpose()).real();
+      gB += wq * (y.conjugate() * bv[q].transpose()).real();
+      gA += wq * (y.conjugate() * x.transpose()).real();
+    }
+    grad->resize(r * r + r * ny + nu * r + nu * ny);
+    *grad << Eigen::Map<Eigen::VectorXd>(gA.data(), r * r), Eigen::Map<Eigen::VectorXd>(gB.data(), r * ny),
+        Eigen::Map<Eigen::VectorXd>(gC.data(), nu * r), Eigen::Map<Eigen::VectorXd>(gD.data(), nu * ny);
+  }
+  return f;
+}
+
+double verified_norm(const StateSpace& p, const StateSpace& k, int nmeas, int ncon, double* peak_w) {
+  const StateSpace cl = lft(p, k, nmeas, ncon);
+  if (!is_stable(cl, 1e-9)) return std::numeric_limits<double>::infinity();
+  const auto n = hinf_norm(cl);
+  if (peak_w) *peak_w = n.peak_frequency;
+  return n.norm;
+}
+
+}  // namespace
+
+RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const StateSpace& k0, const RefineOptions& o) {
+  require(k0.inputs() == nmeas && k0.outputs() == ncon, "refine_controller: controller size does not match the plant");
+  RefineResult res;
+  double wpk = -1;
+  res.gamma_start = verified_norm(p, k0, nmeas, ncon, &wpk);
+  require(std::isfinite(res.gamma_start), "refine_controller: the starting controller does not stabilise the plant");
+  res.controller = k0;
+  res.gamma = res.gamma_start;
+  PlantGrid grid;
+  for (int i = 0; i < o.grid_points; ++i)
+    grid.add(p, nmeas, ncon, o.omega_lo * std::pow(o.omega_hi / o.omega_lo, double(i) / (o.grid_points - 1)));
+  for (double w : o.extra_omega) grid.add(p, nmeas, ncon, w);
+  const Params par{k0.states(), nmeas, ncon};
+  StateSpace k = k0;
+  double beta = o.beta / res.gamma_start;
+  for (int round = 0; round < o.rounds; ++round) {
+    if (std::isfinite(wpk) && wpk > 0)
+      for (double f : {0.99, 1.0, 1.01}) grid.add(p, nmeas, ncon, wpk * f);
+    Eigen::VectorXd x = par.pack(k), g;
+    double f = softmax_and_gradient(grid, k, beta, &g, nullptr);
+    ++res.evaluations;
+    std::vector<Eigen::VectorXd> S, Y;  // L-BFGS memory
+    for (int it = 0; it < o.iterations; ++it) {
+      // two-loop recursion: d = -H g
+      Eigen::VectorXd q = g;
+      std::vector<double> alpha(S.size());
+      for (int i = static_cast<int>(S.size()) - 1; i >= 0; --i) {
+        alpha[i] = S[i].dot(q) / Y[i].dot(S[i]);
+        q -= alpha[i] * Y[i];
+      }
+      double h0 = S.empty() ? 1e-3 / std::max(1e-300, g.norm()) : S.back().dot(Y.back()) / Y.back().squaredNorm();
+      Eigen::VectorXd d = -h0 * q;
+      for (std::size_t i = 0; i < S.size(); ++i) {
+        const double b = Y[i].dot(d) / Y[i].dot(S[i]);
+        d += S[i] * (-alpha[i] - b);
+      }
+      if (g.dot(d) >= 0) d = -h0 * g, S.clear(), Y.clear();
+      // backtracking line search, rejecting steps that destabilise the loop
+      double t = 1.0, fn = f;
+      Eigen::VectorXd xn, gn;
+      bool ok = false;
+      for (int ls = 0; ls < 30; ++ls, t *= 0.5) {
+        xn = x + t * d;
+        const StateSpace kn = par.unpack(xn);
+        if (!is_stable(lft(p, kn, nmeas, ncon), 1e-9)) continue;
+        fn = softmax_and_gradient(grid, kn, beta, &gn, nullptr);
+        ++res.evaluations;
+        if (fn <= f + 1e-4 * t * g.dot(d)) {
+          ok = true;
+          break;
+        }
+      }
+      if (!ok) break;
+      const Eigen::VectorXd s = xn - x, yv = gn - g;
+      if (s.dot(yv) > 1e-12 * s.norm() * yv.norm()) {
+        S.push_back(s);
+        Y.push_back(yv);
+        if (S.size() > 12) S.erase(S.begin()), Y.erase(Y.begin());
+      }
+      x = xn, g = gn;
+      const double df = f - fn;
+      f = fn;
+      if (df < 1e-9 * std::abs(f)) break;
+    }
+    k = par.unpack(x);
+    const double gv = verified_norm(p, k, nmeas, ncon, &wpk);
+    if (gv < res.gamma) {
+      res.gamma = gv;
+      res.controller = k;
+    } else {
+      k = res.controller;  // restart the next round from the best verified controller
+    }
+    beta *= 2;
+  }
+  return res;
+}
+
+}  // namespace hinflow::control

@@ -1,0 +1,94 @@
+// Stage 9 of the design: the closed-loop frequency analysis of Section III-B (Figs. 9-11). See
+// stages.hpp.
+#include <algorithm>
+#include <cmath>
+
+#include "hinflow/design/design.hpp"
+
+namespace hinflow::design {
+
+using Eigen::MatrixXcd;
+using cd = std::complex<double>;
+
+PairResponse analysis_response(const channel::ModelParameters& chan, const Geometry& g, const DesignParameters& p,
+                               bool progress) {
+  std::vector<double> wa;
+  for (int i = 0; i < p.analysis_points; ++i)
+    wa.push_back(p.analysis_lo + (p.analysis_hi - p.analysis_lo) * i / (p.analysis_points - 1));
+  if (std::none_of(wa.begin(), wa.end(), [](double v) { return std::abs(v - 0.22) < 1e-12; })) wa.push_back(0.22);
+  std::sort(wa.begin(), wa.end());
+  return pair_response(chan, g.xi_lo, g.xi_hi, wa, progress);
+}
+
+ClosedLoopAnalysis closed_loop_analysis(const PairResponse& pa, const Geometry& g, const DesignParameters& p,
+                                        const control::StateSpace& K, const GrowthBand& band, bool keep_fields) {
+  ClosedLoopAnalysis r;
+  const auto& wa = pa.data.omega;
+  const int m = static_cast<int>(g.pairs.size()), k = static_cast<int>(g.sensors.size());
+  for (double x = std::ceil(g.analysis_lo / pa.step) * pa.step; x <= g.analysis_hi + 1e-9; x += pa.step) r.x.push_back(x);
+  const int nx = static_cast<int>(r.x.size()), nw = static_cast<int>(wa.size());
+  r.omega = wa;
+  r.Zu.resize(nw, nx);
+  r.Zc.resize(nw, nx);
+  r.U.resize(nw, m);
+  const auto ysens = g.measured();
+  // Shear along x with the controller (physical units): u = (I - K G_y)^{-1} K d_y at each omega,
+  // with the "true" (data) responses G_y from the pairs to the sensors [upstream, 1..k].
+  for (int q = 0; q < nw; ++q) {
+    MatrixXcd Gy(k + 1, m);
+    Eigen::VectorXcd dy(k + 1);
+    for (int i = 0; i <= k; ++i) {
+      dy(i) = pa.at(q, ysens[static_cast<std::size_t>(i)] - p.disturbance_pair);
+      for (int j = 0; j < m; ++j) Gy(i, j) = pa.at(q, ysens[static_cast<std::size_t>(i)] - g.pairs[static_cast<std::size_t>(j)]);
+    }
+    MatrixXcd Kj = K.eval({0.0, wa[static_cast<std::size_t>(q)]});
+    Eigen::VectorXcd u = (MatrixXcd::Identity(m, m) - Kj * Gy).partialPivLu().solve(Kj * dy);
+    r.U.row(q) = u.transpose();
+    // control effort: transpiration |v_w| = |q| (|dl/dx| = 1 on a panel) per unit upstream shear
+    const cd pump = pa.pump.transfer({0.0, wa[static_cast<std::size_t>(q)]});
+    r.peak_effort = std::max(r.peak_effort, (u * pump).cwiseAbs().maxCoeff() / std::abs(dy(0)));
+    for (int i = 0; i < nx; ++i) {
+      const cd d = pa.at(q, r.x[static_cast<std::size_t>(i)] - p.disturbance_pair);
+      cd z = d;
+      for (int j = 0; j < m; ++j) z += pa.at(q, r.x[static_cast<std::size_t>(i)] - g.pairs[static_cast<std::size_t>(j)]) * u(j);
+      r.Zu(q, i) = d;
+      r.Zc(q, i) = z;
+    }
+  }
+  // downstream reduction factor (Fig. 11)
+  const double xd = g.sensors.back() + p.analysis_downstream;
+  int id = 0, i22 = 0, ipk = 0;
+  for (int i = 0; i < nx; ++i)
+    if (std::abs(r.x[static_cast<std::size_t>(i)] - xd) < std::abs(r.x[static_cast<std::size_t>(id)] - xd)) id = i;
+  for (int q = 0; q < nw; ++q)
+  {
+    if (std::abs(wa[static_cast<std::size_t>(q)] - 0.22) < std::abs(wa[static_cast<std::size_t>(i22)] - 0.22)) i22 = q;
+    if (std::abs(wa[static_cast<std::size_t>(q)] - band.peak) < std::abs(wa[static_cast<std::size_t>(ipk)] - band.peak)) ipk = q;
+  }
+  r.downstream_x = r.x[static_cast<std::size_t>(id)];
+  r.reduction_022 = std::abs(r.Zu(i22, id)) / std::abs(r.Zc(i22, id));
+  r.reduction_peak = std::abs(r.Zu(ipk, id)) / std::abs(r.Zc(ipk, id));
+  r.reduction_min = 1e300;
+  for (int q = 0; q < nw; ++q) {
+    if (wa[static_cast<std::size_t>(q)] < band.lo || wa[static_cast<std::size_t>(q)] > band.hi) continue;
+    const double f = std::abs(r.Zu(q, id)) / std::abs(r.Zc(q, id));
+    r.reduction_min = std::min(r.reduction_min, f);
+    r.reduction_max = std::max(r.reduction_max, f);
+  }
+  r.report = {{"reduction_factor_at_0.22", r.reduction_022},
+              {"reduction_factor_at_growth_peak", r.reduction_peak},
+              {"growth_peak_omega", wa[static_cast<std::size_t>(ipk)]},
+              {"growth_band", {band.lo, band.hi}},
+              {"reduction_factor_min_in_growth_band", r.reduction_min},
+              {"reduction_factor_max_in_growth_band", r.reduction_max},
+              {"peak_control_effort", r.peak_effort},
+              {"disturbance_pair", p.disturbance_pair},
+              {"downstream_x", r.downstream_x}};
+  if (!keep_fields) {
+    r.Zu.resize(0, 0);
+    r.Zc.resize(0, 0);
+  }
+  return r;
+}
+
+}  // namespace hinflow::design

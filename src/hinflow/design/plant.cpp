@@ -1,0 +1,127 @@
+// Stage 6 of the design: the generalised plant of Fig. 7 and the unit conversions. See stages.hpp.
+#include "hinflow/control/interconnect.hpp"
+#include "hinflow/design/design.hpp"
+
+namespace hinflow::design {
+namespace {
+
+using control::StateSpace;
+using Eigen::MatrixXd;
+using cd = std::complex<double>;
+
+StateSpace gain(const MatrixXd& d) { return StateSpace::gain(d); }
+
+}  // namespace
+
+StateSpace generalized_plant(const PlantBlocks& b) {
+  const int k = b.G.outputs(), m = b.G.inputs();
+  // Signals e = [w1 (k); w2; w3; w4 (k); u (m)].
+  const int ne = k + 1 + 1 + k + m;
+  // Stage 1: [G  M^{-1}W1] on [u; w1] -> yg;  W4 then [F; 1] on w2 -> [f (k); d];  pass w3, w4, u.
+  // G and M^{-1} W1 share A and C (M^{-1} = (I - C (sI - A)^{-1} L) R^{1/2}): [G  M^{-1}W1] on one state.
+  if ((b.Minv_W1.A - b.G.A).norm() > 1e-12 * (1 + b.G.A.norm()) || (b.Minv_W1.C - b.G.C).norm() > 1e-12 * (1 + b.G.C.norm()))
+    throw std::invalid_argument("generalized_plant: M^{-1}W1 must share A and C with G");
+  MatrixXd Bx(b.G.states(), m + k), Dx(k, m + k);
+  Bx << b.G.B, b.Minv_W1.B;
+  Dx << b.G.D, b.Minv_W1.D;
+  const StateSpace gext(b.G.A, Bx, b.G.C, Dx);
+  StateSpace faug(b.F.A, b.F.B, MatrixXd(k + 1, b.F.states()), MatrixXd(k + 1, 1));
+  faug.C << b.F.C, MatrixXd::Zero(1, b.F.states());
+  faug.D << b.F.D, MatrixXd::Ones(1, 1);
+  StateSpace dchain = control::series(b.W4, faug);  // w2 -> [f; d]
+  const int npass = 1 + k + m;                      // w3, w4, u
+  StateSpace stage1 = control::append({gext, dchain, gain(MatrixXd::Identity(npass, npass))});
+  // input selection: stage1 inputs [u; w1; w2; w3; w4; u] from e
+  MatrixXd Pin = MatrixXd::Zero(m + k + 1 + npass, ne);
+  const int iw1 = 0, iw2 = k, iw3 = k + 1, iw4 = k + 2, iu = 2 * k + 2;
+  Pin.block(0, iu, m, m).setIdentity();
+  Pin.block(m, iw1, k, k).setIdentity();
+  Pin(m + k, iw2) = 1;
+  Pin(m + k + 1, iw3) = 1;
+  Pin.block(m + k + 2, iw4, k, k).setIdentity();
+  Pin.block(m + k + 2 + k, iu, m, m).setIdentity();
+  StateSpace s1 = control::series(gain(Pin), stage1);
+  // stage-1 outputs: [yg (k); f (k); d; w3; w4 (k); u (m)]
+  // Stage 2 (static): [ys = yg + f (k); u (m); y1 = d + W5 w3; y2 = ys + W6 w4 (k)]
+  const int n1 = k + k + 1 + 1 + k + m;
+  MatrixXd T = MatrixXd::Zero(k + m + 1 + k, n1);
+  T.block(0, 0, k, k).setIdentity();
+  T.block(0, k, k, k).setIdentity();
+  T.block(k, 3 * k + 2, m, m).setIdentity();
+  T(k + m, 2 * k) = 1;
+  T(k + m, 2 * k + 1) = b.w5;
+  T.block(k + m + 1, 0, k, k).setIdentity();
+  T.block(k + m + 1, k, k, k).setIdentity();
+  T.block(k + m + 1, 2 * k + 2, k, k) = b.w6 * MatrixXd::Identity(k, k);
+  StateSpace s2 = control::series(s1, gain(T));
+  // Stage 3: z1 = diag(q2) w2(s) ys, z2 = diag(q3) w3(s) u, measurements passed through.
+  std::vector<StateSpace> w;
+  for (int i = 0; i < k; ++i) {
+    StateSpace wi = b.w2;
+    wi.C *= b.q2[static_cast<std::size_t>(i)];
+    wi.D *= b.q2[static_cast<std::size_t>(i)];
+    w.push_back(wi);
+  }
+  for (int i = 0; i < m; ++i) {
+    StateSpace wi = b.w3;
+    wi.C *= b.q3[static_cast<std::size_t>(i)];
+    wi.D *= b.q3[static_cast<std::size_t>(i)];
+    w.push_back(wi);
+  }
+  w.push_back(gain(MatrixXd::Identity(1 + k, 1 + k)));
+  return control::series(s2, control::append(w));
+}
+
+PlantBlocks plant_blocks(const StateSpace& model, const UncertaintyModel& u, const DisturbanceModel& d,
+                         const Weights& w, const DesignParameters& p, double rho) {
+  const int k = model.outputs();
+  PlantBlocks b;
+  b.G = model;
+  // M^{-1} W1 = (I - C (sI - A)^{-1} L) R^{1/2} W1, R = I + D D^T (normalised LCF, coprime.hpp).
+  MatrixXd R = MatrixXd::Identity(k, k) + model.D * model.D.transpose();
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(R);
+  MatrixXd Rh = es.eigenvectors() * es.eigenvalues().cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+  MatrixXd W1 = Eigen::Map<const Eigen::VectorXd>(u.q1.data(), k).asDiagonal();
+  b.Minv_W1 = StateSpace(model.A, -u.lcf.L * Rh * W1, model.C, Rh * W1);
+  {  // check against the factor M itself at the growth band centre
+    auto Mj = u.lcf.M.eval({0.0, w.centre});
+    auto MiW = b.Minv_W1.eval({0.0, w.centre});
+    if ((Mj * MiW - W1.cast<cd>()).norm() > 1e-6 * (1 + W1.norm()))
+      throw std::runtime_error("design: M^{-1}W1 realisation does not invert the coprime factor M");
+  }
+  b.F = d.F;
+  b.W4 = w.W4;
+  b.W4.C *= rho;
+  b.W4.D *= rho;
+  b.w2 = w.w2;
+  b.w3 = w.w3;
+  b.q1 = u.q1;
+  b.q2 = u.q2;
+  b.q3 = u.q3;
+  b.w5 = p.w5 * rho;
+  b.w6 = p.w6 * rho;
+  return b;
+}
+
+StateSpace to_physical_plant(const StateSpace& plant, int nmeas, double s) {
+  StateSpace g = plant;
+  g.C.bottomRows(nmeas) *= s;
+  g.D.bottomRows(nmeas) *= s;
+  return g;
+}
+
+StateSpace to_physical_controller(const StateSpace& k, double s) {
+  StateSpace g = k;
+  g.B /= s;
+  g.D /= s;
+  return g;
+}
+
+StateSpace to_design_controller(const StateSpace& k, double s) {
+  StateSpace g = k;
+  g.B *= s;
+  g.D *= s;
+  return g;
+}
+
+}  // namespace hinflow::design

@@ -1,0 +1,84 @@
+// Stage 8 of the design: reduced-order controllers, each verified in the closed loop of the
+// design plant. See stages.hpp and control/controller_reduction.hpp.
+#include <algorithm>
+
+#include "hinflow/control/controller_reduction.hpp"
+#include "hinflow/control/interconnect.hpp"
+#include "hinflow/control/reduce.hpp"
+#include "hinflow/design/design.hpp"
+
+namespace hinflow::design {
+
+std::vector<ReducedController> reduce_controllers(const control::StateSpace& plant, const control::StateSpace& K,
+                                                  int k, int nmeas, int ncon, const DesignParameters& p) {
+  std::vector<ReducedController> out;
+  control::ClosedLoopReduction cl;
+  bool have_cl = false;
+  std::string cl_error;
+  try {
+    cl.compute(plant, nmeas, ncon, K);
+    have_cl = true;
+  } catch (const std::exception& e) {
+    cl_error = e.what();
+  }
+  const control::StateSpace P22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas),
+                                plant.D.bottomRightCorner(nmeas, ncon));
+  auto one = [&](int order, const std::string& method, bool refine) {
+    ReducedController r;
+    r.order = order;
+    r.method = method;
+    try {
+      if (method == "closed_loop") {
+        if (!have_cl) throw std::runtime_error(cl_error);
+        r.controller = cl.reduce(order).controller;
+        if (refine && control::is_stable(control::lft(plant, r.controller, nmeas, ncon), 1e-9)) {
+          control::RefineOptions ro;
+          ro.rounds = p.refine_rounds;
+          ro.iterations = p.refine_iterations;
+          r.controller = control::refine_controller(plant, nmeas, ncon, r.controller, ro).controller;
+          r.method = "closed_loop_refined";
+        }
+      } else if (method == "sb16ad") {
+        r.controller = control::sb16ad_reduction(P22, K, order, 'P').controller;
+      } else if (method == "hankel") {
+        r.controller = control::hankel_reduction(K, order).model;
+      } else if (method == "balanced") {
+        r.controller = control::balanced_truncation(K, order).model;
+      } else {
+        throw std::runtime_error("unknown reduction method '" + method + "'");
+      }
+      r.order = r.controller.states();
+      r.norms = loop_norms(plant, r.controller, k, nmeas, ncon);
+    } catch (const std::exception& e) {
+      r.error = e.what();
+    }
+    return r;
+  };
+  for (int order : p.reduced_orders) {
+    if (order >= K.states()) continue;
+    for (const auto& m : p.reduction_methods) out.push_back(one(order, m, p.refine_reduced));
+  }
+  if (p.smallest_order && have_cl) {
+    // Smallest order with a verified gamma < 1 (closed-loop reduction): bisection on the order
+    // between an order that fails and one that passes (the full order passes when gamma < 1).
+    auto passes = [&](int order) {
+      auto r = one(order, "closed_loop", false);
+      return r.error.empty() && r.norms.stable && r.norms.total < 1.0;
+    };
+    int hi = K.states(), lo = 0;  // passes(hi) assumed (the full controller), lo fails by convention
+    for (int order : p.reduced_orders)
+      if (order < hi && passes(order)) hi = order;
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      (passes(mid) ? hi : lo) = mid;
+    }
+    if (hi < K.states()) {
+      ReducedController r = one(hi, "closed_loop", false);
+      r.method = "closed_loop_smallest";
+      out.push_back(r);
+    }
+  }
+  return out;
+}
+
+}  // namespace hinflow::design

@@ -1,0 +1,271 @@
+#pragma once
+// hinflow::design — the stages of the robust design, each a function with its own result.
+//
+// run_design() (design.hpp) calls them in this order; each can be called and tested alone,
+// and a design study (hinflow study) reuses them:
+//   1. channel_data        the MIMO data G_uz(jw) of eq. (21) from the single-pair response
+//   2. disturbance_model   F_2pi of eq. (25), its 4th-order fit and F(s) of eq. (26); the growth
+//                          band of this configuration (|F_2pi| > 1), which places the weights
+//   3. fit_rows            the row fits of Section II-B (common denominator per row)
+//   4. design_weights      the shapes w2, w3, W4 of Section III-A, shifted to the growth band
+//   5. uncertainty_model   normalised LCF, Theorem 1 (24) and the LMI for the uncertainty weight W1
+//   6. plant_blocks /      the generalised plant of Fig. 7 at a performance weighting rho
+//      generalized_plant
+//   7. performance_level   the largest rho whose verified gamma <= gamma_target (bisection), and
+//                          the gamma-optimal controller there
+//   8. reduce_controllers  reduced-order controllers, each verified in the closed loop
+//   9. closed_loop_analysis the shear along the channel without and with a controller (Figs. 9-11)
+//
+// Units. The design sees the shear in units of shear_scale (y_design = y / shear_scale, see
+// DesignParameters::shear_scale); everything a stage returns to the outside (the exported plant,
+// the controllers) is converted to physical shear du/dy at the wall: see to_physical_plant /
+// to_physical_controller.
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "hinflow/channel/freqresp.hpp"
+#include "hinflow/channel/model.hpp"
+#include "hinflow/control/coprime.hpp"
+#include "hinflow/control/fit.hpp"
+#include "hinflow/control/hinf.hpp"
+#include "hinflow/control/lmi.hpp"
+#include "hinflow/control/statespace.hpp"
+#include "hinflow/control/validation.hpp"
+#include "hinflow/io/json.hpp"
+
+namespace hinflow::design {
+
+struct DesignParameters;  // design.hpp
+
+// ---- 1. data ------------------------------------------------------------------------------------
+
+/// Positions relative to x0 of pair 1 (the most upstream pair), eq. (21).
+struct Geometry {
+  std::vector<double> sensors;   ///< sensors 1..k
+  double upstream = 0;           ///< the upstream (disturbance) sensor, Section II-C
+  std::vector<double> pairs;     ///< x0 of pairs 1..m
+  double analysis_lo = 0, analysis_hi = 0;  ///< x-range of the closed-loop analysis
+  double xi_lo = 0, xi_hi = 0;   ///< range of offsets x - x0 the stages need from the pair response
+  /// [upstream, 1..k]: the measurement order of the controller (y1, y2 of Fig. 7).
+  std::vector<double> measured() const;
+};
+Geometry design_geometry(const DesignParameters& p);
+
+/// Response of one panel pair at offsets xi from its x0 (the channel is translation invariant).
+struct PairResponse {
+  channel::FrequencyResponseData data;
+  double step = 0;
+  channel::Pump pump;  ///< eqs. (18)-(19): q = pump.transfer(s) u
+  /// G(j omega_q, xi); InputError when xi is not a multiple of the output step.
+  std::complex<double> at(int q, double xi) const;
+};
+PairResponse pair_response(const channel::ModelParameters& channel, double xi_lo, double xi_hi,
+                           const std::vector<double>& omega, bool progress);
+
+struct ChannelData {
+  Geometry geometry;
+  PairResponse pair;
+  control::FrequencyResponse G;  ///< k x m, physical shear per pump input (eq. (21))
+};
+/// Purpose  Stage 1: the k x m data G_uz(j omega) of eq. (21) from one pair response.
+/// Errors   InputError when a sensor/pair offset is not on the output grid (multiples of
+///          5 channel.delta), from the channel stage otherwise.
+ChannelData channel_data(const channel::ModelParameters& channel, const DesignParameters& p,
+                         const std::vector<double>& omega, bool progress);
+
+// ---- 2. disturbance model ------------------------------------------------------------------------
+
+struct GrowthBand {
+  double lo = 0.17, hi = 0.27;  ///< where |F_2pi| > 1
+  double peak = 0.22;           ///< where |F_2pi| peaks
+};
+
+struct DisturbanceModel {
+  std::vector<double> omega;
+  std::vector<std::complex<double>> f2pi;  ///< F_2pi(j omega, x) of eq. (25)
+  control::RowFit fit;                     ///< the low-order F_2pi(s)
+  control::StateSpace F;                   ///< eq. (26): upstream shear -> shear at sensors 1..k
+  double band_lo = 0, band_hi = 0;         ///< growth band: growth per 2 pi > 1 (interpolated crossings)
+  double band_centre = 0;                  ///< sqrt(band_lo band_hi)
+  double peak_omega = 0;                   ///< where the spatial growth peaks
+  double peak_growth = 0;                  ///< the growth per 2 pi there
+  std::vector<double> growth;              ///< growth per 2 pi at each omega (ln|G| slope before x)
+  GrowthBand band() const { return {band_lo, band_hi, peak_omega}; }
+  double fit_lo = 0, fit_hi = 0;           ///< fitting range actually used (shifted with the band)
+  io::Json report;
+};
+/// Purpose  Stage 2: F_2pi far downstream, its growth band, the fit on the band and F(s).
+/// Errors   InputError when the data show no spatial growth (|F_2pi| <= 1 everywhere: the
+///          configuration is stable, there is nothing to control).
+DisturbanceModel disturbance_model(const PairResponse& pair, const DesignParameters& p,
+                                   const std::vector<double>& omega);
+
+// ---- 3. row fits ----------------------------------------------------------------------------------
+
+struct RowFits {
+  control::MimoFit fit;     ///< in design units (shear / shear_scale)
+  std::vector<int> orders;  ///< the orders used (given or chosen by the automatic rule)
+  io::Json report;
+};
+/// Purpose  Stage 3: fit each row of the (scaled) data with a common denominator.
+/// Method   Orders as given; automatic orders (row_orders empty): the smallest even order in
+///          [order_min, order_max] whose relative error in the error band is <= fit_tolerance.
+RowFits fit_rows(const control::FrequencyResponse& scaled_data, const DesignParameters& p);
+
+// ---- 4. weights -----------------------------------------------------------------------------------
+
+struct Weights {
+  control::StateSpace w2;  ///< shear weight shape (band-pass), |w2(j centre)| = 1
+  control::StateSpace w3;  ///< control penalty / input uncertainty shape (band-stop), |w3(j centre)| = 1
+  control::StateSpace W4;  ///< disturbance shape (band-pass, printed gain 2)
+  double shift = 1;        ///< frequency scaling: w(s) here = w_printed(s / shift)
+  double centre = 0;       ///< growth band centre w_c where w2 and w3 are normalised
+};
+/// Purpose  Stage 4: the printed weight shapes, their frequency axis scaled by `shift`, w2 and
+///          w3 normalised to unit gain at the growth-band centre (their printed gains are levels,
+///          absorbed by q2, the control-penalty rule and rho).
+Weights design_weights(double shift, double centre);
+
+/// v itself (n entries) or its one entry repeated n times; InputError naming `what` otherwise.
+std::vector<double> per_channel(const std::vector<double>& v, int n, const char* what);
+/// Rule (b) of design.hpp: q3_j = control_penalty_j ||diag(q2) G(j w_c) e_j|| (w3 normalised at w_c).
+std::vector<double> control_penalty_scalings(const control::StateSpace& model, const Weights& w,
+                                             const std::vector<double>& c, const std::vector<double>& q2);
+
+// ---- 5. uncertainty model -------------------------------------------------------------------------
+
+struct UncertaintyModel {
+  control::CoprimeFactors lcf;       ///< normalised LCF of the fitted model (design units)
+  std::vector<double> q1, q2, q3;    ///< W1 = diag(q1), W2 = diag(q2) w2, W3 = diag(q3) w3
+  control::ConsistencyResult validation;  ///< Theorem 1 with the final weights, all data sets
+  control::ScalingResult scalings;   ///< the LMI result (S1 of W1 = W1' sqrt(S1))
+  io::Json report;
+};
+/// Purpose  Stage 5: the coprime-factor model set (22) and the smallest W1 for which every data
+///          set is consistent with it (Theorem 1), W2 and W3 given.
+/// Arguments data: one or more k x m data sets in design units (several: models at other
+///          Reynolds numbers that the set must cover); model: the fitted model.
+/// Errors   InputError when the data are inconsistent even with the primed W1' (names omega).
+UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>& data,
+                                   const control::StateSpace& model, const Weights& w,
+                                   const std::vector<double>& q2, const std::vector<double>& q3,
+                                   const DesignParameters& p);
+
+// ---- 6. generalised plant -------------------------------------------------------------------------
+
+/// The generalised plant of Fig. 7. Inputs [w1 (k); w2; w3; w4 (k); u (m)], outputs
+/// [z1 = W2 y (k); z2 = W3 u (m); y1; y2 (k)]. W1, W2, W3 diagonal: W1 = diag(q1),
+/// W2 = diag(q2) w2(s), W3 = diag(q3) w3(s); W4 includes the performance weighting rho and
+/// w5 = rho W5, w6 = rho W6.
+struct PlantBlocks {
+  control::StateSpace G;        ///< fitted model, k x m
+  control::StateSpace Minv_W1;  ///< M^{-1} W1 (same A as G)
+  control::StateSpace F;        ///< disturbance model (26), 1 input, k outputs
+  control::StateSpace W4, w2, w3;
+  std::vector<double> q1, q2, q3;
+  double w5 = 0, w6 = 0;
+};
+control::StateSpace generalized_plant(const PlantBlocks& b);
+/// The blocks of the design at performance weighting rho (W4, W5, W6 multiplied by rho).
+PlantBlocks plant_blocks(const control::StateSpace& model, const UncertaintyModel& u, const DisturbanceModel& d,
+                         const Weights& w, const DesignParameters& p, double rho);
+
+/// Physical units: the plant's measurements y = physical shear (the design's y times
+/// shear_scale); the controller takes physical shear. lft(physical plant, physical controller)
+/// equals lft(design plant, design controller).
+control::StateSpace to_physical_plant(const control::StateSpace& plant, int nmeas, double shear_scale);
+control::StateSpace to_physical_controller(const control::StateSpace& controller, double shear_scale);
+control::StateSpace to_design_controller(const control::StateSpace& physical, double shear_scale);
+
+// ---- 7. performance level and synthesis ----------------------------------------------------------
+
+struct LoopNorms {
+  double total = 0;             ///< ||F_l(P, K)||_inf: the H-infinity performance index gamma
+  double robust_stability = 0;  ///< ||T_{z <- w1}||_inf: < 1 guarantees robust stability (model set (22))
+  double performance = 0;       ///< ||T_{z <- [w2, w3, w4]}||_inf
+  bool stable = false;
+};
+/// Closed-loop norms of a (design-unit) controller on the design plant.
+LoopNorms loop_norms(const control::StateSpace& plant, const control::StateSpace& controller, int k, int nmeas,
+                     int ncon);
+
+/// The rho bisection alone: the largest rho (to `tolerance`, relative) whose verified gamma <=
+/// gamma_target, starting from the bracket guess `hint` (0: rho = 1).
+struct RhoSearch {
+  double rho = 0;                  ///< 0 when no rho >= rho_min reaches the target
+  control::HinfAttempt attempt;    ///< the verified controller at rho (gamma = gamma_target)
+  io::Json probes = io::Json::array();
+  int probes_run = 0;
+};
+RhoSearch rho_search(const control::StateSpace& model, const UncertaintyModel& u, const DisturbanceModel& d,
+                     const Weights& w, const DesignParameters& p, double tolerance, double hint);
+
+struct PerformanceLevel {
+  double rho = 0;                  ///< the performance weighting used
+  control::HinfResult hinf;        ///< the controller (design units) and its verified closed loop
+  control::StateSpace plant;       ///< design plant at rho
+  LoopNorms norms;
+  bool guaranteed = false;         ///< gamma < 1 and closed loop stable
+  std::string status;              ///< "ok", or why no guarantee exists
+  io::Json report;
+};
+/// Purpose  Stage 7: the largest rho whose verified gamma <= gamma_target (rho_search), and the
+///          controller there: the verified central controller at gamma_target (default), or the
+///          gamma-optimal one (p.gamma_optimal). With p.rho > 0 that rho is used, gamma-optimal.
+/// Method   Bisection on log rho; each probe is one verified suboptimal synthesis at
+///          gamma = gamma_target (hinf_controller). gamma_opt(rho) is non-decreasing in rho.
+/// Errors   none for an unreachable target: status says why (RS alone needs gamma >= target).
+PerformanceLevel performance_level(const control::StateSpace& model, const UncertaintyModel& u,
+                                   const DisturbanceModel& d, const Weights& w, const DesignParameters& p,
+                                   double hint = 0);
+
+/// The control penalty of rule (b) and the uncertainty model that goes with it: the given c, or
+/// the c maximising rho* (design.hpp). rho_hint: rho* at the chosen c (a bracket for stage 7).
+struct PenaltyChoice {
+  std::vector<double> c;
+  UncertaintyModel uncertainty;
+  double rho_hint = 0;
+  io::Json report;
+};
+PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyResponse>& sets,
+                                     const control::StateSpace& model, const Weights& w, const std::vector<double>& q2,
+                                     const DisturbanceModel& d, const DesignParameters& p);
+
+// ---- 8. reduction ---------------------------------------------------------------------------------
+
+struct ReducedController {
+  int order = 0;
+  std::string method;
+  control::StateSpace controller;  ///< design units
+  LoopNorms norms;                 ///< on the design plant
+  std::string error;               ///< non-empty when the method failed
+};
+/// Purpose  Stage 8: reduced controllers of the requested orders by each method, every one
+///          verified in the closed loop of the design plant; and the smallest order whose
+///          closed-loop gamma < 1 (search by closed-loop balanced truncation).
+std::vector<ReducedController> reduce_controllers(const control::StateSpace& plant, const control::StateSpace& k,
+                                                  int nz1, int nmeas, int ncon, const DesignParameters& p);
+
+// ---- 9. closed-loop analysis ----------------------------------------------------------------------
+
+struct ClosedLoopAnalysis {
+  std::vector<double> omega, x;   ///< x relative to x0 of pair 1
+  Eigen::MatrixXcd Zu, Zc, U;     ///< uncontrolled / controlled shear (omega x x), pump inputs (omega x m)
+  double reduction_022 = 0;       ///< |Zu| / |Zc| at omega = 0.22, analysis_downstream after the last sensor
+  double reduction_peak = 0;      ///< the same at the peak of spatial growth
+  double reduction_min = 0, reduction_max = 0;  ///< over the growth band
+  double downstream_x = 0;
+  double peak_effort = 0;         ///< max over omega of max_j |q_j| / |shear at the upstream sensor|
+  io::Json report;
+};
+/// Purpose  Stage 9: shear along the channel for a panel-pair disturbance upstream, without and
+///          with the (physical-unit) controller K, from the channel's exact responses (Figs. 9-11).
+ClosedLoopAnalysis closed_loop_analysis(const PairResponse& pair, const Geometry& g, const DesignParameters& p,
+                                        const control::StateSpace& K_physical, const GrowthBand& band,
+                                        bool keep_fields = true);
+/// The pair response on the analysis grid (frequencies of DesignParameters::analysis_*).
+PairResponse analysis_response(const channel::ModelParameters& channel, const Geometry& g,
+                               const DesignParameters& p, bool progress);
+
+}  // namespace hinflow::design

@@ -1,0 +1,110 @@
+// Stage 5 of the design: the coprime-factor model set (22), Theorem 1 (24) and the LMI for the
+// uncertainty weight W1 (design.hpp, problem (a)). See stages.hpp.
+#include <cmath>
+
+#include "hinflow/design/design.hpp"
+#include "hinflow/io/error.hpp"
+
+namespace hinflow::design {
+namespace {
+
+using control::StateSpace;
+using Eigen::MatrixXd;
+
+std::vector<StateSpace> gains(const std::vector<double>& q) {
+  std::vector<StateSpace> v;
+  for (double x : q) v.push_back(StateSpace::gain(MatrixXd::Constant(1, 1, x)));
+  return v;
+}
+
+std::vector<StateSpace> scaled(const StateSpace& w, const std::vector<double>& q) {
+  std::vector<StateSpace> v;
+  for (double x : q) {
+    StateSpace s = w;
+    s.C *= x;
+    s.D *= x;
+    v.push_back(s);
+  }
+  return v;
+}
+
+// One UncertaintyData over all data sets: Theorem 1 is one constraint per (data set, frequency).
+control::UncertaintyData evaluate(const std::vector<control::FrequencyResponse>& data, const control::CoprimeFactors& f,
+                                  const std::vector<double>& q1, const StateSpace& w2, const std::vector<double>& q2,
+                                  const StateSpace& w3, const std::vector<double>& q3) {
+  control::UncertaintyData all;
+  for (const auto& d : data) {
+    auto u = control::evaluate_uncertainty_data(d, f, gains(q1), scaled(w2, q2), scaled(w3, q3));
+    auto app = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
+    app(all.omega, u.omega);
+    app(all.G, u.G);
+    app(all.M, u.M);
+    app(all.N, u.N);
+    app(all.W1, u.W1);
+    app(all.W2, u.W2);
+    app(all.W3, u.W3);
+  }
+  return all;
+}
+
+io::Json vec_json(const Eigen::VectorXd& v) {
+  io::Json a = io::Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+}  // namespace
+
+UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>& data, const StateSpace& model,
+                                   const Weights& w, const std::vector<double>& q2, const std::vector<double>& q3,
+                                   const DesignParameters& p) {
+  UncertaintyModel r;
+  const int k = model.outputs();
+  r.lcf = control::normalized_lcf(model);
+  r.q2 = q2;
+  r.q3 = q3;
+  // Primed W1' = lmi_prime I; enlarged uniformly if the data need more (the LMI then shrinks it).
+  std::vector<double> q1p(static_cast<std::size_t>(k), p.lmi_prime);
+  auto ud = evaluate(data, r.lcf, q1p, w.w2, q2, w.w3, q3);
+  const auto v0 = control::validate_consistency(ud);
+  double enlarge = 1.0;
+  if (!std::isfinite(v0.worst_norm_ratio))
+    throw InputError("design: the data cannot be covered by the model set (22): at omega = " +
+                     std::to_string(v0.omega[v0.worst_index]) +
+                     " W3*W3 + G*W2*W2 G is singular (raise design.control_penalty or the shear weight q2)");
+  if (v0.worst_norm_ratio > 0.5) enlarge = 2 * v0.worst_norm_ratio;  // S1 = 1/4 inside the box at worst
+  for (double& q : q1p) q *= enlarge;
+  if (enlarge != 1.0) ud = evaluate(data, r.lcf, q1p, w.w2, q2, w.w3, q3);
+
+  control::ScalingOptions so;
+  so.epsilon = p.lmi_epsilon;
+  so.free = {true, false, false};  // W2, W3 fixed: the well-posed problem (a) of design.hpp
+  r.scalings = control::minimize_scalings(ud, {1.0, 0.0, 0.0}, so);
+  r.q1.resize(static_cast<std::size_t>(k));
+  for (int i = 0; i < k; ++i) r.q1[static_cast<std::size_t>(i)] = q1p[static_cast<std::size_t>(i)] * r.scalings.Q1(i);
+  r.validation = control::validate_consistency(evaluate(data, r.lcf, r.q1, w.w2, q2, w.w3, q3), {1e-7});
+  if (r.validation.worst_norm_ratio > 1 + 1e-6)
+    throw std::runtime_error("design: the scaled model set is inconsistent with the data (worst ratio " +
+                             std::to_string(r.validation.worst_norm_ratio) + ")");
+  io::Json bind = io::Json::array();
+  for (int i : r.scalings.binding_frequencies) bind.push_back(ud.omega[static_cast<std::size_t>(i)]);
+  r.report["scalings"] = {{"problem", "minimise trace S1 s.t. Lambda_i(S1) >= 0 (W2, W3 fixed), eps <= S1 <= 1"},
+                          {"W1_prime", q1p.front()},
+                          {"S1", vec_json(r.scalings.S1)},
+                          {"cost", r.scalings.cost},
+                          {"converged", r.scalings.converged},
+                          {"solver_status", r.scalings.solver_status},
+                          {"active_bounds", r.scalings.active_bounds},
+                          {"binding_frequencies", bind},
+                          {"epsilon", p.lmi_epsilon}};
+  r.report["validation"] = {{"data_sets", data.size()},
+                            {"frequencies", ud.omega.size()},
+                            {"primed_worst_norm_ratio", v0.worst_norm_ratio},
+                            {"primed_enlargement", enlarge},
+                            {"final_consistent", r.validation.all_consistent},
+                            {"final_worst_norm_ratio", r.validation.worst_norm_ratio},
+                            {"riccati_residual", r.lcf.riccati_residual}};
+  return r;
+}
+
+}  // namespace hinflow::design
