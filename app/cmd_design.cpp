@@ -5,6 +5,7 @@
 #include "hinflow/channel/freqresp.hpp"
 #include "hinflow/design/design.hpp"
 #include "hinflow/io/atomic.hpp"
+#include "hinflow/io/progress.hpp"
 #include "hinflow/report/report.hpp"
 
 namespace hinflow::app {
@@ -28,7 +29,7 @@ Register reg("design", "robust H-infinity design from the channel's frequency da
     auto p = design::read_design_parameters(cfg);
     cfg.check_unknown({"channel", "freqresp", "design"}, known_sections());
     io::ensure_directory(a->out);  // an unwritable folder is reported before the work starts
-    auto r = design::run_design(chan, p, job.omega, !a->json);
+    auto r = design::run_design(chan, p, job.omega, !a->json && !io::Progress::is_quiet());
     design::write_design(a->out, r, cfg.resolved_toml());
     if (!a->no_figures) {
       namespace fs = std::filesystem;

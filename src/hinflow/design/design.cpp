@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 
+#include "hinflow/control/hinf.hpp"
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/interrupt.hpp"
@@ -67,33 +69,56 @@ PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyRespons
     out.report = {{"rule", "given (design.weights.control_penalty)"}, {"c", out.c}};
     return out;
   }
-  // Rule (b): maximise rho*(c) over one c for all pairs, c = 10^l.
+  // Rule (b): maximise rho*(c) over one c for all pairs, c = 10^l. Where no c of the walk reaches
+  // gamma_target (rho* = 0), the secondary score is the gamma-optimal level at rho_min (the
+  // robust-stability channel alone): lower is better, so the walk moves towards feasibility.
   struct Trial {
     double rho = 0;
+    double gamma_min = std::numeric_limits<double>::infinity();  // only when rho = 0
+    bool has_model = false;
     UncertaintyModel unc;
   };
   std::map<double, Trial> trials;  // by l = log10 c
   double hint = 0;
-  auto eval = [&](double l) -> double {
+  auto better = [](const Trial& a, const Trial& b) {
+    if (a.rho > 0 || b.rho > 0) return a.rho > b.rho;
+    return a.gamma_min < b.gamma_min;
+  };
+  auto eval = [&](double l) -> const Trial& {
     l = std::round(l * 1e6) / 1e6;
-    if (auto it = trials.find(l); it != trials.end()) return it->second.rho;
+    if (auto it = trials.find(l); it != trials.end()) return it->second;
     io::throw_if_stop_requested("design");
     const std::vector<double> c(static_cast<std::size_t>(m), std::pow(10.0, l));
     Trial t;
-    t.unc = uncertainty_model(sets, model, w, q2, control_penalty_scalings(model, w, c, q2), p);
-    t.rho = rho_search(model, t.unc, d, w, p, p.penalty_rho_tolerance, hint).rho;
-    if (t.rho > 0) hint = t.rho;
-    const double r = t.rho;
-    trials.emplace(l, std::move(t));
-    return r;
+    try {
+      t.unc = uncertainty_model(sets, model, w, q2, control_penalty_scalings(model, w, c, q2), p);
+      t.has_model = true;
+    } catch (const InputError&) {  // W3 too small to cover the data at all (e.g. more pairs than sensors)
+    }
+    if (t.has_model) {
+      t.rho = rho_search(model, t.unc, d, w, p, p.penalty_rho_tolerance, hint).rho;
+      if (t.rho > 0) {
+        hint = t.rho;
+      } else {
+        control::HinfOptions ho;
+        ho.gamma_tolerance = 1e-2;
+        try {
+          t.gamma_min = control::hinf_synthesis(generalized_plant(plant_blocks(model, t.unc, d, w, p, p.rho_min)),
+                                                model.outputs() + 1, m, ho)
+                            .gamma;
+        } catch (const InputError&) {
+        }
+      }
+    }
+    return trials.emplace(l, std::move(t)).first->second;
   };
-  const double l0 = std::log10(p.penalty_start), lmin = -10, lmax = 1;
+  const double l0 = std::log10(p.penalty_start), lmin = -10, lmax = 2;
   double best = l0;
   eval(l0);
-  for (double dir : {-1.0, 1.0}) {  // walk by decades while rho* grows
+  for (double dir : {-1.0, 1.0}) {  // walk by decades while the score improves
     bool moved = false;
     for (double l = best + dir; l >= lmin && l <= lmax; l += dir) {
-      if (eval(l) > trials[best].rho) {
+      if (better(eval(l), trials.at(best))) {
         best = l;
         moved = true;
       } else {
@@ -104,12 +129,19 @@ PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyRespons
   }
   for (double h : {0.5, 0.25})  // refine: the better of best +- h
     for (double l : {best - h, best + h})
-      if (l >= lmin && l <= lmax && eval(l) > trials[best].rho) best = l;
+      if (l >= lmin && l <= lmax && better(eval(l), trials.at(best))) best = l;
+  if (!trials.at(best).has_model)
+    throw InputError("design: no control penalty in [1e-10, 100] gives a model set (22) that covers the data: W3 "
+                     "must carry the input-direction mismatch (more pairs than sensors?); give design.weights.control_penalty");
   io::Json tr = io::Json::array();
-  for (const auto& [l, t] : trials) tr.push_back({{"c", std::pow(10.0, l)}, {"rho", t.rho}});
+  for (const auto& [l, t] : trials) {
+    io::Json e = {{"c", std::pow(10.0, l)}, {"rho", t.rho}};
+    if (t.rho == 0) e["gamma_at_rho_min"] = std::isfinite(t.gamma_min) ? io::Json(t.gamma_min) : io::Json("none");
+    tr.push_back(e);
+  }
   out.c.assign(static_cast<std::size_t>(m), std::pow(10.0, best));
-  out.rho_hint = trials[best].rho;
-  out.uncertainty = std::move(trials[best].unc);
+  out.rho_hint = trials.at(best).rho;
+  out.uncertainty = std::move(trials.at(best).unc);
   out.report = {{"rule", "c maximising rho* (largest performance weighting with verified gamma <= gamma_target)"},
                 {"c", out.c.front()},
                 {"rho_at_c", out.rho_hint},
@@ -228,6 +260,11 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
     jred.push_back(e);
   }
   J["reduction"] = jred;
+  if (!p.robustness_re.empty()) {
+    say("robustness to the Reynolds number (nu-gap certificate, downstream reduction)");
+    J["reynolds_robustness"] =
+        reynolds_robustness(chan, p, perf.plant, perf.hinf.controller, nmeas, ncon, s, omega, false);
+  }
   if (p.check_paper_weights) {
     say("the printed weights in several readings of their units (Theorem 1)");
     J["paper_weights"] = paper_weights_check(data, fits, dist, p, chan.re, true);

@@ -127,6 +127,9 @@ struct DesignParameters {
   // ---- robustness to the Reynolds number (optional)
   /// Further Reynolds numbers whose data the model set must also cover (Theorem 1 on all).
   std::vector<double> cover_re;
+  /// Reynolds numbers at which the finished controller is analysed: nu-gap certificate of
+  /// stability and the linear downstream reduction (design.json "reynolds_robustness").
+  std::vector<double> robustness_re;
 
   /// The shear scale actually used (rule when shear_scale = 0).
   double shear_scale_for(double re) const { return shear_scale > 0 ? shear_scale : re; }
@@ -169,6 +172,14 @@ DesignResult run_design(const channel::ModelParameters& channel, const DesignPar
 
 /// Writes plant/controller(.mat, .h5), design.json, closedloop.h5, design_data.h5 to dir.
 void write_design(const std::string& dir, const DesignResult& r, const std::string& resolved_toml);
+
+/// [upstream; sensors] <- pairs from a channel's data, in design units (the measured plant P22).
+control::FrequencyResponse measured_data(const ChannelData& d, double shear_scale);
+/// The controller (design units) at other Reynolds numbers (p.robustness_re): nu-gap between the
+/// nominal measured model and the data there against b(P22, K), and the downstream reduction.
+io::Json reynolds_robustness(const channel::ModelParameters& channel, const DesignParameters& p,
+                             const control::StateSpace& plant, const control::StateSpace& controller, int nmeas,
+                             int ncon, double shear_scale, const std::vector<double>& omega, bool progress);
 
 /// The printed weights of Section III-A tested on the data in several readings of their units
 /// (shear as du/dy or as (1/Re) du/dy, w2 gain 2.8e4 as printed, 2.8 or 2.8e-4, input u or q):

@@ -131,10 +131,16 @@ PerformanceLevel performance_level(const StateSpace& model, const UncertaintyMod
   if (r.guaranteed) {
     r.status = "ok";
   } else {
-    r.status = "no robust-stability guarantee: gamma = " + fmt(r.hinf.gamma) + " >= 1 at the smallest performance weighting rho = " +
-               fmt(r.rho) + "; the robust-stability channel alone needs " + fmt(r.norms.robust_stability) +
-               ", so the model set (22) is too large for this configuration: raise the fit orders (design.row_orders) "
-               "to shrink the uncertainty W1, or place the sensors closer to the pairs";
+    if (p.rho > 0)
+      r.status = "no robust-stability guarantee: gamma = " + fmt(r.hinf.gamma) + " >= 1 at the given performance weighting "
+                 "design.rho = " + fmt(r.rho) + " (robust-stability channel alone " + fmt(r.norms.robust_stability) +
+                 "): lower design.rho, or set it to 0 for the largest rho with gamma <= gamma_target";
+    else
+      r.status = "no robust-stability guarantee: gamma = " + fmt(r.hinf.gamma) + " >= 1 at the smallest performance weighting rho = " +
+                 fmt(r.rho) + "; the robust-stability channel alone needs " + fmt(r.norms.robust_stability) +
+                 ", so the model set (22) is too large for this configuration: raise the fit orders (design.row_orders) "
+                 "to shrink the uncertainty W1, give a larger design.weights.control_penalty, or place the sensors "
+                 "closer to the pairs";
   }
   r.report = {{"rho", r.rho},
               {"rho_rule", note},

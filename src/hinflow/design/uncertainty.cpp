@@ -72,7 +72,7 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
     throw InputError("design: the data cannot be covered by the model set (22): at omega = " +
                      std::to_string(v0.omega[v0.worst_index]) +
                      " W3*W3 + G*W2*W2 G is singular (raise design.control_penalty or the shear weight q2)");
-  if (v0.worst_norm_ratio > 0.5) enlarge = 2 * v0.worst_norm_ratio;  // S1 = 1/4 inside the box at worst
+  if (v0.worst_norm_ratio > 0.5) enlarge = 2 * v0.worst_norm_ratio;  // S1 = 1/4 is feasible inside the box
   for (double& q : q1p) q *= enlarge;
   if (enlarge != 1.0) ud = evaluate(data, r.lcf, q1p, w.w2, q2, w.w3, q3);
 
@@ -83,9 +83,17 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
   r.q1.resize(static_cast<std::size_t>(k));
   for (int i = 0; i < k; ++i) r.q1[static_cast<std::size_t>(i)] = q1p[static_cast<std::size_t>(i)] * r.scalings.Q1(i);
   r.validation = control::validate_consistency(evaluate(data, r.lcf, r.q1, w.w2, q2, w.w3, q3), {1e-7});
-  if (r.validation.worst_norm_ratio > 1 + 1e-6)
-    throw std::runtime_error("design: the scaled model set is inconsistent with the data (worst ratio " +
-                             std::to_string(r.validation.worst_norm_ratio) + ")");
+  // DSDP's answer is checked, never trusted: if it violates Theorem 1 somewhere (an inaccurate
+  // solve of a badly scaled problem), W1 is enlarged uniformly until the data are consistent.
+  double correction = 1.0;
+  if (r.validation.worst_norm_ratio > 1 + 1e-6) {
+    if (!std::isfinite(r.validation.worst_norm_ratio))
+      throw InputError("design: the model set (22) cannot cover the data with these W2, W3 (singular at omega = " +
+                       std::to_string(r.validation.omega[r.validation.worst_index]) + ")");
+    correction = r.validation.worst_norm_ratio * (1 + 1e-9);
+    for (double& q : r.q1) q *= correction;
+    r.validation = control::validate_consistency(evaluate(data, r.lcf, r.q1, w.w2, q2, w.w3, q3), {1e-7});
+  }
   io::Json bind = io::Json::array();
   for (int i : r.scalings.binding_frequencies) bind.push_back(ud.omega[static_cast<std::size_t>(i)]);
   r.report["scalings"] = {{"problem", "minimise trace S1 s.t. Lambda_i(S1) >= 0 (W2, W3 fixed), eps <= S1 <= 1"},
@@ -101,6 +109,7 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
                             {"frequencies", ud.omega.size()},
                             {"primed_worst_norm_ratio", v0.worst_norm_ratio},
                             {"primed_enlargement", enlarge},
+                            {"lmi_correction", correction},
                             {"final_consistent", r.validation.all_consistent},
                             {"final_worst_norm_ratio", r.validation.worst_norm_ratio},
                             {"riccati_residual", r.lcf.riccati_residual}};

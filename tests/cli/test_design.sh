@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# CLI test of `hinflow design` on the paper configuration:
+#   - the exported plant.mat and controller.mat, loaded in a second tool (Octave with the control
+#     package), closed with lft(P, K, ncon, nmeas) and normed there, give design.json's gamma to 1e-6;
+#   - the units are written into every model file;
+#   - a design without the robust-stability guarantee exits 5 with one message that says why;
+#   - bad input: one clear message naming the culprit, exit 2.
+# $1 = path of the hinflow executable, $2 = source dir.
+set -euo pipefail
+HINFLOW="$1"
+SRC="$2"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fast=(--set design.paper_weights_check=false --set 'design.reduction.orders=[32]' --set design.reduction.smallest_order=false)
+
+"$HINFLOW" -q design "$SRC/examples/paper.toml" --out "$tmp/d" --no-figures "${fast[@]}" > "$tmp/out.txt"
+grep -q "robust stability guaranteed" "$tmp/out.txt"
+gamma=$(/usr/bin/python3 -c "import json; print(repr(json.load(open('$tmp/d/design.json'))['synthesis']['gamma']))")
+for f in plant controller controller_32; do
+  /usr/bin/python3 - "$tmp/d/$f.h5" <<'PYEOF'
+import sys, h5py
+f = h5py.File(sys.argv[1], "r")
+u = f.attrs["units"]; u = u.decode() if isinstance(u, bytes) else u
+assert "du/dy" in u, u
+for a in ("configuration", "hinflow_version", "git_revision"):
+    assert a in f.attrs, a
+PYEOF
+done
+
+# Octave: load, close the loop, H-infinity norm (SLICOT AB13DD inside octave-control's norm)
+cat > "$tmp/check.m" <<EOF2
+pkg load control
+p = load('$tmp/d/plant.mat'); k = load('$tmp/d/controller.mat');
+assert(~isempty(strfind(p.units, 'du/dy')));
+P = ss(p.A, p.B, p.C, p.D); K = ss(k.A, k.B, k.C, k.D);
+CL = lft(P, K, p.ncon, p.nmeas);
+assert(isstable(CL));
+g = norm(CL, inf);
+printf('%.12g\n', g);
+EOF2
+og=$(octave --no-gui --quiet --eval "run('$tmp/check.m')" 2>/dev/null | tail -n 1)
+/usr/bin/python3 - "$og" "$gamma" <<'PYEOF'
+import sys
+og, g = float(sys.argv[1]), float(sys.argv[2])
+print(f"Octave lft(plant, controller): {og:.10f}, design.json gamma {g:.10f}, rel. difference {abs(og/g-1):.2e}")
+assert abs(og / g - 1) < 1e-6, (og, g)
+PYEOF
+
+# no guarantee: a performance weighting far too large, given by hand -> exit 5, one message
+set +e
+"$HINFLOW" -q design "$SRC/examples/paper.toml" --out "$tmp/ng" --no-figures "${fast[@]}" --set design.rho=1.0 --set design.weights.control_penalty=1e-4 \
+  --set 'design.reduction.orders=[]' > "$tmp/ng.txt" 2> "$tmp/ng.err"
+rc=$?
+set -e
+[ $rc -eq 5 ] || { echo "expected exit 5 without a guarantee, got $rc"; cat "$tmp/ng.err"; exit 1; }
+grep -q "no robust-stability guarantee" "$tmp/ng.err" && grep -q "design.rho" "$tmp/ng.err" || { cat "$tmp/ng.err"; exit 1; }
+[ "$(wc -l < "$tmp/ng.err")" -eq 1 ] || { echo "expected one line:"; cat "$tmp/ng.err"; exit 1; }
+/usr/bin/python3 -c "import json; d=json.load(open('$tmp/ng/design.json')); assert d['robust_stability_guaranteed'] is False"
+
+expect_error() {  # expect_error "<message part>" args...
+  local want="$1"; shift
+  set +e
+  "$HINFLOW" -q design "$@" --out "$tmp/bad" > "$tmp/o.txt" 2> "$tmp/e.txt"
+  local rc=$?
+  set -e
+  [ $rc -eq 2 ] || { echo "expected exit 2, got $rc for: $*"; cat "$tmp/e.txt"; exit 1; }
+  grep -q -- "$want" "$tmp/e.txt" || { echo "expected '$want' in:"; cat "$tmp/e.txt"; exit 1; }
+  [ "$(wc -l < "$tmp/e.txt")" -eq 1 ] || { echo "expected one line:"; cat "$tmp/e.txt"; exit 1; }
+}
+expect_error "design.weights.control_penalty" --set design.pairs=3 --set 'design.weights.control_penalty=[1e-4, 1e-4]'
+expect_error "design.row_orders" --set design.sensors=3 --set 'design.row_orders=[8, 10]'
+expect_error "design.gamma_target" --set design.gamma_target=1.5
+expect_error "design.weigths" --set design.weigths.q2=1.0
+expect_error "no_such.toml" "$tmp/no_such.toml"
+echo "ok"
