@@ -13,9 +13,11 @@
 //   - the time-domain check of the disturbance model F_2pi (Section II-C).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <vector>
 
 #include <unistd.h>
 
@@ -58,19 +60,25 @@ double closed_loop_norm(const StateSpace& P, const StateSpace& K, int nmeas, int
   const auto cl = control::lft(P, K, nmeas, ncon);
   EXPECT_TRUE(control::is_stable(cl));
   auto f = [&](double lw) { return control::sigma_max(cl, std::pow(10.0, lw)); };
-  double best = -4, fb = f(best);
-  for (int i = 1; i <= 300; ++i) {
-    const double lw = -4 + 6.0 * i / 300, v = f(lw);
-    if (v > fb) best = lw, fb = v;
-  }
-  double a = best - 0.02, b = best + 0.02;
+  // A log sweep, then a golden-section refinement of every local maximum of the sweep (an
+  // H-infinity optimal loop has several peaks of nearly equal height: refining only the highest
+  // sample can settle on the wrong one, 1.5e-5 low on the paper design's 32-state reduction).
+  constexpr int n = 300;
+  std::vector<double> lw(n + 1), v(n + 1);
+  for (int i = 0; i <= n; ++i) lw[i] = -4 + 6.0 * i / n, v[i] = f(lw[i]);
+  double best = *std::max_element(v.begin(), v.end());
   const double g = (std::sqrt(5.0) - 1) / 2;
-  double c = b - g * (b - a), d = a + g * (b - a), fc = f(c), fd = f(d);
-  for (int it = 0; it < 60; ++it) {
-    if (fc > fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
-    else a = c, c = d, fc = fd, d = a + g * (b - a), fd = f(d);
+  for (int i = 0; i <= n; ++i) {
+    if ((i > 0 && v[i] < v[i - 1]) || (i < n && v[i] < v[i + 1])) continue;
+    double a = lw[i] - 6.0 / n, b = lw[i] + 6.0 / n;
+    double c = b - g * (b - a), d = a + g * (b - a), fc = f(c), fd = f(d);
+    for (int it = 0; it < 50; ++it) {
+      if (fc > fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
+      else a = c, c = d, fc = fd, d = a + g * (b - a), fd = f(d);
+    }
+    best = std::max({best, fc, fd});
   }
-  return std::max({fb, fc, fd});
+  return best;
 }
 
 }  // namespace

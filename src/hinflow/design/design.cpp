@@ -177,15 +177,24 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   say("1/9 frequency responses of the channel");
   ChannelData data = channel_data(chan, p, omega, progress);
   std::vector<control::FrequencyResponse> sets = {scaled(data.G, s)};
-  for (double re : p.cover_re) {
+  std::map<double, ChannelData> other;  // data at further Reynolds numbers, by Re
+  auto data_at = [&](double re) -> const ChannelData& {
+    if (auto it = other.find(re); it != other.end()) return it->second;
     channel::ModelParameters c = chan;
     c.re = re;
-    sets.push_back(scaled(channel_data(c, p, omega, progress).G, s));
-  }
+    return other.emplace(re, channel_data(c, p, omega, progress)).first->second;
+  };
+  for (double re : p.cover_re) sets.push_back(scaled(data_at(re).G, s));
 
   say("2/9 disturbance model (F_2pi, growth band)");
-  const DisturbanceModel dist = disturbance_model(data.pair, p, omega);
+  DisturbanceModel dist = disturbance_model(data.pair, p, omega);
+  for (double re : p.disturbance_re) {
+    const DisturbanceModel e = disturbance_model(data_at(re).pair, p, omega);
+    dist.F_extra.push_back(e.F);
+    dist.extra_report.push_back({{"re", re}, {"report", e.report}});
+  }
   J["disturbance"] = dist.report;
+  J["disturbance"]["extra_models"] = dist.extra_report;
 
   say("3/9 rational fits of the rows");
   const RowFits fits = fit_rows(sets.front(), p);

@@ -127,6 +127,9 @@ struct DesignParameters {
   // ---- robustness to the Reynolds number (optional)
   /// Further Reynolds numbers whose data the model set must also cover (Theorem 1 on all).
   std::vector<double> cover_re;
+  /// Further Reynolds numbers whose disturbance model F(s) (eq. (26)) enters the plant as an
+  /// extra disturbance input (robust performance: the feedforward must suit every one).
+  std::vector<double> disturbance_re;
   /// Reynolds numbers at which the finished controller is analysed: nu-gap certificate of
   /// stability and the linear downstream reduction (design.json "reynolds_robustness").
   std::vector<double> robustness_re;

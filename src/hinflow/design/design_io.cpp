@@ -60,7 +60,7 @@ void write_design(const std::string& dir, const DesignResult& r, const std::stri
   ModelFile pf;
   pf.units = shear + "; controls u: pump inputs of eqs. (18)-(19); performance outputs z1 = W2 (y/" +
              std::to_string(r.shear_scale) + "), z2 = W3 u (unit free)";
-  pf.description = "generalised plant of Fig. 7: inputs [w1 (k); w2; w3; w4 (k); u (m)], outputs [z1 (k); z2 (m); y1; "
+  pf.description = "generalised plant of Fig. 7: inputs [w1 (k); w2 (one per disturbance model); w3; w4 (k); u (m)], outputs [z1 (k); z2 (m); y1; "
                    "y2 (k)]; close with u = K y (positive feedback): lft(P, K, ncon, nmeas) in Octave/MATLAB";
   pf.scalars = {{"nmeas", r.nmeas}, {"ncon", r.ncon}, {"shear_scale", r.shear_scale}};
   write_model(d + "plant", r.plant, toml, pf);

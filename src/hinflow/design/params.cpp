@@ -152,6 +152,9 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.cover_re = cfg.get("design.robustness.cover_re", p.cover_re);
   for (double re : p.cover_re)
     if (!(re > 0)) io::Config::invalid("design.robustness.cover_re", "Reynolds numbers must be positive");
+  p.disturbance_re = cfg.get("design.robustness.disturbance_re", p.disturbance_re);
+  for (double re : p.disturbance_re)
+    if (!(re > 0)) io::Config::invalid("design.robustness.disturbance_re", "Reynolds numbers must be positive");
   p.robustness_re = cfg.get("design.robustness.analyse_re", p.robustness_re);
   for (double re : p.robustness_re)
     if (!(re > 0)) io::Config::invalid("design.robustness.analyse_re", "Reynolds numbers must be positive");

@@ -14,9 +14,9 @@ StateSpace gain(const MatrixXd& d) { return StateSpace::gain(d); }
 }  // namespace
 
 StateSpace generalized_plant(const PlantBlocks& b) {
-  const int k = b.G.outputs(), m = b.G.inputs();
-  // Signals e = [w1 (k); w2; w3; w4 (k); u (m)].
-  const int ne = k + 1 + 1 + k + m;
+  const int k = b.G.outputs(), m = b.G.inputs(), nd = 1 + static_cast<int>(b.F_extra.size());
+  // Signals e = [w1 (k); w2 (nd); w3; w4 (k); u (m)]: one disturbance input per disturbance model.
+  const int ne = k + nd + 1 + k + m;
   // Stage 1: [G  M^{-1}W1] on [u; w1] -> yg;  W4 then [F; 1] on w2 -> [f (k); d];  pass w3, w4, u.
   // G and M^{-1} W1 share A and C (M^{-1} = (I - C (sI - A)^{-1} L) R^{1/2}): [G  M^{-1}W1] on one state.
   if ((b.Minv_W1.A - b.G.A).norm() > 1e-12 * (1 + b.G.A.norm()) || (b.Minv_W1.C - b.G.C).norm() > 1e-12 * (1 + b.G.C.norm()))
@@ -25,21 +25,29 @@ StateSpace generalized_plant(const PlantBlocks& b) {
   Bx << b.G.B, b.Minv_W1.B;
   Dx << b.G.D, b.Minv_W1.D;
   const StateSpace gext(b.G.A, Bx, b.G.C, Dx);
-  StateSpace faug(b.F.A, b.F.B, MatrixXd(k + 1, b.F.states()), MatrixXd(k + 1, 1));
-  faug.C << b.F.C, MatrixXd::Zero(1, b.F.states());
-  faug.D << b.F.D, MatrixXd::Ones(1, 1);
-  StateSpace dchain = control::series(b.W4, faug);  // w2 -> [f; d]
+  // w2_i -> W4 -> [F_i; 1], summed over the models: w2 (nd) -> [f (k); d]
+  std::vector<StateSpace> chains;
+  for (int i = 0; i < nd; ++i) {
+    const StateSpace& F = i == 0 ? b.F : b.F_extra[static_cast<std::size_t>(i - 1)];
+    StateSpace faug(F.A, F.B, MatrixXd(k + 1, F.states()), MatrixXd(k + 1, 1));
+    faug.C << F.C, MatrixXd::Zero(1, F.states());
+    faug.D << F.D, MatrixXd::Ones(1, 1);
+    chains.push_back(control::series(b.W4, faug));
+  }
+  MatrixXd Sum = MatrixXd::Zero(k + 1, nd * (k + 1));
+  for (int i = 0; i < nd; ++i) Sum.block(0, i * (k + 1), k + 1, k + 1).setIdentity();
+  StateSpace dchain = nd == 1 ? chains.front() : control::series(control::append(chains), gain(Sum));
   const int npass = 1 + k + m;                      // w3, w4, u
   StateSpace stage1 = control::append({gext, dchain, gain(MatrixXd::Identity(npass, npass))});
-  // input selection: stage1 inputs [u; w1; w2; w3; w4; u] from e
-  MatrixXd Pin = MatrixXd::Zero(m + k + 1 + npass, ne);
-  const int iw1 = 0, iw2 = k, iw3 = k + 1, iw4 = k + 2, iu = 2 * k + 2;
+  // input selection: stage1 inputs [u; w1; w2 (nd); w3; w4; u] from e
+  MatrixXd Pin = MatrixXd::Zero(m + k + nd + npass, ne);
+  const int iw1 = 0, iw2 = k, iw3 = k + nd, iw4 = k + nd + 1, iu = 2 * k + nd + 1;
   Pin.block(0, iu, m, m).setIdentity();
   Pin.block(m, iw1, k, k).setIdentity();
-  Pin(m + k, iw2) = 1;
-  Pin(m + k + 1, iw3) = 1;
-  Pin.block(m + k + 2, iw4, k, k).setIdentity();
-  Pin.block(m + k + 2 + k, iu, m, m).setIdentity();
+  Pin.block(m + k, iw2, nd, nd).setIdentity();
+  Pin(m + k + nd, iw3) = 1;
+  Pin.block(m + k + nd + 1, iw4, k, k).setIdentity();
+  Pin.block(m + k + nd + 1 + k, iu, m, m).setIdentity();
   StateSpace s1 = control::series(gain(Pin), stage1);
   // stage-1 outputs: [yg (k); f (k); d; w3; w4 (k); u (m)]
   // Stage 2 (static): [ys = yg + f (k); u (m); y1 = d + W5 w3; y2 = ys + W6 w4 (k)]
@@ -90,6 +98,7 @@ PlantBlocks plant_blocks(const StateSpace& model, const UncertaintyModel& u, con
       throw std::runtime_error("design: M^{-1}W1 realisation does not invert the coprime factor M");
   }
   b.F = d.F;
+  b.F_extra = d.F_extra;
   b.W4 = w.W4;
   b.W4.C *= rho;
   b.W4.D *= rho;

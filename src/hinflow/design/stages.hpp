@@ -86,6 +86,10 @@ struct DisturbanceModel {
   std::vector<std::complex<double>> f2pi;  ///< F_2pi(j omega, x) of eq. (25)
   control::RowFit fit;                     ///< the low-order F_2pi(s)
   control::StateSpace F;                   ///< eq. (26): upstream shear -> shear at sensors 1..k
+  /// F(s) of further configurations (DesignParameters::disturbance_re), each its own disturbance
+  /// input of the plant: the controller must handle the wave propagation of every one.
+  std::vector<control::StateSpace> F_extra;
+  io::Json extra_report = io::Json::array();
   double band_lo = 0, band_hi = 0;         ///< growth band: growth per 2 pi > 1 (interpolated crossings)
   double band_centre = 0;                  ///< sqrt(band_lo band_hi)
   double peak_omega = 0;                   ///< where the spatial growth peaks
@@ -154,7 +158,7 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
 
 // ---- 6. generalised plant -------------------------------------------------------------------------
 
-/// The generalised plant of Fig. 7. Inputs [w1 (k); w2; w3; w4 (k); u (m)], outputs
+/// The generalised plant of Fig. 7. Inputs [w1 (k); w2 (1 + extra models); w3; w4 (k); u (m)], outputs
 /// [z1 = W2 y (k); z2 = W3 u (m); y1; y2 (k)]. W1, W2, W3 diagonal: W1 = diag(q1),
 /// W2 = diag(q2) w2(s), W3 = diag(q3) w3(s); W4 includes the performance weighting rho and
 /// w5 = rho W5, w6 = rho W6.
@@ -162,6 +166,9 @@ struct PlantBlocks {
   control::StateSpace G;        ///< fitted model, k x m
   control::StateSpace Minv_W1;  ///< M^{-1} W1 (same A as G)
   control::StateSpace F;        ///< disturbance model (26), 1 input, k outputs
+  /// Further disturbance models (e.g. F(s) at other Reynolds numbers), each with its own
+  /// disturbance input w2_i through W4 (robust performance over the models).
+  std::vector<control::StateSpace> F_extra;
   control::StateSpace W4, w2, w3;
   std::vector<double> q1, q2, q3;
   double w5 = 0, w6 = 0;
