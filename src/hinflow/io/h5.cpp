@@ -122,6 +122,24 @@ void H5Writer::write_scalar(const std::string& name, double value) {
   H5Sclose(space);
 }
 
+void H5Writer::write_strings(const std::string& name_in, const std::vector<std::string>& data) {
+  std::string name = abs_name(name_in);
+  ensure_parents(file_, name);
+  hsize_t n = data.size();
+  hid_t space = H5Screate_simple(1, &n, nullptr);
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, H5T_VARIABLE);
+  H5Tset_cset(t, H5T_CSET_UTF8);
+  hid_t ds = H5Dcreate2(file_, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  check(static_cast<herr_t>(ds), "create " + name);
+  std::vector<const char*> ptrs;
+  for (const auto& v : data) ptrs.push_back(v.c_str());
+  if (n > 0) check(H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()), "write " + name);
+  H5Dclose(ds);
+  H5Tclose(t);
+  H5Sclose(space);
+}
+
 void H5Writer::group(const std::string& name) { ensure_parents(file_, abs_name(name) + "/"); }
 
 void H5Writer::attr(const std::string& object, const std::string& name, const std::string& value) {
@@ -245,6 +263,46 @@ Eigen::MatrixXcd H5Reader::read_complex_matrix(const std::string& name) const {
   for (Eigen::Index i = 0; i < r; ++i)
     for (Eigen::Index j = 0; j < c; ++j) m(i, j) = v[static_cast<std::size_t>(i * c + j)];
   return m;
+}
+
+std::vector<std::string> H5Reader::read_strings(const std::string& name) const {
+  auto d = dims(name);
+  std::size_t n = d.empty() ? 1 : d[0];
+  hid_t ds = H5Dopen2(file_, abs_name(name).c_str(), H5P_DEFAULT);
+  hid_t ft = H5Dget_type(ds);
+  std::vector<std::string> out;
+  if (H5Tget_class(ft) != H5T_STRING) {
+    H5Tclose(ft);
+    H5Dclose(ds);
+    throw InputError(path_ + ": dataset '" + name + "' does not hold strings");
+  }
+  if (H5Tis_variable_str(ft) > 0) {
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5Tget_cset(ft));
+    std::vector<char*> ptrs(n, nullptr);
+    if (n > 0) check(H5Dread(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()), "read " + name);
+    for (char* p : ptrs) out.emplace_back(p ? p : "");
+    hid_t space = H5Dget_space(ds);
+    if (n > 0) H5Dvlen_reclaim(t, space, H5P_DEFAULT, ptrs.data());
+    H5Sclose(space);
+    H5Tclose(t);
+  } else {
+    const std::size_t len = H5Tget_size(ft);
+    std::vector<char> buf(n * len);
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, len);
+    if (n > 0) check(H5Dread(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), "read " + name);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::string s(buf.data() + i * len, len);
+      if (auto z = s.find('\0'); z != std::string::npos) s.resize(z);
+      out.push_back(s);
+    }
+    H5Tclose(t);
+  }
+  H5Tclose(ft);
+  H5Dclose(ds);
+  return out;
 }
 
 std::string H5Reader::attr_string(const std::string& object, const std::string& name) const {

@@ -34,6 +34,8 @@ class H5Writer {
              const std::vector<std::size_t>& dims);
   void write(const std::string& name, const Eigen::MatrixXcd& m);
   void write_scalar(const std::string& name, double value);
+  /// A 1-D dataset of variable-length UTF-8 strings (h5py reads it as bytes/str objects).
+  void write_strings(const std::string& name, const std::vector<std::string>& data);
   /// Creates a group (and parents) such as "/fields/t0001".
   void group(const std::string& name);
   /// Attribute on an object ("/" for the file root).
@@ -66,6 +68,8 @@ class H5Reader {
   Eigen::MatrixXd read_matrix(const std::string& name) const;
   std::vector<std::complex<double>> read_complex(const std::string& name) const;
   Eigen::MatrixXcd read_complex_matrix(const std::string& name) const;
+  /// A 1-D dataset of strings (variable or fixed length).
+  std::vector<std::string> read_strings(const std::string& name) const;
   std::string attr_string(const std::string& object, const std::string& name) const;
 
  private:

@@ -19,6 +19,7 @@ std::string fmt_time(double s) {
 }  // namespace
 
 void Progress::set_quiet(bool q) { g_quiet = q; }
+bool Progress::is_quiet() { return g_quiet || std::getenv("HINFLOW_QUIET") != nullptr; }
 
 Progress::Progress(long total, std::string label)
     : total_(total > 0 ? total : 1), label_(std::move(label)),

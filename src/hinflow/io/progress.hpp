@@ -18,6 +18,8 @@ class Progress {
   void tick(long n = 1);
   void finish();
   static void set_quiet(bool q);
+  /// True after set_quiet(true) or when HINFLOW_QUIET is set (for commands that print their own lines).
+  static bool is_quiet();
 
  private:
   void draw(long done, bool final);
