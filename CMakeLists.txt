@@ -51,6 +51,7 @@ add_subdirectory(src/hinflow/channel)
 add_subdirectory(src/hinflow/control)
 add_subdirectory(src/hinflow/design)
 add_subdirectory(src/hinflow/cfd)
+add_subdirectory(src/hinflow/study)
 add_subdirectory(src/hinflow/report)
 add_subdirectory(app)
 

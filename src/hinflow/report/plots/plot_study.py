@@ -1,0 +1,122 @@
+#!/usr/bin/python3
+"""Figures of a design study, from `hinflow study` output (study.h5 /table).
+
+usage: plot_study.py STUDY.h5 OUTDIR
+Writes study_gamma.png (gamma against the grid parameters: one panel per grid key, one line per
+combination of the other keys; gamma = 1 marked) and study_reduction.png (the design's downstream
+reduction at omega = 0.22 and, where the nonlinear check ran, the nonlinear reduction).
+Filled markers: status ok (gamma < 1, robust stability guaranteed); open: no_guarantee; failed and
+pending points are listed in the title. Everything plotted is read from the file; each PNG carries
+the version, git revision and the study's configuration in its metadata.
+"""
+import json
+import os
+import re
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def text(a):
+    return [v.decode() if isinstance(v, bytes) else str(v) for v in a]
+
+
+def axis_values(col):
+    """Numbers for a grid column: numbers as they are, strings like '2pi', '2.3*pi', 'pi/50' evaluated."""
+    if col.dtype.kind in "fiu":
+        return col.astype(float), None
+    labels = text(col)
+    vals = []
+    for s in labels:
+        m = re.fullmatch(r"\s*([-+0-9.eE]*)\s*\*?\s*pi\s*(?:/\s*([0-9.eE+-]+))?\s*", s)
+        try:
+            if m:
+                a = float(m.group(1)) if m.group(1) not in ("", "+", "-") else (-1.0 if m.group(1) == "-" else 1.0)
+                vals.append(a * np.pi / (float(m.group(2)) if m.group(2) else 1.0))
+            else:
+                vals.append(float(s))
+        except ValueError:
+            return np.arange(len(labels), dtype=float), labels  # categorical
+    return np.array(vals), None
+
+
+def save(fig, path, meta):
+    fig.tight_layout()
+    tmp = os.path.join(os.path.dirname(path) or ".", "." + os.path.basename(path) + ".tmp")
+    fig.savefig(tmp, dpi=130, format="png", metadata=meta)
+    os.replace(tmp, path)
+    plt.close(fig)
+
+
+def panels(t, keys, quantity, ylabel, title, path, meta, logy=False, extra=None):
+    n = len(keys)
+    fig, axs = plt.subplots(1, n, figsize=(5.2 * n, 4.2), squeeze=False)
+    status = text(t["status"][()])
+    y = t[quantity][()]
+    for ax, key in zip(axs[0], keys):
+        x, labels = axis_values(t[key][()])
+        others = [k for k in keys if k != key]
+        groups = {}
+        for i in range(len(status)):
+            g = tuple(text([t[k][()][i]])[0] if t[k][()].dtype.kind not in "fiu" else f"{t[k][()][i]:g}" for k in others)
+            groups.setdefault(g, []).append(i)
+        def order(item):  # numerically where the labels are numbers
+            return tuple((0, float(v), "") if re.fullmatch(r"[-+0-9.eE]+", v) else (1, 0.0, v) for v in item[0])
+        for g, idx in sorted(groups.items(), key=order):
+            idx = sorted(idx, key=lambda i: x[i])
+            lab = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in zip(others, g)) or None
+            line, = ax.plot(x[idx], y[idx], "-", lw=1, label=lab)
+            for i in idx:
+                if status[i] in ("ok", "no_guarantee") and np.isfinite(y[i]):
+                    ax.plot(x[i], y[i], "o", color=line.get_color(), mfc=line.get_color() if status[i] == "ok" else "none")
+            if extra is not None:
+                ye = t[extra][()]
+                if np.isfinite(ye[idx]).any():
+                    ax.plot(x[idx], ye[idx], "s--", color=line.get_color(), mfc="none", lw=1)
+        if quantity == "gamma":
+            ax.axhline(1.0, color="k", lw=0.8, ls=":")
+        if logy:
+            ax.set_yscale("log")
+        if labels is not None:
+            ax.set_xticks(x)
+            ax.set_xticklabels(labels, rotation=30, fontsize=7)
+        ax.set_xlabel(key)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="both", alpha=0.3)
+        if len(groups) > 1:
+            ax.legend(fontsize=7)
+    bad = [f"{n} {s}" for n, s in zip(text(t["name"][()]), status) if s in ("failed", "pending")]
+    fig.suptitle(title + (f"\nnot shown: {', '.join(bad)}" if bad else ""), fontsize=9)
+    save(fig, path, meta)
+
+
+def main(path, out):
+    f = h5py.File(path, "r")
+    t = f["table"]
+    # one key per grid axis (a linked axis sets several keys: take its first numeric one)
+    keys = []
+    for ax in json.loads(t.attrs["axes"]):
+        numeric = [k for k in ax if axis_values(t[k][()])[1] is None]
+        keys.append(numeric[0] if numeric else ax[0])
+    rev = f.attrs.get("git_revision", b"?")
+    rev = rev.decode() if isinstance(rev, bytes) else rev
+    ver = f.attrs.get("hinflow_version", b"?")
+    ver = ver.decode() if isinstance(ver, bytes) else ver
+    cfg = f.attrs.get("configuration", b"")
+    cfg = cfg.decode() if isinstance(cfg, bytes) else cfg
+    meta = {"Software": f"hinflow {ver} (git {rev})", "Description": cfg, "Source": os.path.abspath(path)}
+    panels(t, keys, "gamma", r"$\gamma$ (verified)",
+           f"Design study: gamma against the parameters (filled: ok, open: no guarantee; hinflow git {rev})",
+           os.path.join(out, "study_gamma.png"), meta)
+    panels(t, keys, "reduction_022", "reduction factor",
+           "Downstream shear reduction: design analysis at omega = 0.22 (circles), nonlinear check (squares, dashed)",
+           os.path.join(out, "study_reduction.png"), meta, logy=True, extra="reduction_nonlinear")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:3])

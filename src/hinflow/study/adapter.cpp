@@ -1,0 +1,83 @@
+// design_numbers(): the one place where a study reads a design's report (design.json).
+//
+// The design stage is being reworked (issue 8 items 1-5, 7): when design.json changes, adjust
+// the JSON pointers below and nothing else. Each entry lists the pointers tried in order;
+// the first that holds a number wins, none gives NaN (so a renamed entry shows up as an empty
+// column, never as a wrong number or a crash).
+#include <cmath>
+#include <sstream>
+
+#include "hinflow/study/study.hpp"
+
+namespace hinflow::study {
+namespace {
+
+const io::Json* at(const io::Json& j, const char* pointer) {
+  const io::Json::json_pointer p(pointer);
+  return j.contains(p) ? &j.at(p) : nullptr;
+}
+
+double number(const io::Json& j, std::initializer_list<const char*> pointers) {
+  for (const char* p : pointers)
+    if (const auto* v = at(j, p); v && v->is_number()) return v->get<double>();
+  return NAN;
+}
+
+std::string short_number(double x) {
+  std::ostringstream os;
+  os.precision(6);
+  os << x;
+  return os.str();
+}
+
+}  // namespace
+
+DesignNumbers design_numbers(const io::Json& j) {
+  DesignNumbers n;
+  n.gamma = number(j, {"/synthesis/gamma"});
+  // The performance level: rho once the design chooses it by bisection (issue 8 item 3); today
+  // the hand-set multiplier of the disturbance and noise weights.
+  n.rho = number(j, {"/performance/rho", "/synthesis/rho", "/rho", "/weights/rho", "/weights/performance_scale"});
+  // The robust-stability channel alone (issue 8 item 3; not in design.json yet).
+  n.rs_margin = number(j, {"/synthesis/robust_stability_norm", "/synthesis/robust_stability_margin",
+                           "/robust_stability/norm", "/robust_stability_margin"});
+  n.closed_loop_abscissa = number(j, {"/synthesis/closed_loop_abscissa"});
+  n.theorem1_ratio = number(j, {"/validation/final_worst_norm_ratio"});
+  n.reduction_022 = number(j, {"/closed_loop_analysis/reduction_factor_at_0.22"});
+  n.reduction_band_min = number(j, {"/closed_loop_analysis/reduction_factor_min_in_growth_band"});
+  n.reduction_band_max = number(j, {"/closed_loop_analysis/reduction_factor_max_in_growth_band"});
+  n.peak_control = number(j, {"/closed_loop_analysis/peak_control_effort", "/closed_loop_analysis/max_control"});
+  n.model_order = number(j, {"/fit/model_order"});
+  n.plant_order = number(j, {"/plant/order"});
+  n.controller_order = number(j, {"/synthesis/controller_order"});
+  n.seconds = number(j, {"/seconds_total"});
+  if (const auto* rows = at(j, "/fit/rows"); rows && rows->is_array()) {
+    int c = 0;
+    for (const auto& r : *rows) c += r.value("converged", false) ? 1 : 0;
+    n.fits_converged = c;
+  }
+  if (const auto* s = at(j, "/synthesis/closed_loop_stable"); s && s->is_boolean()) n.closed_loop_stable = s->get<bool>();
+  if (const auto* red = at(j, "/reduction"); red && red->is_array()) {
+    for (const auto& e : *red) {
+      if (!e.contains("order")) continue;
+      if (!n.reduced_orders.empty()) n.reduced_orders += " ", n.reduced_gamma += " ";
+      n.reduced_orders += std::to_string(e["order"].get<int>());
+      const auto* g = at(e, "/hankel/closed_loop_gamma");
+      n.reduced_gamma += g == nullptr ? "error" : g->is_number() ? short_number(g->get<double>()) : g->get<std::string>();
+    }
+  }
+  // Status: the design's own verdict when it gives one, else gamma < 1 with a stable loop
+  // (Theorem 1: robust stability for the model set (22)).
+  bool guaranteed = n.closed_loop_stable && n.gamma < 1.0;
+  if (const auto* g = at(j, "/synthesis/robust_stability_guaranteed"); g && g->is_boolean()) guaranteed = g->get<bool>();
+  if (const auto* s = at(j, "/status"); s && s->is_string()) guaranteed = s->get<std::string>() == "ok";
+  n.status = guaranteed ? "ok" : "no_guarantee";
+  if (!guaranteed) {
+    if (const auto* m = at(j, "/status_message"); m && m->is_string()) n.note = m->get<std::string>();
+    else n.note = !n.closed_loop_stable ? "the closed loop is not stable"
+                                        : "gamma = " + short_number(n.gamma) + " >= 1: no robust-stability guarantee";
+  }
+  return n;
+}
+
+}  // namespace hinflow::study
