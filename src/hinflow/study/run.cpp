@@ -482,7 +482,8 @@ StudyResult run_study(const StudySpec& spec, const StudyOptions& opt, Parallel& 
   if (stop)
     throw io::Interrupted(stop, "study: stopped after the current point; table written (" +
                                     std::to_string(n - counts["pending"]) + " of " + std::to_string(n) +
-                                    " points finished; run the same command again to continue)");
+                                    (counts["pending"] > 0 ? " points finished; run the same command again to continue)"
+                                                           : " points finished)"));
   return out;
 }
 
