@@ -1,7 +1,7 @@
 # One test executable per test file (tests/<stage>/test_*.cpp), discovered by CTest
 # under the name "<stage>.<Suite>.<Test>". Tests print their random seeds; none
 # asserts wall-clock time.
-set(HINFLOW_TEST_STAGES io numerics stability channel control design cfd)
+set(HINFLOW_TEST_STAGES io numerics stability channel control design cfd study)
 foreach(stage IN LISTS HINFLOW_TEST_STAGES)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/test_*.cpp)
   set(lib hinflow::${stage})

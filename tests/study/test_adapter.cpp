@@ -1,0 +1,82 @@
+// design_numbers(): the adapter from design.json to the study table. The rules (status from the
+// design's own verdict, else gamma < 1 with a stable loop; missing entries give NaN, never a
+// wrong number) on hand-made reports in today's layout and in possible later ones.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hinflow/study/study.hpp"
+
+using namespace hinflow;
+
+namespace {
+io::Json report_today(double gamma, bool stable) {
+  // The layout written by design::run_design in this revision (entries the adapter reads).
+  return io::Json::parse(R"({
+    "fit": {"model_order": 46, "rows": [{"converged": false}, {"converged": true}, {"converged": true}, {"converged": false}]},
+    "validation": {"final_worst_norm_ratio": 0.9999999},
+    "weights": {"performance_scale": 0.2},
+    "plant": {"order": 142},
+    "synthesis": {"gamma": )" + std::to_string(gamma) + R"(, "closed_loop_stable": )" + (stable ? "true" : "false") +
+                         R"(, "closed_loop_abscissa": -0.006, "controller_order": 142,
+                   "robust_stability_guaranteed": )" + (gamma < 1 && stable ? "true" : "false") + R"(},
+    "reduction": [{"order": 32, "hankel": {"closed_loop_gamma": 0.95}}, {"order": 24, "hankel": {"closed_loop_gamma": "unstable"}}],
+    "closed_loop_analysis": {"reduction_factor_at_0.22": 43.5, "reduction_factor_min_in_growth_band": 9.0,
+                             "reduction_factor_max_in_growth_band": 80.0},
+    "seconds_total": 12.5})");
+}
+}  // namespace
+
+TEST(StudyAdapter, ReadsTodaysDesignJson) {
+  const auto n = study::design_numbers(report_today(0.9454, true));
+  EXPECT_EQ(n.status, "ok");
+  EXPECT_TRUE(n.note.empty());
+  EXPECT_NEAR(n.gamma, 0.9454, 1e-12);
+  EXPECT_EQ(n.rho, 0.2);  // today: performance_scale
+  EXPECT_TRUE(std::isnan(n.rs_margin));      // not reported yet
+  EXPECT_TRUE(std::isnan(n.peak_control));   // not reported yet
+  EXPECT_EQ(n.reduction_022, 43.5);
+  EXPECT_EQ(n.reduction_band_min, 9.0);
+  EXPECT_EQ(n.reduction_band_max, 80.0);
+  EXPECT_EQ(n.theorem1_ratio, 0.9999999);
+  EXPECT_EQ(n.model_order, 46);
+  EXPECT_EQ(n.plant_order, 142);
+  EXPECT_EQ(n.controller_order, 142);
+  EXPECT_EQ(n.fits_converged, 2);
+  EXPECT_EQ(n.reduced_orders, "32 24");
+  EXPECT_EQ(n.reduced_gamma, "0.95 unstable");
+  EXPECT_EQ(n.seconds, 12.5);
+  EXPECT_TRUE(n.closed_loop_stable);
+  EXPECT_EQ(n.closed_loop_abscissa, -0.006);
+}
+
+TEST(StudyAdapter, NoGuaranteeWhenGammaAtLeastOneOrUnstable) {
+  auto a = study::design_numbers(report_today(1.0065, true));
+  EXPECT_EQ(a.status, "no_guarantee");
+  EXPECT_NE(a.note.find("1.0065"), std::string::npos) << a.note;
+  auto b = study::design_numbers(report_today(0.5, false));
+  EXPECT_EQ(b.status, "no_guarantee");
+  EXPECT_NE(b.note.find("not stable"), std::string::npos) << b.note;
+  // Without the design's own flag the rule gamma < 1 and stable decides.
+  auto j = report_today(0.99, true);
+  j["synthesis"].erase("robust_stability_guaranteed");
+  EXPECT_EQ(study::design_numbers(j).status, "ok");
+  j["synthesis"]["gamma"] = 1.0;
+  EXPECT_EQ(study::design_numbers(j).status, "no_guarantee");
+}
+
+TEST(StudyAdapter, LaterLayoutsAndMissingEntries) {
+  auto j = report_today(0.9, true);
+  j["performance"] = {{"rho", 0.31}};       // rho chosen by bisection (issue 8 item 3)
+  j["status"] = "no_guarantee";             // a design status of its own wins
+  j["status_message"] = "gamma >= 1 for this model set: fewer sensors or a lower rho";
+  const auto n = study::design_numbers(j);
+  EXPECT_EQ(n.rho, 0.31);
+  EXPECT_EQ(n.status, "no_guarantee");
+  EXPECT_EQ(n.note, "gamma >= 1 for this model set: fewer sensors or a lower rho");
+  const auto e = study::design_numbers(io::Json::object());
+  EXPECT_TRUE(std::isnan(e.gamma));
+  EXPECT_TRUE(std::isnan(e.reduction_022));
+  EXPECT_EQ(e.status, "no_guarantee");  // nothing says the loop is stable
+  EXPECT_TRUE(e.reduced_orders.empty());
+}
