@@ -76,6 +76,20 @@ TEST(StudySpec, AxesInFileOrderLastFastest) {
   }
 }
 
+TEST(StudySpec, KeysReadOnlyWhenGivenCanBeVaried) {
+  // freqresp.omega is read only when present (absent: the paper's 320 frequencies)
+  const char* text = R"(
+[study]
+[study.grid]
+"freqresp.omega" = [[0.1, 0.2, 0.3], [0.15, 0.22]]
+)";
+  auto spec = study::read_study_spec(write_file("omega.toml", text), {}, kSections);
+  ASSERT_EQ(study::grid_size(spec), 2);
+  const auto p = study::plan_point(spec, 1);
+  ASSERT_TRUE(p.valid) << p.error;
+  EXPECT_EQ(p.job.omega, (std::vector<double>{0.15, 0.22}));
+}
+
 TEST(StudySpec, LinkedAxisSetsKeysTogether) {
   const char* text = R"(
 [study]

@@ -292,13 +292,15 @@ StudySpec read_study_spec(const std::string& path, const std::vector<std::string
   } catch (const InputError& e) {
     throw InputError(std::string("base configuration of the study: ") + e.what());
   }
-  std::set<std::string> known;
-  {
+  auto resolved_keys = [](const io::Config& c) {
+    std::set<std::string> keys;
     std::vector<std::pair<std::string, const toml::node*>> kv;
-    const auto resolved = toml::parse(probe.resolved_toml());
+    const auto resolved = toml::parse(c.resolved_toml());
     leaves(resolved, "", kv);
-    for (const auto& [k, v] : kv) known.insert(k);
-  }
+    for (const auto& [k, v] : kv) keys.insert(k);
+    return keys;
+  };
+  const std::set<std::string> known = resolved_keys(probe);
 
   // ---- the grid, in file order ----------------------------------------------------------------------
   struct Placed {
@@ -327,12 +329,24 @@ StudySpec read_study_spec(const std::string& path, const std::vector<std::string
                             "e.g. \"channel.re\" = [8000.0, 10000.0]");
   std::set<std::string> seen;
   for (auto& p : placed) {
+    // The keys read with this axis's first entry applied (some keys are read only when given,
+    // e.g. freqresp.omega); the base's keys when that entry is itself invalid.
+    std::set<std::string> read = known;
+    {
+      io::Config c = spec.base;
+      for (std::size_t j = 0; j < p.axis.keys.size(); ++j) c.set(p.axis.keys[j] + "=" + p.axis.values[0][j]);
+      try {
+        read_all(c, spec.check, known_sections);
+        read = resolved_keys(c);
+      } catch (const InputError&) {
+      }
+    }
     for (const auto& k : p.axis.keys) {
       if (k.rfind("study.", 0) == 0) throw InputError(path + ": study.grid: '" + k + "': a grid varies configuration keys, not [study] options");
       if (spec.check.enabled && std::find(derived_check_keys().begin(), derived_check_keys().end(), k) != derived_check_keys().end())
         throw InputError(path + ": study.grid: '" + k + "' is set by the study from each point's design; vary the design instead");
-      if (!known.count(k))
-        throw InputError(path + ": study.grid: '" + k + "' is not a configuration key of this study" + suggestion(k, known) +
+      if (!read.count(k))
+        throw InputError(path + ": study.grid: '" + k + "' is not a configuration key of this study" + suggestion(k, read) +
                          (k.rfind("cfd.", 0) == 0 && !spec.check.enabled ? " (cfd keys need study.check.enabled = true)" : ""));
       if (!seen.insert(k).second) throw InputError(path + ": study.grid: '" + k + "' is varied by two axes");
     }
