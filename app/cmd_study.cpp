@@ -43,7 +43,8 @@ Register reg("study", "a grid of robust designs with optional nonlinear checks; 
       "Restart: run the same command again; finished points are skipped. SIGINT/SIGTERM stop after the current\n"
       "point with the table written (exit 130/143). MPI: mpirun -n 2 hinflow study S.toml --out DIR (as root add\n"
       "--allow-run-as-root; more ranks than cores: --oversubscribe); each rank runs max(1, cores/ranks) threads\n"
-      "unless OMP_NUM_THREADS is set.");
+      "unless OMP_NUM_THREADS is set. Under mpirun send the signal to the ranks (pgrep -f 'hinflow study'):\n"
+      "mpirun itself kills them on a signal (nothing half-written; run again to continue).");
   return [a]() {
     study::Parallel par;  // MPI only when started by mpirun
     par.apply_thread_policy();

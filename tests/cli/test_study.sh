@@ -10,10 +10,12 @@
 # Why the 1- and 2-rank tables are compared exactly (==, NaN = NaN): each point is computed from
 # its configuration and its warm-start source only, and both are independent of the dealing
 # (whole warm-start chains go to one rank); the parallel loops inside a point (frequencies in
-# freqresp, Fourier modes in cfd) have no cross-thread reductions and BLAS runs on one thread,
-# so the thread count per rank (2 with one rank, 1 with two) does not change a bit. Only the
-# columns that say where and how long a point ran (design_seconds, check_seconds, seconds, rank)
-# may differ. No wall-clock time is asserted.
+# freqresp, Fourier modes in cfd) have no cross-thread reductions and the study runs BLAS on one
+# thread (OpenBLAS's result depends on its thread count: 1e-14 relative in the sensor rms of an
+# uncontrolled nonlinear run at Re 8000, 1 against 2 BLAS threads), so the thread count per rank
+# (2 with one rank, 1 with two) does not change a bit. Only the columns that say where and how
+# long a point ran (design_seconds, check_seconds, seconds, rank) may differ. No wall-clock time
+# is asserted.
 set -euo pipefail
 HF="$1"; SRC="$2"
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT

@@ -9,6 +9,9 @@
 
 #include "hinflow/io/interrupt.hpp"
 
+// OpenBLAS's own thread count (weak: absent with another BLAS).
+extern "C" void openblas_set_num_threads(int) __attribute__((weak));
+
 namespace hinflow::study {
 
 bool Parallel::launched_by_mpi() {
@@ -78,6 +81,13 @@ int Parallel::threads_per_rank() const {
   return std::max(1, cores / std::max(1, local_size_));
 }
 
-void Parallel::apply_thread_policy() const { omp_set_num_threads(threads_per_rank()); }
+void Parallel::apply_thread_policy() const {
+  omp_set_num_threads(threads_per_rank());
+  // BLAS on one thread: OpenBLAS sums in a thread-count-dependent order (the sensor rms of an
+  // uncontrolled nonlinear run at Re 8000 differs by 1e-14 between 1 and 2 BLAS threads),
+  // and its default thread count follows the cores a rank is bound to, so it would differ
+  // between 1 and N ranks. The frequency responses set the same (freqresp.cpp).
+  if (openblas_set_num_threads) openblas_set_num_threads(1);
+}
 
 }  // namespace hinflow::study

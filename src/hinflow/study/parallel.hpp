@@ -11,7 +11,9 @@
 //   (the stop signal, so that every rank stops together).
 // Threads
 //   threads_per_rank() = max(1, cores / ranks on this node) unless OMP_NUM_THREADS is set, so
-//   several ranks sharing the cores run one OpenMP thread each; apply_thread_policy() sets it.
+//   several ranks sharing the cores run one OpenMP thread each; apply_thread_policy() sets it,
+//   and BLAS to one thread (its summation order depends on its thread count, which would make
+//   the results depend on the number of ranks).
 // Errors
 //   std::runtime_error when MPI_Init fails; abort() ends every rank (MPI_Abort) when one rank
 //   cannot go on while the others would wait in a collective.
