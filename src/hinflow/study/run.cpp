@@ -1,4 +1,5 @@
 // run_study(): plan, skip what is finished, uncontrolled runs, points, gather, table (study.hpp).
+#include <omp.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -26,10 +27,16 @@ double since(clock_type::time_point t) { return std::chrono::duration<double>(cl
 
 // cfd::run_simulation with RunOptions::progress = false still prints its bar's final line; the
 // study's nonlinear runs are silent (its own lines report them).
+// A nonlinear run with cfd.threads > 0 sets the process's OpenMP thread count
+// (omp_set_num_threads); the study restores its own for the designs that follow.
 struct SilentProgress {
   bool was = io::Progress::is_quiet();
+  int threads = omp_get_max_threads();
   SilentProgress() { io::Progress::set_quiet(true); }
-  ~SilentProgress() { io::Progress::set_quiet(was); }
+  ~SilentProgress() {
+    io::Progress::set_quiet(was);
+    omp_set_num_threads(threads);
+  }
 };
 cfd::RunResult simulate_silently(const cfd::SimulationConfig& sim, const std::string& out, const std::string& toml) {
   SilentProgress quiet;
