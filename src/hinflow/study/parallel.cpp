@@ -3,6 +3,7 @@
 #include <mpi.h>
 #include <omp.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <stdexcept>
 #include <thread>
@@ -13,6 +14,17 @@
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));
 
 namespace hinflow::study {
+
+namespace {
+// Waits for a non-blocking collective while sleeping between tests: a rank that is done early
+// must not spin (OpenMPI's blocking collectives poll at 100 % CPU) on cores that the other
+// ranks' designs need.
+void idle_wait(MPI_Request& req) {
+  int done = 0;
+  for (MPI_Test(&req, &done, MPI_STATUS_IGNORE); !done; MPI_Test(&req, &done, MPI_STATUS_IGNORE))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+}  // namespace
 
 bool Parallel::launched_by_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
@@ -44,19 +56,25 @@ Parallel::~Parallel() {
 }
 
 void Parallel::barrier() {
-  if (mpi_) MPI_Barrier(MPI_COMM_WORLD);
+  if (!mpi_) return;
+  MPI_Request req;
+  MPI_Ibarrier(MPI_COMM_WORLD, &req);
+  idle_wait(req);
 }
 
 std::vector<std::string> Parallel::gather(const std::string& mine) {
   if (!mpi_) return {mine};
   int n = static_cast<int>(mine.size());
   std::vector<int> sizes(rank_ == 0 ? size_ : 0);
-  MPI_Gather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  MPI_Request req;
+  MPI_Igather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD, &req);
+  idle_wait(req);
   std::vector<int> displs(sizes.size());
   int total = 0;
   for (std::size_t i = 0; i < sizes.size(); ++i) displs[i] = total, total += sizes[i];
   std::string all(static_cast<std::size_t>(total), '\0');
-  MPI_Gatherv(mine.data(), n, MPI_CHAR, all.data(), sizes.data(), displs.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+  MPI_Igatherv(mine.data(), n, MPI_CHAR, all.data(), sizes.data(), displs.data(), MPI_CHAR, 0, MPI_COMM_WORLD, &req);
+  idle_wait(req);
   std::vector<std::string> out;
   for (std::size_t i = 0; i < sizes.size(); ++i)
     out.push_back(all.substr(static_cast<std::size_t>(displs[i]), static_cast<std::size_t>(sizes[i])));
@@ -66,7 +84,9 @@ std::vector<std::string> Parallel::gather(const std::string& mine) {
 int Parallel::max(int v) {
   if (!mpi_) return v;
   int out = v;
-  MPI_Allreduce(&v, &out, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Request req;
+  MPI_Iallreduce(&v, &out, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD, &req);
+  idle_wait(req);
   return out;
 }
 

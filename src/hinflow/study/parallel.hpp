@@ -8,7 +8,8 @@
 //   `hinflow study ...` needs no MPI runtime at all. MPI_Finalize runs in the destructor.
 //   The operations are the few a study needs: rank/size, the number of ranks on this node, a
 //   barrier, gathering one string per rank on rank 0, and an all-reduce (max) of an integer
-//   (the stop signal, so that every rank stops together).
+//   (the stop signal, so that every rank stops together). They are non-blocking collectives
+//   waited for with 20 ms sleeps, so a rank that finished early leaves its core to the others.
 // Threads
 //   threads_per_rank() = max(1, cores / ranks on this node) unless OMP_NUM_THREADS is set, so
 //   several ranks sharing the cores run one OpenMP thread each; apply_thread_policy() sets it,
