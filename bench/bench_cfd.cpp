@@ -1,21 +1,32 @@
-// bench_cfd — cost of the nonlinear channel solver at the paper's setting (issue 4).
+// bench_cfd — cost of the nonlinear channel solver at the paper's setting (issues 4 and 10).
 //
 // Channel 60 pi + 8 pi fringe, Nx = 1536 Fourier points (dx = 0.139, 45 per TS wavelength),
-// Ny = 65 Chebyshev points, dt = 0.025 (the paper's), a single inlet TS mode.
-// Measured in the same run:
-//   * precomputed per-mode solution operators (the solver's default), 1 and 2 OpenMP threads;
-//   * the BASELINE "sparse direct solve per step": the same discretisation with all modes'
-//     implicit systems in one sparse matrix, factorised once by a general sparse LU (Eigen
-//     SparseLU, COLAMD), one substitution per step (cfd.implicit_solve = "sparse_lu");
-//     2 threads for the rest of the step.
-// Prints set-up time, ms per step, the projected wall time of t = 0..2000 (80 000 steps), the
-// speed-up against the baseline and the largest difference of the two solutions (same steps).
-// Run: build/bench/bench_cfd [steps=200] [baseline_steps=40]
+// Ny = 65 Chebyshev points, dt = 0.025 (the paper's), a single inlet TS mode (amplitude 1e-4).
+// Measured in the same run, each configuration `repeats` times in turn (the machine is shared, so
+// single timings vary by 2x; the minimum is the least disturbed one, the median the typical one):
+//   * reference: the step of commit 8d211fc (StepKernel::Reference: Eigen's FFT, Eigen GEMMs),
+//     the baseline of issue 10, with 1 and 2 OpenMP threads;
+//   * fast: StepKernel::Fast (FFTW, BLAS, fused per-line transforms; src/hinflow/cfd/solver_fast.cpp),
+//     1 and 2 threads, and two independent runs side by side with 1 thread each (what the main job
+//     does with two simulations);
+//   * optionally the older baseline of issue 4, one sparse direct LU of all implicit systems
+//     (cfd.implicit_solve = "sparse_lu"), 2 threads.
+// Prints ms per step (wall; CPU time of the process beside it), the projected wall time of
+// t = 0..2000 (80 000 steps), the speed-ups fast / reference, the thread efficiency
+// t(1 thread) / (2 t(2 threads)), the throughput of two 1-thread runs against one 2-thread run,
+// and the largest difference of the fast and reference solutions after 100 steps from the same
+// start (relative to max |psi_hat|).
+// Run: build/bench/bench_cfd [steps=200] [repeats=3] [sparse_lu_steps=0]
+#include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <numbers>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include <omp.h>
 
@@ -27,37 +38,65 @@ using namespace hinflow;
 
 namespace {
 
+double cpu_seconds(clockid_t clock) {
+  timespec t;
+  clock_gettime(clock, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 struct Timing {
   double setup_s = 0, ms_per_step = 0, cpu_ms = 0;
   Eigen::MatrixXcd psih;
   bool finite = true;
 };
 
-Timing run(const cfd::DnsOptions& o, const stability::OsMode& mode, int steps) {
+Timing run(cfd::DnsOptions o, const stability::OsMode& mode, int steps, int threads) {
+  o.threads = threads;
   Timing r;
   const auto t0 = std::chrono::steady_clock::now();
   cfd::ChannelDns dns(o);
   std::vector<cfd::InflowMode> modes{cfd::inflow_mode(mode, dns.y(), 1e-4)};
   dns.set_inflow(modes);
   dns.set_state(cfd::mode_field(dns, modes, 0.0), 0.0);
+  dns.step();  // SBDF1 start-up step, not timed
   const auto t1 = std::chrono::steady_clock::now();
-  const std::clock_t c1 = std::clock();
-  for (int n = 0; n < steps; ++n) dns.step();
-  const std::clock_t c2 = std::clock();
+  // the side-by-side runs: the CPU time of this thread; otherwise of the process (all threads)
+  const clockid_t clock = omp_in_parallel() ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID;
+  const double c1 = cpu_seconds(clock);
+  for (int n = 1; n < steps; ++n) dns.step();
+  const double c2 = cpu_seconds(clock);
   const auto t2 = std::chrono::steady_clock::now();
-  r.cpu_ms = 1e3 * double(c2 - c1) / CLOCKS_PER_SEC / steps;
+  r.cpu_ms = 1e3 * (c2 - c1) / (steps - 1);
   r.setup_s = std::chrono::duration<double>(t1 - t0).count();
-  r.ms_per_step = 1e3 * std::chrono::duration<double>(t2 - t1).count() / steps;
+  r.ms_per_step = 1e3 * std::chrono::duration<double>(t2 - t1).count() / (steps - 1);
   r.psih = dns.psi_hat();
   r.finite = dns.finite();
   return r;
 }
 
+struct Series {
+  explicit Series(std::string n) : name(std::move(n)) {}
+  std::string name;
+  std::vector<double> wall, cpu;
+  double min() const { return *std::min_element(wall.begin(), wall.end()); }
+  double median() const {
+    auto v = wall;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  }
+  double cpu_median() const {
+    auto v = cpu;
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int steps = argc > 1 ? std::atoi(argv[1]) : 200;
-  const int base_steps = argc > 2 ? std::atoi(argv[2]) : 40;
+  const int steps = argc > 1 ? std::max(10, std::atoi(argv[1])) : 200;
+  const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
+  const int sparse_steps = argc > 3 ? std::atoi(argv[3]) : 0;
   cfd::DnsOptions o;
   o.re = 1e4;
   o.dt = 0.025;
@@ -65,30 +104,66 @@ int main(int argc, char** argv) {
   o.fringe.length = 8 * std::numbers::pi;
   o.nx = 1536;
   o.ny = 65;
+  cfd::DnsOptions oref = o, ofast = o;
+  oref.kernel = cfd::StepKernel::Reference;
+  ofast.kernel = cfd::StepKernel::Fast;
   stability::OrrSommerfeld os(1e4);
   const auto mode = os.spatial_mode_for_alpha_r(1.0);
-  std::printf("grid %d x %d (%d points; %d complex implicit unknowns per step), dt = %g\n", o.nx, o.ny, o.nx * o.ny,
-              2 * o.ny * (o.nx / 3 + 1), o.dt);
-  double ms2 = 0;
-  for (int threads : {1, 2}) {
-    omp_set_num_threads(threads);
-    const Timing r = run(o, mode, steps);
-    if (threads == 2) ms2 = r.ms_per_step;
-    std::printf("precomputed, threads %d: set-up %.2f s, %.3f ms/step, t = 0..2000 (80000 steps): %.1f min; "
-                "CPU %.3f ms/step (all threads; load from other processes inflates wall time)%s\n",
-                threads, r.setup_s, r.ms_per_step, r.ms_per_step * 80000 / 6e4, r.cpu_ms, r.finite ? "" : " (NOT FINITE)");
+  std::printf("grid %d x %d (%d points; %d complex implicit unknowns per step), dt = %g; %d steps per timing, %d repeats\n",
+              o.nx, o.ny, o.nx * o.ny, 2 * o.ny * (o.nx / 3 + 1), o.dt, steps, repeats);
+  omp_set_max_active_levels(1);  // the side-by-side runs: each solver's own region runs on 1 thread
+
+  Series ref1("reference (8d211fc), 1 thread"), fast1("fast, 1 thread"), ref2("reference (8d211fc), 2 threads"),
+      fast2("fast, 2 threads"), pair("fast, 2 runs side by side, 1 thread each (ms per step of each run)");
+  const int ref_steps = std::max(10, steps / 3);  // the reference is ~5x slower
+  for (int rep = 0; rep < repeats; ++rep) {
+    for (auto [s, opt, th, n] : {std::tuple{&ref1, &oref, 1, ref_steps}, {&fast1, &ofast, 1, steps},
+                                 {&ref2, &oref, 2, ref_steps}, {&fast2, &ofast, 2, steps}}) {
+      const Timing t = run(*opt, mode, n, th);
+      s->wall.push_back(t.ms_per_step);
+      s->cpu.push_back(t.cpu_ms / th);
+      std::printf("  repeat %d, %-32s set-up %.2f s, %7.3f ms/step (CPU %.3f ms per thread-step)%s\n", rep + 1,
+                  s->name.c_str(), t.setup_s, t.ms_per_step, t.cpu_ms / th, t.finite ? "" : " NOT FINITE");
+    }
+    double wall[2] = {0, 0}, cpu[2] = {0, 0};
+#pragma omp parallel num_threads(2)
+    {
+      const Timing t = run(ofast, mode, steps, 1);
+      wall[omp_get_thread_num()] = t.ms_per_step;
+      cpu[omp_get_thread_num()] = t.cpu_ms;
+    }
+    pair.wall.push_back(std::max(wall[0], wall[1]));
+    pair.cpu.push_back(0.5 * (cpu[0] + cpu[1]));
+    std::printf("  repeat %d, fast, 2 runs side by side, 1 thread each: %.3f and %.3f ms/step\n", rep + 1, wall[0], wall[1]);
+    std::fflush(stdout);
   }
-  // Baseline and a same-steps comparison of the two solutions.
-  omp_set_num_threads(2);
-  cfd::DnsOptions ob = o;
-  ob.implicit = cfd::ImplicitSolve::SparseLu;
-  const Timing b = run(ob, mode, base_steps);
-  const Timing p = run(o, mode, base_steps);
-  const double diff = (b.psih - p.psih).cwiseAbs().maxCoeff() / p.psih.cwiseAbs().maxCoeff();
-  std::printf("baseline sparse LU, threads 2: set-up (incl. factorisation) %.2f s, %.3f ms/step, t = 0..2000: %.1f min%s\n",
-              b.setup_s, b.ms_per_step, b.ms_per_step * 80000 / 6e4, b.finite ? "" : " (NOT FINITE)");
-  std::printf("speed-up of the precomputed operators over the sparse-LU baseline (2 threads, same run): %.2fx; "
-              "max |psi_hat difference| after %d steps: %.2e (relative)\n",
-              b.ms_per_step / ms2, base_steps, diff);
+
+  std::printf("\nsummary (min / median over %d repeats; wall time per step):\n", repeats);
+  for (const Series* s : {&ref1, &fast1, &ref2, &fast2, &pair})
+    std::printf("  %-70s %7.3f / %7.3f ms  (t = 0..2000: %5.1f / %5.1f min; CPU median %.3f ms)\n", s->name.c_str(),
+                s->min(), s->median(), s->min() * 8e4 / 6e4, s->median() * 8e4 / 6e4, s->cpu_median());
+  std::printf("speed-up fast / reference, 1 thread:  %.2fx (min)  %.2fx (median)\n", ref1.min() / fast1.min(),
+              ref1.median() / fast1.median());
+  std::printf("speed-up fast / reference, 2 threads: %.2fx (min)  %.2fx (median)\n", ref2.min() / fast2.min(),
+              ref2.median() / fast2.median());
+  std::printf("thread efficiency of the fast step on 2 threads, t1 / (2 t2): %.0f %% (min)  %.0f %% (median)\n",
+              100 * fast1.min() / (2 * fast2.min()), 100 * fast1.median() / (2 * fast2.median()));
+  std::printf("two 1-thread runs side by side: %.3f ms per step of the pair / 2 = %.3f ms per step, against %.3f ms for "
+              "one 2-thread run (median): side by side is %.2fx the throughput\n",
+              pair.median(), pair.median() / 2, fast2.median(), fast2.median() / (pair.median() / 2));
+
+  // Same answers: 100 steps from the same start.
+  const Timing a = run(oref, mode, 101, 2), b = run(ofast, mode, 101, 2);
+  const double diff = (a.psih - b.psih).cwiseAbs().maxCoeff() / a.psih.cwiseAbs().maxCoeff();
+  std::printf("fast vs reference after 100 steps (same start): max |psi_hat difference| / max |psi_hat| = %.2e\n", diff);
+
+  if (sparse_steps > 0) {
+    cfd::DnsOptions ob = o;
+    ob.implicit = cfd::ImplicitSolve::SparseLu;
+    const Timing s = run(ob, mode, sparse_steps, 2);
+    std::printf("older baseline, sparse LU (issue 4), 2 threads: set-up (incl. factorisation) %.2f s, %.3f ms/step, "
+                "t = 0..2000: %.1f min; fast (2 threads) is %.1fx faster\n",
+                s.setup_s, s.ms_per_step, s.ms_per_step * 8e4 / 6e4, s.ms_per_step / fast2.median());
+  }
   return 0;
 }

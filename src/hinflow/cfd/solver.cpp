@@ -71,6 +71,7 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
 #ifdef _OPENMP
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
 #endif
+  if (opt_.implicit == ImplicitSolve::SparseLu) opt_.kernel = StepKernel::Reference;  // the baseline of issue 4
   nx_ = opt.nx;
   ny_ = opt.ny;
   nk_ = nx_ / 2 + 1;
@@ -110,9 +111,13 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
     lu2_ = factor(1.5 / opt.dt, s2_);
     lu1_ = factor(1.0 / opt.dt, s1_);
   } else {
+    // Both kernels use the same operators (Eigen's PartialPivLU). Forming them with LAPACK's zgesv
+    // is 3x faster, but the inverses of these ill-conditioned collocation systems then differ by
+    // ~4e-10 relative (both equally accurate), more than the fast and reference steps differ (~4e-14).
     build_operators(1.5 / opt.dt, s2_, nullptr);
     build_operators(1.0 / opt.dt, s1_, nullptr);
   }
+  if (opt_.kernel == StepKernel::Fast) make_fast_kernel();
   psih_ = Eigen::MatrixXcd::Zero(nk_, ny_);
   zetah_prev_ = psih_;
   nh_prev_ = psih_;
@@ -227,6 +232,10 @@ void ChannelDns::set_inflow(std::vector<InflowMode> modes) {
 
 void ChannelDns::fft_forward(const Eigen::MatrixXd& phys, Eigen::MatrixXcd& spec) const {
   spec.resize(nk_, phys.cols());
+  if (fast_) {
+    for (int j = 0; j < static_cast<int>(phys.cols()); ++j) fast_forward(phys.col(j).data(), spec.col(j).data());
+    return;
+  }
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < static_cast<int>(phys.cols()); ++j) {
     thread_fft().fwd(spec.col(j).data(), phys.col(j).data(), nx_);
@@ -236,6 +245,10 @@ void ChannelDns::fft_forward(const Eigen::MatrixXd& phys, Eigen::MatrixXcd& spec
 
 void ChannelDns::fft_inverse(const Eigen::MatrixXcd& spec, Eigen::MatrixXd& phys) const {
   phys.resize(nx_, spec.cols());
+  if (fast_) {
+    for (int j = 0; j < static_cast<int>(spec.cols()); ++j) fast_inverse(spec.col(j).data(), phys.col(j).data());
+    return;
+  }
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < static_cast<int>(spec.cols()); ++j) {
     Eigen::VectorXcd c = spec.col(j);
@@ -287,10 +300,19 @@ void ChannelDns::nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const 
 }
 
 void ChannelDns::step() {
-  Eigen::MatrixXcd nh, zetah;
-  nonlinear(nh, zetah);
   const double dt = opt_.dt;
   const bool bdf2 = have_prev_;
+  state_changed();
+  if (fast_) {
+    fast_step(bdf2);  // psih_, zetah_prev_, nh_prev_ in place
+    last_bdf2_ = bdf2;
+    have_prev_ = true;
+    ++step_;
+    t_ += dt;
+    return;
+  }
+  Eigen::MatrixXcd nh, zetah;
+  nonlinear(nh, zetah);
   Eigen::MatrixXcd next = Eigen::MatrixXcd::Zero(nk_, ny_);
   if (opt_.implicit == ImplicitSolve::SparseLu) {
     step_sparse_lu(zetah, nh, bdf2, next);
@@ -329,6 +351,7 @@ void ChannelDns::step() {
 void ChannelDns::set_state(const Eigen::MatrixXd& psi, double t) {
   require(psi.rows() == nx_ && psi.cols() == ny_, "cfd: initial state has the wrong size");
   fft_forward(psi, psih_);
+  state_changed();
   g_ = psi.col(ny_ - 1);
   Eigen::MatrixXcd gh;
   fft_forward(Eigen::MatrixXd(g_), gh);
@@ -351,18 +374,47 @@ void ChannelDns::set_lower_wall(const Eigen::VectorXd& g) {
   gh_ = gh.col(0);
 }
 
+const Eigen::VectorXcd& ChannelDns::wall_shear_hat() const {
+  if (!tauh_valid_) {
+    tauh_ = psih_ * d2_.row(ny_ - 1).transpose().cast<cdouble>();
+    tauh_valid_ = true;
+  }
+  return tauh_;
+}
+
 Eigen::VectorXd ChannelDns::wall_shear() const {
-  Eigen::MatrixXcd th = psih_ * d2_.row(ny_ - 1).transpose().cast<cdouble>();
+  Eigen::MatrixXcd th = wall_shear_hat();
   Eigen::MatrixXd t;
   fft_inverse(th, t);
   return t.col(0);
 }
 
 double ChannelDns::wall_shear_at(double x) const {
-  const Eigen::VectorXcd th = psih_ * d2_.row(ny_ - 1).transpose().cast<cdouble>();
+  const Eigen::VectorXcd& th = wall_shear_hat();
   double sum = th(0).real();
   for (int m = 1; m <= kmax_; ++m) sum += 2.0 * std::real(th(m) * std::exp(cdouble(0, k_(m) * x)));
   return sum / nx_;
+}
+
+ChannelDns::WallProbe ChannelDns::wall_probe(const std::vector<double>& xs) const {
+  WallProbe p;
+  p.x = xs;
+  p.w.resize(kmax_ + 1, long(xs.size()));
+  for (std::size_t s = 0; s < xs.size(); ++s)
+    for (int m = 0; m <= kmax_; ++m) p.w(m, long(s)) = std::exp(cdouble(0, k_(m) * xs[s]));
+  return p;
+}
+
+Eigen::VectorXd ChannelDns::wall_shear_at(const WallProbe& probe) const {
+  require(probe.w.rows() == kmax_ + 1, "cfd: wall probe built for another grid");
+  const Eigen::VectorXcd& th = wall_shear_hat();
+  Eigen::VectorXd r(probe.w.cols());
+  for (long s = 0; s < probe.w.cols(); ++s) {
+    double sum = th(0).real();
+    for (int m = 1; m <= kmax_; ++m) sum += 2.0 * std::real(th(m) * probe.w(m, s));
+    r(s) = sum / nx_;
+  }
+  return r;
 }
 
 Eigen::VectorXd ChannelDns::wall_velocity() const {
@@ -398,6 +450,7 @@ void ChannelDns::add_wall_correction(const Eigen::VectorXd& dg) {
   fft_forward(Eigen::MatrixXd(dg), dh);
   const auto& s = last_bdf2_ ? s2_ : s1_;
   for (int m = 0; m <= kmax_; ++m) psih_.row(m) += dh(m, 0) * s[m].wall.transpose();
+  state_changed();
   g_ += dg;
   gh_ += dh.col(0);
 }
@@ -434,6 +487,7 @@ void ChannelDns::restore(const State& s) {
   have_prev_ = s.have_prev;
   last_bdf2_ = s.last_bdf2;
   psih_ = s.psih;
+  state_changed();
   zetah_prev_ = s.zetah_prev;
   nh_prev_ = s.nh_prev;
   set_lower_wall(s.g);

@@ -87,6 +87,21 @@ struct FringeOptions {
 ///                discretisation, same answers (to round-off, tested); only slower.
 enum class ImplicitSolve { Precomputed, SparseLu };
 
+/// How a step (explicit terms, transforms, per-mode solves) is computed; both give the same
+/// discretisation and the same answers to round-off (tests/cfd/test_kernel.cpp: <= 1e-10 after
+/// 100 steps; measured ~1e-14).
+///   Fast:      FFTW real-to-complex plans for the x-transforms, only the 2/3-rule modes in
+///              spectral space, y-derivatives as BLAS GEMMs on blocks of modes, the five inverse
+///              transforms, the products, the fringe forcing and the forward transform fused per
+///              grid line y_j (the data of one line stays in cache), per-mode solves by BLAS
+///              zgemv; one OpenMP region per step over blocks of modes / grid lines with a fixed
+///              partition, so the answer does not depend on the number of threads (the default).
+///   Reference: the step of commit 8d211fc (Eigen's FFT module, Eigen GEMMs, physical-space
+///              zeta_y), kept unchanged as the baseline that bench/bench_cfd.cpp times the fast
+///              step against in the same run, and as the second method of the equivalence test.
+///              Also used by ImplicitSolve::SparseLu.
+enum class StepKernel { Fast, Reference };
+
 struct DnsOptions {
   double re = 1.0e4;   ///< Reynolds number (centre-line velocity, half height)
   double dt = 0.025;   ///< time step
@@ -96,6 +111,7 @@ struct DnsOptions {
   FringeOptions fringe;
   int threads = 0;     ///< OpenMP threads, 0: default
   ImplicitSolve implicit = ImplicitSolve::Precomputed;
+  StepKernel kernel = StepKernel::Fast;  ///< Reference with ImplicitSolve::SparseLu (forced)
 };
 
 /// One inlet disturbance mode of eq. (31): psi_1 = Re[amplitude phi(y) exp(i(alpha x - omega t))].
@@ -113,6 +129,10 @@ class ChannelDns {
   /// Purpose: set up grids, operators and the per-mode solution operators.
   /// Errors: InputError naming the option (re, dt, nx, ny, length, fringe.*).
   explicit ChannelDns(const DnsOptions& opt);
+  ChannelDns(ChannelDns&&) noexcept = default;
+  ChannelDns& operator=(ChannelDns&&) noexcept = default;
+  ChannelDns(const ChannelDns&) = delete;  // owns FFTW plans and per-thread work space
+  ChannelDns& operator=(const ChannelDns&) = delete;
 
   const DnsOptions& options() const { return opt_; }
   int nx() const { return nx_; }
@@ -160,6 +180,16 @@ class ChannelDns {
   Eigen::VectorXd wall_shear() const;
   /// Same at arbitrary x (spectral interpolation), for point sensors.
   double wall_shear_at(double x) const;
+  /// Point sensors at fixed positions: the interpolation weights e^{i k_m x_s} computed once
+  /// (wall_probe), then wall_shear_at(probe) costs one dot product per sensor. The wall-shear
+  /// coefficients are computed once per state and cached (wall_shear, wall_shear_at); the cache
+  /// makes these const functions unsafe to call from several threads on one solver.
+  struct WallProbe {
+    std::vector<double> x;
+    Eigen::MatrixXcd w;  ///< (kmax + 1) x sensors: e^{i k_m x_s}
+  };
+  WallProbe wall_probe(const std::vector<double>& xs) const;
+  Eigen::VectorXd wall_shear_at(const WallProbe& probe) const;
   /// Wall-normal velocity at the lower wall, v_w = -dg/dx (Nx).
   Eigen::VectorXd wall_velocity() const;
   /// Velocity perturbation fields (Nx x Ny) for output.
@@ -189,7 +219,17 @@ class ChannelDns {
     Eigen::MatrixXcd even, odd;
     Eigen::VectorXcd wall;
   };
+  class FastKernel;  // solver_fast.cpp
+  struct FastKernelDeleter {
+    void operator()(FastKernel* k) const;
+  };
+  void make_fast_kernel();
+  void fast_step(bool bdf2);
+  void fast_forward(const double* phys, cdouble* spec) const;
+  void fast_inverse(const cdouble* spec, double* phys) const;
   void build_operators(double lambda, std::vector<ModeOperator>& s, std::vector<Eigen::Triplet<cdouble>>* sparse) const;
+  const Eigen::VectorXcd& wall_shear_hat() const;
+  void state_changed() { tauh_valid_ = false; }
   cdouble interior_rhs(const Eigen::MatrixXcd& zetah, const Eigen::MatrixXcd& nh, bool bdf2, int m, int j) const;
   void step_sparse_lu(const Eigen::MatrixXcd& zetah, const Eigen::MatrixXcd& nh, bool bdf2, Eigen::MatrixXcd& next) const;
   void nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const;
@@ -213,6 +253,9 @@ class ChannelDns {
   std::vector<InflowMode> inflow_;
   std::vector<int> fringe_idx_;                 // grid points with lambda > 0
   std::vector<Eigen::MatrixXcd> fringe_zeta_;   // per mode: a (phi'' - alpha^2 phi) e^{i alpha (x - Lx)} there
+  std::unique_ptr<FastKernel, FastKernelDeleter> fast_;  // StepKernel::Fast only
+  mutable Eigen::VectorXcd tauh_;               // wall-shear coefficients of the current state (cache)
+  mutable bool tauh_valid_ = false;
 };
 
 }  // namespace hinflow::cfd
