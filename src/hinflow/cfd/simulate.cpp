@@ -1,7 +1,12 @@
 #include "hinflow/cfd/simulate.hpp"
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -9,8 +14,10 @@
 #include <fmt/format.h>
 
 #include "hinflow/cfd/disturbance.hpp"
+#include "hinflow/io/atomic.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/h5.hpp"
+#include "hinflow/io/interrupt.hpp"
 #include "hinflow/io/json.hpp"
 #include "hinflow/io/progress.hpp"
 #include "hinflow/stability/orr_sommerfeld.hpp"
@@ -47,6 +54,43 @@ std::vector<double> read_or_empty(const io::H5Reader& r, const std::string& name
   return r.exists(name) ? r.read(name) : std::vector<double>{};
 }
 
+// The output folder must exist and take files BEFORE the long work starts (issue 11): one message
+// naming it, exit status 2. Hidden temporaries that a killed run of ours left behind (outputs are
+// written under ".NAME.tmp.PID" and renamed when complete) are removed when their process is gone.
+void prepare_output_folder(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw InputError("--out " + dir + ": cannot create the output folder (" +
+                     (ec ? ec.message() : std::string("a file of that name is in the way")) + ")");
+  const std::string probe = io::temporary_name(dir + "/write_probe");
+  errno = 0;
+  bool ok = false;
+  {
+    std::ofstream f(probe, std::ios::binary);
+    ok = f && (f << "hinflow write probe\n") && f.flush();
+  }
+  const int err = errno;
+  fs::remove(probe, ec);
+  if (!ok)
+    throw InputError("--out " + dir + ": the output folder cannot be written (" +
+                     (err ? std::string(std::strerror(err)) : std::string("write failed")) + ")");
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    const auto pos = n.rfind(".tmp.");
+    if (n.empty() || n[0] != '.' || pos == std::string::npos) continue;
+    const std::string base = n.substr(1, pos - 1);
+    if (base != "simulation.h5" && base != "fields.h5" && base != "fields.xmf" && base != "checkpoint.h5" &&
+        base != "summary.json")
+      continue;
+    char* end = nullptr;
+    const long pid = std::strtol(n.c_str() + pos + 5, &end, 10);
+    if (pid <= 0 || *end != '\0' || pid == long(::getpid())) continue;
+    if (::kill(pid_t(pid), 0) != 0 && errno == ESRCH) fs::remove(e.path(), ec);
+  }
+}
+
 }  // namespace
 
 SimulationConfig read_simulation_config(io::Config& c) {
@@ -62,6 +106,10 @@ SimulationConfig read_simulation_config(io::Config& c) {
   if (solve == "precomputed") d.implicit = ImplicitSolve::Precomputed;
   else if (solve == "sparse_lu") d.implicit = ImplicitSolve::SparseLu;
   else io::Config::invalid("cfd.implicit_solve", "must be \"precomputed\" or \"sparse_lu\"");
+  const std::string kernel = c.get("cfd.kernel", std::string("fast"));
+  if (kernel == "fast") d.kernel = StepKernel::Fast;
+  else if (kernel == "reference") d.kernel = StepKernel::Reference;
+  else io::Config::invalid("cfd.kernel", "must be \"fast\" or \"reference\"");
   s.t_end = c.get("cfd.t_end", 100.0);
   if (!(s.t_end > 0)) io::Config::invalid("cfd.t_end", "must be positive");
   d.fringe.enabled = c.get("cfd.fringe.enabled", true);
@@ -192,7 +240,7 @@ void write_fields(const std::string& dir, const ChannelDns& dns, const std::vect
   }
   xmf += "</Grid>\n</Domain>\n</Xdmf>\n";
   w.commit();
-  std::ofstream(dir + "/fields.xmf") << xmf;
+  io::write_text_atomic(dir + "/fields.xmf", xmf);
 }
 
 }  // namespace
@@ -200,7 +248,7 @@ void write_fields(const std::string& dir, const ChannelDns& dns, const std::vect
 RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, const std::string& toml) {
   namespace fs = std::filesystem;
   require(!opt.out_dir.empty(), "simulate: --out DIR is required");
-  fs::create_directories(opt.out_dir);
+  prepare_output_folder(opt.out_dir);
   ChannelDns dns(cfg.dns);
   const int nx = dns.nx(), ns = int(cfg.sensor_x.size()), na = int(cfg.actuators.size());
 
@@ -292,6 +340,15 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
                            {"wall_t", &ser.wall_t}, {"wall_tau", &ser.wall_tau}, {"wall_v", &ser.wall_v},
                            {"vmax", &ser.vmax}, {"taumax", &ser.taumax}})
       if (!v->empty()) w.write(std::string("/series/") + name, *v);
+    // field snapshots taken so far (fields.h5 of a restarted run then holds all of them)
+    w.write_scalar("/snaps/count", double(snaps.size()));
+    for (std::size_t i = 0; i < snaps.size(); ++i) {
+      const std::string g = fmt::format("/snaps/s{:04d}", i);
+      w.write_scalar(g + "/t", snaps[i].t);
+      w.write(g + "/psi", snaps[i].psi);
+      w.write(g + "/u", snaps[i].u);
+      w.write(g + "/v", snaps[i].v);
+    }
     w.commit();
   };
 
@@ -322,6 +379,11 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
     ser.wall_v = read_or_empty(r, "/series/wall_v");
     ser.vmax = read_or_empty(r, "/series/vmax");
     ser.taumax = read_or_empty(r, "/series/taumax");
+    const int nsnap = r.exists("/snaps/count") ? int(r.read("/snaps/count")[0]) : 0;
+    for (int i = 0; i < nsnap; ++i) {
+      const std::string g = fmt::format("/snaps/s{:04d}", i);
+      snaps.push_back({r.read(g + "/t")[0], r.read_matrix(g + "/psi"), r.read_matrix(g + "/u"), r.read_matrix(g + "/v")});
+    }
   } else if (cfg.init_with_modes && !modes.empty()) {
     dns.set_state(mode_field(dns, modes, 0.0), 0.0);
   }
@@ -337,11 +399,12 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   const bool resumed = !opt.restart.empty();
   Eigen::VectorXd q = loop.q();
   Eigen::VectorXd ysens(ns), yin(loop.inputs());
+  const ChannelDns::WallProbe probe = dns.wall_probe(cfg.sensor_x);  // point sensors: weights computed once
 
   for (long n = first; n <= nsteps; ++n) {
     const double t = dns.time();
     const Eigen::VectorXd tau = dns.wall_shear();
-    for (int s = 0; s < ns; ++s) ysens(s) = dns.wall_shear_at(cfg.sensor_x[s]);
+    ysens = dns.wall_shear_at(probe);
     // divergence: NaN or blow-up, with time and place
     Eigen::Index imax = 0;
     const double tmax = tau.cwiseAbs().maxCoeff(&imax);
@@ -392,6 +455,12 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
       if (record && step_of(ft) == n) snaps.push_back({t, dns.psi(), dns.u_field(), dns.v_field()});
     if (ckpt_every > 0 && n > first && n % ckpt_every == 0) save_checkpoint();
     if (n == nsteps) break;
+    // SIGINT / SIGTERM: stop here, between steps; the state of step n (recorded above) goes into the
+    // checkpoint and the outputs below, and --restart continues from it bit-identically.
+    if (io::stop_requested()) {
+      res.interrupted = true;
+      break;
+    }
 
     // wall condition for t^{n+1} (eq. (29)): the known part first ...
     Eigen::VectorXd g = Eigen::VectorXd::Zero(nx);
@@ -404,7 +473,8 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
     // ... then the feedback part, solved together with the flow at t^{n+1} (implicit coupling)
     if (loop_on && active) {
       Eigen::VectorXd y0(yin.size());
-      for (int i = 0; i < int(cfg.sensor_order.size()); ++i) y0(i) = dns.wall_shear_at(cfg.sensor_x[cfg.sensor_order[i]]);
+      const Eigen::VectorXd yall = dns.wall_shear_at(probe);
+      for (int i = 0; i < int(cfg.sensor_order.size()); ++i) y0(i) = yall(cfg.sensor_order[i]);
       const Eigen::MatrixXd& r = bdf2 ? resp2 : resp1;
       q = loop.solve_implicit(yin, y0, r);
       Eigen::VectorXd dg = Eigen::VectorXd::Zero(nx);
@@ -425,6 +495,7 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   }
   bar.finish();
   res.steps = dns.step_count() - first;
+  res.t_reached = dns.time();
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.ms_per_step = res.steps > 0 ? 1e3 * res.wall_seconds / res.steps : 0;
   if (!res.diverged) save_checkpoint();
@@ -465,13 +536,16 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   write_matrix_rows(w, "/wall/v", ser.wall_v, nx);
   w.attr("/", "physical_length", cfg.dns.length);
   w.attr("/", "re", cfg.dns.re);
-  w.attr("/", "status", res.diverged ? res.message : std::string("ok"));
+  const std::string status = res.diverged ? "diverged" : res.interrupted ? "interrupted" : "ok";
+  w.attr("/", "status", res.diverged ? res.message : status);
+  w.attr("/", "t_reached", res.t_reached);
   w.attr("/", "ms_per_step", res.ms_per_step);
   w.commit();
   if (!snaps.empty()) write_fields(opt.out_dir, dns, snaps, toml);
 
   io::Json j;
-  j["status"] = res.diverged ? "diverged" : "ok";
+  j["status"] = status;
+  j["t_reached"] = res.t_reached;
   if (res.diverged) {
     j["t_fail"] = res.t_fail;
     j["x_fail"] = res.x_fail;
@@ -486,6 +560,11 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   j["max_abs_wall_shear_last_quarter"] = res.max_wall_shear;
   io::add_provenance(j, toml);
   io::write_json(opt.out_dir + "/summary.json", j);
+  if (res.interrupted)
+    throw io::Interrupted(io::stop_signal(),
+                          fmt::format("simulate: interrupted by signal {} at t = {:.4f} (step {} of {}); the outputs so far "
+                                      "and the checkpoint are in {}; continue with --restart {}",
+                                      io::stop_signal(), res.t_reached, dns.step_count(), nsteps, opt.out_dir, ckpt));
   return res;
 }
 

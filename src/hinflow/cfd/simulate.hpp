@@ -17,8 +17,16 @@
 //   OUT/summary.json   status, timings, sensor rms and max |v_w|, max |tau| (x < L) over the
 //                      last quarter of the run
 // Errors
-//   InputError for configuration problems (names the key); divergence is not an exception:
+//   InputError for configuration problems (names the key) and for an output folder that cannot
+//   be created or written (checked before the solver is set up); divergence is not an exception:
 //   RunResult::diverged with time and place, the last checkpoint is kept.
+//   io::Interrupted after SIGINT/SIGTERM (io/interrupt.hpp): the flag is checked between time
+//   steps; the run stops there, writes the checkpoint and every output so far (status
+//   "interrupted"), then throws (the CLI exits with 128 + signal).
+// Faults
+//   Every file is written under a hidden temporary name and renamed when complete, so a run killed
+//   at any moment (SIGKILL) leaves only complete files; --restart DIR/checkpoint.h5 continues from
+//   the last checkpoint bit-identically (field snapshots taken before it included).
 // References
 //   Baramov, Tutty & Rogers, IEEE TCST 12(5), 2004, Section III-C, eqs. (18)–(20), (27)–(33).
 #include <string>
@@ -71,6 +79,8 @@ struct RunOptions {
 
 struct RunResult {
   bool diverged = false;
+  bool interrupted = false;  ///< SIGINT/SIGTERM: run_simulation throws io::Interrupted after writing everything
+  double t_reached = 0;
   double t_fail = 0, x_fail = 0;
   std::string message;
   long steps = 0;
