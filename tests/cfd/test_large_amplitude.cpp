@@ -14,7 +14,8 @@
 //      D(A) ~ (A - A_lin) |Q|, so D(4e-4) / D(4e-5) = 396/36 = 11 (within 5 %: cubic terms);
 //      the 2 omega harmonic is > 1 % of the omega part at A = 4e-3;
 //   3. at A = 4e-3 the solution is resolved in time: dt = 0.05 and dt = 0.025 give the same
-//      omega-amplitude of the wall shear along x within 0.5 % (SBDF2, error ~ 4x smaller per halving).
+//      omega-amplitude of the wall shear along x within 0.05 % (measured 5.6e-5; SBDF2, error ~ 4x
+//      smaller per halving).
 // Deterministic (no random input).
 #include <gtest/gtest.h>
 
@@ -117,5 +118,5 @@ TEST(LargeAmplitude, UpstreamPairBeyondQuarterOfMeanShear) {
   EXPECT_GT(d_big, 5e-2);
   EXPECT_NEAR(d_mid / d_weak / 11.0, 1.0, 0.05);
   EXPECT_GT(r2b, 1e-2);
-  EXPECT_LT(dtdiff / peak, 5e-3);
+  EXPECT_LT(dtdiff / peak, 5e-4);  // measured 5.6e-5
 }

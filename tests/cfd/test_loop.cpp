@@ -33,7 +33,7 @@ TEST(DiscreteLoop, PumpResponseToRampIsExact) {
     err = std::max(err, std::abs(q(0) - 100 * (t1 - 1 + std::exp(-t1))) / (100 * t1));
   }
   std::printf("pump ramp response: max rel. error %.2e\n", err);
-  EXPECT_LT(err, 1e-12);
+  EXPECT_LT(err, 2e-14);  // measured 2.4e-15
 }
 
 // After a step with the implicit coupling the sensors read exactly y0 + R q: the wall
@@ -70,7 +70,7 @@ TEST(DiscreteLoop, ImplicitCouplingIsConsistentWithTheFlow) {
     y = ypred;
   }
   std::printf("implicit coupling: max rel. mismatch sensor vs prediction %.2e\n", worst);
-  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(worst, 2e-11);  // measured 3.0e-12
 }
 
 // A controller file in the loop, end to end (tiny grid, short time).

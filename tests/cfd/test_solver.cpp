@@ -92,7 +92,7 @@ TEST(ChannelDns, UniformTranspirationSteadyState) {
     for (int i = 0; i < dns.nx(); ++i) err = std::max(err, std::abs(p(i, j) - exact));
   }
   std::printf("uniform transpiration: max |psi - exact| = %.3e\n", err);
-  EXPECT_LT(err, 1e-12);
+  EXPECT_LT(err, 5e-13);  // measured 8.4e-14
 }
 
 // REFERENCES.md: Re = 7500, alpha = 1: omega = 0.24989153647 + 0.00223497575i.
@@ -100,7 +100,7 @@ TEST(ChannelDns, TollmienSchlichtingGrowthRe7500) {
   const auto g = ts_growth(7500, 65, 0.02, 5.0, 40.0);
   const double ref = 0.00223497575;
   std::printf("Re 7500: growth %.10f, reference %.10f, rel. error %.2e\n", g.rate, ref, std::abs(g.rate / ref - 1));
-  EXPECT_NEAR(g.rate / ref, 1.0, 1e-3);
+  EXPECT_NEAR(g.rate / ref, 1.0, 2e-4);  // measured 2.8e-5
 }
 
 // REFERENCES.md: Re = 10^4, alpha = 1: c = 0.23752649 + 0.00373967i (Orszag 1971).
@@ -108,7 +108,7 @@ TEST(ChannelDns, TollmienSchlichtingGrowthRe10000) {
   const auto g = ts_growth(1e4, 65, 0.02, 5.0, 40.0);
   const double ref = 0.0037396691;
   std::printf("Re 1e4: growth %.10f, reference %.10f, rel. error %.2e\n", g.rate, ref, std::abs(g.rate / ref - 1));
-  EXPECT_NEAR(g.rate / ref, 1.0, 1e-3);
+  EXPECT_NEAR(g.rate / ref, 1.0, 2e-4);  // measured 2.4e-5
 }
 
 // Temporal order: the state at t = 10 for dt = 0.08, 0.04, 0.02 against dt = 0.005.
@@ -141,7 +141,7 @@ TEST(ChannelDns, SpaceConvergenceInY) {
     }
     prev = e;
   }
-  EXPECT_LT(prev, 1e-3);
+  EXPECT_LT(prev, 5e-4);  // Ny = 49: measured 5.7e-5
 }
 
 // x-convergence (Fourier, spectral): a finite-amplitude TS wave (amplitude 0.05 of the
@@ -181,5 +181,5 @@ TEST(ChannelDns, SpaceConvergenceInX) {
     }
     prev = e, prev_dx = dx;
   }
-  EXPECT_LT(prev, 1e-4);
+  EXPECT_LT(prev, 1e-4);  // Nx = 20: measured 4.7e-5
 }

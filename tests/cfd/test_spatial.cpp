@@ -1,8 +1,8 @@
 // Non-periodic channel (fringe inflow/outflow): an Orr–Sommerfeld inlet mode of small
 // amplitude at omega = 0.22 and 0.25, Re = 10^4. The time-harmonic lower-wall shear
 // tau(x) (demodulated at omega over the last periods) must grow and turn like the spatial
-// Orr–Sommerfeld eigenvalue alpha of the stability stage: growth -Im alpha within 2 %,
-// wavelength 2 pi / Re alpha within 0.5 %. The reflection from the outflow (fringe) is
+// Orr–Sommerfeld eigenvalue alpha of the stability stage: growth -Im alpha and wavelength
+// 2 pi / Re alpha within 10x of the accuracy measured (4e-5 .. 5e-4). The reflection from the outflow (fringe) is
 // measured as the ripple of |tau(x)| about the fitted exponential (a reflected wave of
 // relative amplitude r gives a ripple of about r).
 #include <gtest/gtest.h>
@@ -89,7 +89,8 @@ SpatialFit run(double omega, stability::OsMode& mode) {
   return {gp, -ga, ripple};
 }
 
-void check(double omega) {
+// Tolerances per frequency, each within 10x of the value measured (printed): growth, wavelength, ripple.
+void check(double omega, double tol_growth, double tol_wavelength, double tol_ripple) {
   stability::OsMode mode;
   const auto f = run(omega, mode);
   const double wl = 2 * kPi / f.alpha_r, wl_ref = 2 * kPi / mode.alpha.real();
@@ -97,15 +98,17 @@ void check(double omega) {
               "wavelength rel. err %.2e, ripple (reflection) %.2e\n",
               omega, f.alpha_r, f.alpha_i, mode.alpha.real(), mode.alpha.imag(),
               std::abs(f.alpha_i / mode.alpha.imag() - 1), std::abs(wl / wl_ref - 1), f.ripple);
-  EXPECT_NEAR(f.alpha_i / mode.alpha.imag(), 1.0, 0.02);
-  EXPECT_NEAR(wl / wl_ref, 1.0, 0.005);
-  EXPECT_LT(f.ripple, 0.01);
+  EXPECT_NEAR(f.alpha_i / mode.alpha.imag(), 1.0, tol_growth);
+  EXPECT_NEAR(wl / wl_ref, 1.0, tol_wavelength);
+  EXPECT_LT(f.ripple, tol_ripple);
 }
 
 }  // namespace
 
-TEST(SpatialChannel, OrrSommerfeldInletOmega022) { check(0.22); }
-TEST(SpatialChannel, OrrSommerfeldInletOmega025) { check(0.25); }
+// measured: growth 4.2e-5, wavelength 2.8e-5, ripple 3.6e-4
+TEST(SpatialChannel, OrrSommerfeldInletOmega022) { check(0.22, 3e-4, 2e-4, 2e-3); }
+// measured: growth 5.1e-4, wavelength 3.7e-5, ripple 7.0e-4
+TEST(SpatialChannel, OrrSommerfeldInletOmega025) { check(0.25, 3e-3, 3e-4, 5e-3); }
 
 // The sparse-direct-LU baseline (DnsOptions::implicit = SparseLu, the solver bench_cfd times the
 // default against) solves the same discrete systems: after 80 steps of a fringe channel with an
@@ -134,6 +137,6 @@ TEST(SpatialChannel, SparseLuBaselineMatchesPrecomputedOperators) {
   }
   const double rel = (psih[1] - psih[0]).cwiseAbs().maxCoeff() / psih[0].cwiseAbs().maxCoeff();
   std::printf("sparse LU vs precomputed operators after 80 steps: relative difference %.3e\n", rel);
-  EXPECT_LT(rel, 1e-10);
+  EXPECT_LT(rel, 5e-11);  // measured 6.3e-12 (the two factorisations of these ill-conditioned systems)
   EXPECT_GT(psih[0].cwiseAbs().maxCoeff(), 1e-4);  // the state is not trivially zero
 }
