@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -134,6 +135,71 @@ Eigen::VectorXd proportional_wall(const ChannelDns& dns, const ProportionalLaw& 
   }
   for (int i = 1; i < n; ++i) g(i) = g(i - 1) - 0.5 * dx * (vw(i - 1) + vw(i));  // v = -psi_x
   close_in_fringe(dns, g);
+  return g;
+}
+
+ProportionalLoop::ProportionalLoop(const ChannelDns& dns, const ProportionalLaw& law) : law_(law) {
+  const int nx = dns.nx();
+  for (int i = 0; i < nx; ++i)
+    if (dns.x()(i) >= law.x_start && dns.x()(i) <= law.x_end) window_.push_back(i);
+  require(!window_.empty(), "cfd.control.x_start/x_end: no grid point in the proportional-control range");
+  const long nw = long(window_.size());
+  Eigen::MatrixXd m1 = Eigen::MatrixXd::Identity(nw, nw), m2 = m1;
+  for (long w = 0; w < nw; ++w) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(nx);
+    e(window_[std::size_t(w)]) = 1.0;
+    const Eigen::VectorXd dg = proportional_wall(dns, law, e);
+    const Eigen::VectorXd r1 = dns.wall_shear_response(dg, false, {}), r2 = dns.wall_shear_response(dg, true, {});
+    for (long v = 0; v < nw; ++v) m1(v, w) -= r1(window_[std::size_t(v)]), m2(v, w) -= r2(window_[std::size_t(v)]);
+  }
+  lu1_.compute(m1);
+  lu2_.compute(m2);
+}
+
+void ProportionalLoop::apply(ChannelDns& dns, bool bdf2) const {
+  const Eigen::VectorXd tau0 = dns.wall_shear();
+  Eigen::VectorXd tw(long(window_.size()));
+  for (std::size_t w = 0; w < window_.size(); ++w) tw(long(w)) = tau0(window_[w]);
+  tw = (bdf2 ? lu2_ : lu1_).solve(tw);
+  Eigen::VectorXd tfull = Eigen::VectorXd::Zero(dns.nx());
+  for (std::size_t w = 0; w < window_.size(); ++w) tfull(window_[w]) = tw(long(w));
+  dns.add_wall_correction(proportional_wall(dns, law_, tfull));
+}
+
+LoopGrowth proportional_loop_growth(const DnsOptions& o, const ProportionalLaw& law, double t_end, unsigned seed) {
+  ChannelDns dns(o);
+  const ProportionalLoop loop(dns, law);
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> nd;
+  Eigen::MatrixXd psi(dns.nx(), dns.ny());
+  for (int j = 0; j < dns.ny(); ++j)
+    for (int i = 0; i < dns.nx(); ++i) {
+      const double y = dns.y()(j);
+      psi(i, j) = 1e-12 * nd(gen) * (1 - y * y) * (1 - y * y);
+    }
+  dns.set_state(psi, 0.0);
+  std::vector<double> t, lm;
+  Eigen::Index imax = 0;
+  const long steps = std::lround(t_end / o.dt);
+  for (long n = 0; n < steps; ++n) {
+    const bool bdf2 = dns.next_step_bdf2();
+    dns.set_lower_wall(Eigen::VectorXd::Zero(dns.nx()));
+    dns.step();
+    loop.apply(dns, bdf2);
+    const double m = dns.wall_shear().cwiseAbs().maxCoeff(&imax);
+    if (!std::isfinite(m)) break;
+    t.push_back(dns.time());
+    lm.push_back(std::log(m));
+    if (m > 1e-4) break;
+  }
+  LoopGrowth g;
+  g.x_peak = dns.x()(imax);
+  const std::size_t from = t.size() / 2;
+  double st = 0, sl = 0, stt = 0, stl = 0;
+  const double cnt = double(t.size() - from);
+  for (std::size_t i = from; i < t.size(); ++i) st += t[i], sl += lm[i], stt += t[i] * t[i], stl += t[i] * lm[i];
+  if (cnt >= 2) g.rate = (cnt * stl - st * sl) / (cnt * stt - st * st);
+  if (!t.empty()) g.t_fit_begin = t[from], g.t_fit_end = t.back();
   return g;
 }
 

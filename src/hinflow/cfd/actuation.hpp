@@ -82,34 +82,65 @@ class DiscreteLoop {
 
 // The proportional law of eq. (33), v_w = -k tau (tau = lower-wall shear perturbation).
 //
-// SIGN (reading of the paper, measured; hinflow keeps eq. (33) literally, the user picks k):
-//   With the paper's own conventions (eq. (5): v = -psi_x, v_w = -q dl/dx > 0 is blowing), the
-//   printed gain k = +0.005 ("v_w = -0.005 du/dy") is NOT stable here: with the 8 pi window of
-//   examples/cfd_proportional.toml (768 x 49 grid, single mode alpha_r = 1) the run diverges at
-//   t = 85.8 (k = 0.0025), 20.3 (0.005), 16.6 (0.0075, net flux), growing inside the window.
-//   The opposite sign, k < 0, is stable and reduces the shear downstream (zero net flux:
-//   stable for |k| = 0.005 ... 0.1; sensor-4 rms 5.4e-4, 2.5e-4, 1.4e-4, 6.4e-5 for
-//   k = -0.005, -0.0075, -0.01, -0.02). So the physical reading of the paper's "-0.005" is
-//   k = -0.005 here, and its remark that |k| = 0.0075 destabilises the system is reproduced
-//   only in the literal sign (the divergence test, tests/cli/test_simulate.sh, uses k = +0.0075).
+// SIGN and NET FLUX (reading of the paper, measured; hinflow keeps eq. (33) literally, the user picks k;
+// bench/bench_proportional prints every number here, README "The nonlinear solver" discusses them):
+//   * k > 0, the printed "v_w = -0.005 du/dy" with the paper's conventions (eq. (5): v = -psi_x,
+//     v_w > 0 blowing): suction where the shear is high. With its net flux and a sharp window over
+//     [9 pi, 17 pi] it runs at every resolution, but is physically unstable above k* ~ 0.0012: a mode at
+//     the downstream end of the window grows at 0.05 (k = 0.0025) and 0.15-0.19 (k = 0.005) per unit
+//     time, converged on 384 x 33 ... 1536 x 65 and independent of dt, and the linear channel model
+//     closed with the same law has the same eigenvalue (0.052, 0.16). It does not reduce the shear.
+//   * k < 0 (blowing where the shear is high) reduces the shear. With zero net flux it is stable for
+//     every gain tried (0.0025 ... 0.1 in magnitude). With the net flux, the DNS fails within a few time
+//     units at every gain and resolution, at the downstream end of the window, with growth rates that
+//     rise with the resolution (1.4-4.7, 2.5-18, 2-114 per unit time on 384 x 33, 768 x 49, 1536 x 65);
+//     the linear channel model with the same law has no such eigenvalue (M up to 40, delta down to
+//     pi/24): a property of this discretisation of the law, not of the linear flow. The growing mode is
+//     the flow-rate mode of the channel, whose wall value the law ties to its wall shear.
+//   The examples use k = -0.005 with zero net flux (cfd_proportional.toml, a DEVIATION from the paper) and
+//   keep the printed law in cfd_proportional_printed.toml; the divergence test uses the printed law's
+//   real threshold (tests/cli/test_simulate.sh).
 struct ProportionalLaw {
   double k = 0.005;       ///< v_w = -k tau
   double x_start = 0, x_end = 8.0 * 3.14159265358979323846;
-  /// Length of a smooth (C-infinity) taper of the gain at both ends of [x_start, x_end].
-  /// With a sharp cut-off the wall shear is singular at the window ends (a jump of v_w) and
-  /// the implicit loop blows up there at the first step; 0 = sharp (paper's eq. (33) as written).
+  /// Length of a smooth (C-infinity) taper of the gain at both ends of [x_start, x_end]; 0 = sharp
+  /// (eq. (33) as written: the jump of v_w makes the wall shear singular at the window ends, which the
+  /// implicit coupling handles; its Fourier representation converges slowly, test_mass_balance).
   double taper = 3.14159265358979323846 / 2;
-  /// Remove the net mass flux of v_w over the window (subtract w(x) * mean). The paper's law
-  /// has a net flux. With it and k < 0 (the stabilising sign), blowing raises the flow rate
-  /// downstream of each window point, whose wall shear answers like a Stokes layer,
-  /// ~ flux / sqrt(nu t): a positive feedback whose gain grows without bound at short times.
-  /// The discrete loop then blows up at the first step once the wall layer of one step is
-  /// resolved (768 x 49, k = -0.005: diverged at t = 0.025; the coarse 120 x 25 test grid:
-  /// stable). With zero net flux (and for k > 0) this mechanism is absent.
+  /// Remove the net mass flux of v_w over the window (subtract w(x) * mean). The paper's law has a
+  /// net flux, which leaves through the fringe (close_in_fringe; tests/cfd/test_mass_balance.cpp);
+  /// with k < 0 it fails in this solver (see above).
   bool zero_mass_flux = false;
 };
 
 /// g(x_i) = -int_0^x v_w dx with v_w = -k w(x) tau on [x_start, x_end] (w: taper) (trapezoidal rule), closed in the fringe.
 Eigen::VectorXd proportional_wall(const ChannelDns& dns, const ProportionalLaw& law, const Eigen::VectorXd& tau);
+
+/// The law (33) solved together with the flow at t^{n+1} (implicit coupling): after a step with the
+/// known part of the wall value, the wall shear on the window points is tau = tau0 + R tau (R: the
+/// step's exact wall response to the law's own wall value, one matrix per step kind), so
+/// tau = (I - R)^{-1} tau0 and the law's wall value is added by superposition.
+/// Errors: InputError ("cfd.control.x_start/x_end") when no grid point lies in the window.
+/// Linear growth rate of the closed loop flow + law (issue 10, item 2): from random noise of amplitude
+/// 1e-12 in psi' (seed given), no inlet disturbance, the nonlinear terms negligible; the rate is the
+/// least-squares slope of ln max_x |tau| over the second half of the run, which ends at t_end or when
+/// max |tau| exceeds 1e-4 (still linear). x_peak: where max |tau| sits at the end.
+struct LoopGrowth {
+  double rate = 0, x_peak = 0, t_fit_begin = 0, t_fit_end = 0;
+};
+LoopGrowth proportional_loop_growth(const DnsOptions& o, const ProportionalLaw& law, double t_end, unsigned seed);
+
+class ProportionalLoop {
+ public:
+  ProportionalLoop(const ChannelDns& dns, const ProportionalLaw& law);
+  /// After dns.step(): adds the law's wall value for t^{n+1}; bdf2 = the kind of the step just taken.
+  void apply(ChannelDns& dns, bool bdf2) const;
+  const std::vector<int>& window() const { return window_; }
+
+ private:
+  ProportionalLaw law_;
+  std::vector<int> window_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu1_, lu2_;
+};
 
 }  // namespace hinflow::cfd

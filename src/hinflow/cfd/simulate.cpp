@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -298,24 +299,8 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
       resp2.col(o) = dns.wall_shear_response(shapes[cfg.actuator_order[o]], true, xs);
     }
   }
-  std::vector<int> window;  // grid points of the proportional law, eq. (33)
-  Eigen::PartialPivLU<Eigen::MatrixXd> prop1, prop2;
-  if (cfg.control == ControlType::Proportional) {
-    for (int i = 0; i < nx; ++i)
-      if (dns.x()(i) >= cfg.proportional.x_start && dns.x()(i) <= cfg.proportional.x_end) window.push_back(i);
-    require(!window.empty(), "cfd.control.x_start/x_end: no grid point in the proportional-control range");
-    const long nw = long(window.size());
-    Eigen::MatrixXd m1 = Eigen::MatrixXd::Identity(nw, nw), m2 = m1;
-    for (long w = 0; w < nw; ++w) {
-      Eigen::VectorXd e = Eigen::VectorXd::Zero(nx);
-      e(window[w]) = 1.0;
-      const Eigen::VectorXd dg = proportional_wall(dns, cfg.proportional, e);
-      const Eigen::VectorXd r1 = dns.wall_shear_response(dg, false, {}), r2 = dns.wall_shear_response(dg, true, {});
-      for (long v = 0; v < nw; ++v) m1(v, w) -= r1(window[v]), m2(v, w) -= r2(window[v]);
-    }
-    prop1.compute(m1);
-    prop2.compute(m2);
-  }
+  std::unique_ptr<ProportionalLoop> prop;  // eq. (33), solved implicitly with the flow
+  if (cfg.control == ControlType::Proportional) prop = std::make_unique<ProportionalLoop>(dns, cfg.proportional);
 
   Series ser;
   std::vector<Snapshot> snaps;
@@ -482,15 +467,7 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
       dns.add_wall_correction(dg);
       loop.commit(y0 + r * q);
     }
-    if (cfg.control == ControlType::Proportional && active) {
-      const Eigen::VectorXd tau0 = dns.wall_shear();
-      Eigen::VectorXd tw(long(window.size()));
-      for (std::size_t w = 0; w < window.size(); ++w) tw(long(w)) = tau0(window[w]);
-      tw = (bdf2 ? prop2 : prop1).solve(tw);
-      Eigen::VectorXd tfull = Eigen::VectorXd::Zero(nx);
-      for (std::size_t w = 0; w < window.size(); ++w) tfull(window[w]) = tw(long(w));
-      dns.add_wall_correction(proportional_wall(dns, cfg.proportional, tfull));
-    }
+    if (prop && active) prop->apply(dns, bdf2);
     bar.tick();
   }
   bar.finish();
