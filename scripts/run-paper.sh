@@ -28,39 +28,88 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
   echo "== 4. cfd: short nonlinear simulation"
   "$hf" simulate "$here/examples/cfd_short.toml" --out "$out/cfd_short"
   if [ -f "$out/design/controller.mat" ]; then
-    # Fig. 12 on a shortened, coarser run (768 x 49, t = 0..600; the paper's t = 2000 at
-    # 1536 x 65 is examples/cfd_controller.toml as it stands): the single inlet mode without
-    # control and with the full-order H-infinity controller of step 3 in the loop, side by side.
-    echo "== 4b. cfd: single inlet mode, uncontrolled and with the H-infinity controller (2 runs, ~2 min)"
+    # Two simulations at a time, one OpenMP thread each: on this 2-core machine two 1-thread runs side
+    # by side give more throughput than one 2-thread run after the other (bench/bench_cfd prints both).
+    # cfd_start NAME EXPECTED_STATUS CONFIG ARGS... starts a run in the background; cfd_wait checks
+    # each run's exit status against the expected one (4 = diverged, for a gain above the threshold).
+    cfd_pids=(); cfd_names=(); cfd_want=()
+    cfd_start() {
+      local name=$1 want=$2 cfg=$3; shift 3
+      OMP_NUM_THREADS=1 "$hf" -q simulate "$cfg" --out "$out/$name" --set cfd.threads=1 "$@" > "$out/$name.log" 2>&1 &
+      cfd_pids+=($!); cfd_names+=("$name"); cfd_want+=("$want")
+    }
+    cfd_wait() {
+      local i rc bad=0
+      for i in "${!cfd_pids[@]}"; do
+        rc=0; wait "${cfd_pids[$i]}" || rc=$?
+        if [ "$rc" != "${cfd_want[$i]}" ]; then
+          echo "hinflow: ${cfd_names[$i]} exited with status $rc (expected ${cfd_want[$i]}):" >&2; cat "$out/${cfd_names[$i]}.log" >&2; bad=1
+        else
+          echo "   ${cfd_names[$i]}: $(tail -1 "$out/${cfd_names[$i]}.log")"
+        fi
+      done
+      cfd_pids=(); cfd_names=(); cfd_want=()
+      [ $bad = 0 ]
+    }
+    K=(--set "cfd.control.file=\"$out/design/controller.mat\"")
+    # The paper's setting (1536 x 65, dt = 0.025, 60 pi + 8 pi fringe, t = 0..2000: 80 000 steps each),
+    # with the sensor series of the whole run (Figs. 13, 16) and wall profiles at t = 500, 1000, 1500, 2000.
+    echo "== 4b. cfd: single inlet mode (Figs. 12-13), uncontrolled and with the H-infinity controller, 1536 x 65, t = 0..2000"
+    cfd_start cfd_single_uncontrolled 0 "$here/examples/cfd_single_mode.toml"
+    cfd_start cfd_single_hinf 0 "$here/examples/cfd_controller.toml" "${K[@]}"
+    cfd_wait
+    echo "== 4c. cfd: five-mode wave packet (Figs. 14-16), uncontrolled and with the H-infinity controller, 1536 x 65, t = 0..2000"
+    cfd_start cfd_packet_uncontrolled 0 "$here/examples/cfd_packet.toml"
+    cfd_start cfd_packet_hinf 0 "$here/examples/cfd_packet.toml" --set 'cfd.control.type="statespace"' "${K[@]}"
+    cfd_wait
+    # The proportional law (33) in the working sign (k = -0.005, blowing where the shear is high) over the
+    # 8 pi of the actuators, sharp window, zero net flux (with its net flux this sign is unstable at every
+    # gain: README, nonlinear solver), 1536 x 65, t = 0..2000 (Fig. 17), side by side with the shortened runs
+    # of 4d (768 x 49, t = 0..600), which run one after the other.
+    echo "== 4d. cfd: proportional law (Fig. 17, 1536 x 65, t = 0..2000); shortened runs (768 x 49, t = 0..600)"
+    cfd_start cfd_single_proportional 0 "$here/examples/cfd_proportional.toml"
     short=(--set cfd.grid.nx=768 --set cfd.grid.ny=49 --set cfd.t_end=600 --set "cfd.output.wall_times=[300.0,600.0]"
-           --set "cfd.output.field_times=[600.0]" --set cfd.threads=1)
-    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_single_mode.toml" --out "$out/cfd_single_uncontrolled" "${short[@]}" &
-    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_controller.toml" --out "$out/cfd_single_hinf" "${short[@]}" \
-      --set "cfd.control.file=\"$out/design/controller.mat\""
-    wait
-    echo "== 4c. cfd: the five-mode wave packet (Figs. 14–16), uncontrolled and with the H-infinity controller"
-    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_packet.toml" --out "$out/cfd_packet_uncontrolled" "${short[@]}" &
-    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_packet.toml" --out "$out/cfd_packet_hinf" "${short[@]}" \
-      --set 'cfd.control.type="statespace"' --set "cfd.control.file=\"$out/design/controller.mat\""
-    wait
-    # The proportional law (33) on the same single-mode case (Fig. 17; k = -0.005, the stabilising
-    # sign, see src/hinflow/cfd/actuation.hpp) and the panel-based proportional variant (a sensor at
-    # the centre of each pair's first panel); then the upstream panel pair at x = 20 driven at
-    # omega = 0.22 so hard that the uncontrolled shear perturbation exceeds 25 % of the mean
-    # (amplitude 2e-3), without and with the H-infinity controller.
-    echo "== 4d. cfd: proportional laws (Fig. 17); large-amplitude upstream pair, uncontrolled and H-infinity (4 runs)"
-    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_proportional.toml" --out "$out/cfd_single_proportional" "${short[@]}" &
-    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_panel_proportional.toml" --out "$out/cfd_single_panelgain" "${short[@]}"
-    wait
-    # Near the outflow the uncontrolled wave then brings the total wall shear close to zero
-    # (max |tau'| = 2.05 at t = 507, bounded afterwards): a real nonlinear event, not a numerical
-    # blow-up, so the divergence threshold (default: the mean shear 2) is raised for these runs.
-    pair=(--set "cfd.inflow.amplitude=[0.0]" --set cfd.disturbance_pair.enabled=true --set cfd.disturbance_pair.amplitude=2e-3
-          --set cfd.divergence.max_shear=10.0)
-    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_single_mode.toml" --out "$out/cfd_pair_uncontrolled" "${short[@]}" "${pair[@]}" &
-    OMP_NUM_THREADS=1 "$hf" -q simulate "$here/examples/cfd_controller.toml" --out "$out/cfd_pair_hinf" "${short[@]}" "${pair[@]}" \
-      --set "cfd.control.file=\"$out/design/controller.mat\""
-    wait
+           --set "cfd.output.field_times=[600.0]" --set cfd.output.checkpoint_every=0.0)
+    (
+      set -e
+      cfd_pids=(); cfd_names=(); cfd_want=()
+      # the shortened single-mode reference, the panel-based proportional variant, and eq. (33) as printed
+      # (sign and net flux as in the paper, sharp window [9 pi, 17 pi]) below and above its stability
+      # threshold k* ~ 0.0012 (README): k = 0.001 runs to the end, k = 0.005 diverges (exit status 4)
+      cfd_start cfd_short768_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}"; cfd_wait
+      cfd_start cfd_short768_panelgain 0 "$here/examples/cfd_panel_proportional.toml" "${short[@]}"; cfd_wait
+      for k in 0.001 0.005; do
+        want=$([ $k = 0.001 ] && echo 0 || echo 4)
+        cfd_start "cfd_short768_printedlaw_k$k" "$want" "$here/examples/cfd_proportional_printed.toml" "${short[@]}" \
+          --set cfd.control.k=$k; cfd_wait
+      done
+      # the upstream disturbing pair at x = 20 (Section III-C: its length/spacing and frequency varied),
+      # amplitude 1e-4, no inlet mode, uncontrolled and with the H-infinity controller:
+      #   pairA: panels pi/2 long, pi apart (eq. (20)), omega = 0.22 (the most amplified frequency)
+      #   pairB: the same pair at omega = 0.18 and pairC at omega = 0.26 (near the neutral frequencies)
+      #   pairD: panels pi/4 long, pi/2 apart (shorter waves), omega = 0.22
+      #   pairE: panels pi long, 2 pi apart, omega = 0.22
+      #   pairL: the pair of pairA driven at amplitude 2e-3, so hard that the shear perturbation exceeds
+      #          25 % of the mean (near the outflow the wall shear nearly vanishes: a real nonlinear event,
+      #          so cfd.divergence.max_shear is raised to 10)
+      pair=(--set "cfd.inflow.amplitude=[0.0]" --set cfd.disturbance_pair.enabled=true)
+      for c in "pairA 0.22 1.5707963267948966 3.141592653589793 1e-4" "pairB 0.18 1.5707963267948966 3.141592653589793 1e-4" \
+               "pairC 0.26 1.5707963267948966 3.141592653589793 1e-4" "pairD 0.22 0.7853981633974483 1.5707963267948966 1e-4" \
+               "pairE 0.22 3.141592653589793 6.283185307179586 1e-4" "pairL 0.22 1.5707963267948966 3.141592653589793 2e-3"; do
+        set -- $c
+        geo=(--set cfd.disturbance_pair.omega=$2 --set cfd.disturbance_pair.panel_length=$3 --set cfd.disturbance_pair.spacing=$4
+             --set cfd.disturbance_pair.x0=$(/usr/bin/python3 -c "print(20 + $3)") --set cfd.disturbance_pair.amplitude=$5
+             --set cfd.divergence.max_shear=10.0)
+        cfd_start "cfd_$1_uncontrolled" 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" "${pair[@]}" "${geo[@]}"; cfd_wait
+        cfd_start "cfd_$1_hinf" 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${pair[@]}" "${geo[@]}" "${K[@]}"; cfd_wait
+      done
+    ) &
+    shortened=$!
+    cfd_wait
+    wait $shortened
+    # ---- 4e. reserved for the lead: a few more short runs (controller reduction, off-design Reynolds
+    # numbers), about 4 minutes of the main job's 30. Intentionally empty.
+    echo "== 4e. cfd: (reserved)"
   fi
 fi
 echo "== 5. report: figures and summary"
