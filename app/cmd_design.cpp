@@ -20,12 +20,13 @@ Register reg("design", "robust H-infinity design from the channel's frequency da
   sub.add_option("--out", a->out, "output folder")->required();
   sub.add_flag("--json", a->json, "print design.json to stdout");
   sub.add_flag("--no-figures", a->no_figures, "skip the figures");
+  describe_keys(sub, {"channel", "freqresp", "design"});
   return [a]() {
     io::Config cfg = load_config(a->config, a->sets);
+    validate_config(cfg);
     auto chan = channel::read_model_parameters(cfg);
     auto job = channel::read_freqresp_job(cfg);
     auto p = design::read_design_parameters(cfg);
-    cfg.check_unknown({"channel", "freqresp", "design"}, known_sections());
     auto r = design::run_design(chan, p, job.omega, !a->json);
     design::write_design(a->out, r, cfg.resolved_toml());
     if (!a->no_figures) {

@@ -42,6 +42,7 @@ Register reg("freqresp", "frequency responses G_uz(jw, x - x0) of the channel (S
   sub.add_option("--omega", a->omega, "comma-separated frequencies, replacing freqresp.omega");
   sub.add_option("--out", a->out, "output HDF5 file")->required();
   sub.add_flag("--json", a->json, "print a JSON summary");
+  describe_keys(sub, {"channel", "freqresp"});
   return [a]() {
     io::Config cfg = load_config(a->config, a->sets);
     if (!a->method.empty()) cfg.set("freqresp.method=\"" + a->method + "\"");
@@ -51,9 +52,9 @@ Register reg("freqresp", "frequency responses G_uz(jw, x - x0) of the channel (S
       for (std::size_t i = 0; i < w.size(); ++i) arr += (i ? "," : "") + io::Json(w[i]).dump();
       cfg.set(arr + "]");
     }
+    validate_config(cfg);
     auto params = channel::read_model_parameters(cfg);
     auto job = channel::read_freqresp_job(cfg);
-    cfg.check_unknown({"channel", "freqresp"}, known_sections());
     channel::ChannelModel model(params);
     auto t0 = std::chrono::steady_clock::now();
     auto data = channel::frequency_response(model, job.omega, job.options);

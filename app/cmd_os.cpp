@@ -18,6 +18,7 @@
 #include "command.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/stability/orr_sommerfeld.hpp"
+#include "hinflow/stability/schema.hpp"
 
 namespace hinflow::app {
 namespace {
@@ -73,10 +74,10 @@ int run_os(CLI::App& sub, const OsArgs& a) {
     std::snprintf(buf, sizeof buf, "stability.n=%d", static_cast<int>(nv));
     cfg.set(buf);
   }
-  const double re = cfg.get("stability.re", 10000.0);
-  stability::OrrSommerfeldOptions opt;
-  opt.n = cfg.get("stability.n", opt.n);
-  cfg.check_unknown({"stability"}, known_sections());
+  validate_config(cfg);
+  const auto oc = stability::read_os_config(cfg);
+  const double re = oc.re;
+  const stability::OrrSommerfeldOptions opt = oc.options;
   const stability::OrrSommerfeld os(re, opt);
 
   io::Json j;
@@ -174,6 +175,7 @@ Register reg("os", "Orr-Sommerfeld eigenvalues of plane Poiseuille flow (tempora
   sub.add_option("--omega-max", a->omega_max, "upper end of the --neutral scan (default 0.6)")->expected(0, 1);
   sub.add_flag("--spectrum", a->spectrum, "also list every eigenvalue");
   sub.add_flag("--json", a->json, "machine-readable output");
+  describe_keys(sub, {"stability"});
   return [a, &sub]() { return run_os(sub, *a); };
 });
 

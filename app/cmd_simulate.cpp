@@ -26,10 +26,11 @@ Register reg("simulate", "nonlinear Navier-Stokes simulation of the channel with
   sub.add_option("--set", a->sets, "override a configuration key, e.g. --set cfd.t_end=50")->type_name("KEY=VALUE");
   sub.add_option("--restart", a->restart, "continue bit-identically from DIR/checkpoint.h5 of an earlier run");
   sub.add_flag("--json", a->json, "print a JSON summary");
+  describe_keys(sub, {"cfd"});
   return [a]() {
     io::Config cfg = load_config(a->config, a->sets);
+    validate_config(cfg);
     auto sim = cfd::read_simulation_config(cfg);
-    cfg.check_unknown({"cfd"}, known_sections());
     cfd::RunOptions opt;
     opt.out_dir = a->out;
     opt.restart = a->restart;

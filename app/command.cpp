@@ -19,9 +19,8 @@ io::Config load_config(const std::string& path, const std::vector<std::string>& 
   return c;
 }
 
-const std::vector<std::string>& known_sections() {
-  static const std::vector<std::string> s{"channel", "freqresp", "stability", "design", "cfd", "report", "paper"};
-  return s;
+void describe_keys(CLI::App& sub, std::vector<std::string> sections) {
+  sub.footer([sections]() { return "\n" + config_schema().help(sections); });
 }
 
 void print_json(const io::Json& j) { std::cout << j.dump(2) << std::endl; }

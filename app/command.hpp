@@ -9,6 +9,7 @@
 
 #include "hinflow/io/config.hpp"
 #include "hinflow/io/json.hpp"
+#include "schema.hpp"
 
 namespace hinflow::app {
 
@@ -26,10 +27,12 @@ struct Register {
 };
 
 /// Loads CONFIG (or an empty configuration when path is empty) and applies --set overrides.
+/// The caller applies its own option overrides, then validate_config (schema.hpp) checks the
+/// whole file before anything runs.
 io::Config load_config(const std::string& path, const std::vector<std::string>& sets);
 
-/// Every top-level section any stage knows; check_unknown rejects the others.
-const std::vector<std::string>& known_sections();
+/// Adds the list of the configuration keys the command reads (from the schema) to its --help.
+void describe_keys(CLI::App& sub, std::vector<std::string> sections);
 
 /// Prints JSON to stdout.
 void print_json(const io::Json& j);

@@ -36,7 +36,7 @@ expect_error() {  # expect_error "<message part>" args...
   local rc=$?
   set -e
   if [ $rc -ne 2 ]; then echo "expected exit 2, got $rc for: $*"; cat "$tmp/err.txt"; exit 1; fi
-  if ! grep -q -- "$want" "$tmp/err.txt"; then echo "expected '$want' in:"; cat "$tmp/err.txt"; exit 1; fi
+  if ! grep -qF -- "$want" "$tmp/err.txt"; then echo "expected '$want' in:"; cat "$tmp/err.txt"; exit 1; fi
   if [ "$(wc -l < "$tmp/err.txt")" -ne 1 ]; then echo "expected one line:"; cat "$tmp/err.txt"; exit 1; fi
   if ls "$tmp"/bad.h5 "$tmp"/.bad.h5* > /dev/null 2>&1; then echo "output file left behind"; exit 1; fi
 }
@@ -44,15 +44,17 @@ cfg="$SRC/examples/paper.toml"
 expect_error "unknown key 'channel.rey' (did you mean 'channel.re'?)" "$cfg" --set channel.rey=5000
 expect_error "unknown section or key 'chanel'" "$cfg" --set chanel.re=5000
 expect_error "channel.re: expected a number, got a string" "$cfg" --set 'channel.re="high"'
-expect_error "channel.re: the Reynolds number must be positive" "$cfg" --set channel.re=0
-expect_error "channel.chebyshev_order: must be at least 4" "$cfg" --set channel.chebyshev_order=3
+expect_error "channel.re: must be > 0, got 0" "$cfg" --set channel.re=0
+expect_error "channel.chebyshev_order: must be in [4, 400], got 3" "$cfg" --set channel.chebyshev_order=3
 expect_error "channel.chebyshev_order: expected an integer" "$cfg" --set channel.chebyshev_order=40.5
-expect_error "channel.delta: the grid spacing must be positive" "$cfg" --set channel.delta=-0.1
+expect_error "channel.delta: must be > 0, got -0.1" "$cfg" --set channel.delta=-0.1
 expect_error "channel.delta: cannot read" "$cfg" --set channel.delta=pi/zero
-expect_error "freqresp.omega: the frequency list is empty" "$cfg" --set 'freqresp.omega=[]'
+expect_error "freqresp.omega: the list is empty" "$cfg" --set 'freqresp.omega=[]'
 expect_error "--omega: 'x' is not a number" "$cfg" --omega 0.1,x
-expect_error "lie outside the channel" "$cfg" --set channel.x0=500pi
-expect_error "unknown frequency-response method 'quick'" "$cfg" --method quick
+expect_error "channel.x0: the panels [" "$cfg" --set channel.x0=500pi
+expect_error "channel.data_end: must be greater than channel.data_begin" "$cfg" --set channel.data_end=-1
+expect_error "channel.sample_every: the 5-point segments of the star method need 5" "$cfg" --set channel.sample_every=4
+expect_error "freqresp.method: must be \"fast\", \"star\" or \"direct\", got \"quick\"" "$cfg" --method quick
 expect_error "cannot read configuration file 'nonexistent.toml'" nonexistent.toml
 printf 'this is = = not toml\n' > "$tmp/broken.toml"
 expect_error "broken.toml:1:" "$tmp/broken.toml"

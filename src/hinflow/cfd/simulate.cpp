@@ -4,11 +4,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <numbers>
 
 #include <fmt/format.h>
 
 #include "hinflow/cfd/disturbance.hpp"
+#include "hinflow/cfd/schema.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/h5.hpp"
 #include "hinflow/io/json.hpp"
@@ -18,16 +18,13 @@
 namespace hinflow::cfd {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
-PanelPairGeometry read_geometry(io::Config& c, const std::string& p, double x0) {
+PanelPairGeometry read_geometry(io::SectionReader& r, const std::string& p, double x0) {
   PanelPairGeometry g;
   g.x0 = x0;
-  g.panel_length = c.get(p + ".panel_length", kPi / 2);
-  g.spacing = c.get(p + ".spacing", kPi);
-  g.single = c.get(p + ".single", false);
-  if (!(g.panel_length > 0)) io::Config::invalid(p + ".panel_length", "must be positive");
-  if (!g.single && g.spacing < g.panel_length) io::Config::invalid(p + ".spacing", "must be >= panel_length");
+  g.panel_length = r.number(p + ".panel_length");
+  g.spacing = r.number(p + ".spacing");
+  g.single = r.flag(p + ".single");
+  if (!g.single && g.spacing < g.panel_length) r.invalid(p + ".spacing", "must be >= panel_length");
   return g;
 }
 
@@ -49,101 +46,100 @@ std::vector<double> read_or_empty(const io::H5Reader& r, const std::string& name
 
 }  // namespace
 
-SimulationConfig read_simulation_config(io::Config& c) {
+SimulationConfig read_simulation_config(io::Config& cfg) {
+  io::SectionReader c(cfg, config_section());  // types, defaults and ranges: schema.cpp
   SimulationConfig s;
   auto& d = s.dns;
-  d.re = c.get("cfd.re", 1.0e4);
-  d.dt = c.get("cfd.dt", 0.025);
-  d.length = c.get("cfd.length", 60 * kPi);
-  d.threads = c.get("cfd.threads", 0);
-  d.nx = c.get("cfd.grid.nx", 1536);
-  d.ny = c.get("cfd.grid.ny", 65);
-  const std::string solve = c.get("cfd.implicit_solve", std::string("precomputed"));
-  if (solve == "precomputed") d.implicit = ImplicitSolve::Precomputed;
-  else if (solve == "sparse_lu") d.implicit = ImplicitSolve::SparseLu;
-  else io::Config::invalid("cfd.implicit_solve", "must be \"precomputed\" or \"sparse_lu\"");
-  s.t_end = c.get("cfd.t_end", 100.0);
-  if (!(s.t_end > 0)) io::Config::invalid("cfd.t_end", "must be positive");
-  d.fringe.enabled = c.get("cfd.fringe.enabled", true);
-  d.fringe.length = c.get("cfd.fringe.length", 8 * kPi);
-  d.fringe.rise = c.get("cfd.fringe.rise", 0.6);
-  d.fringe.fall = c.get("cfd.fringe.fall", 0.2);
-  d.fringe.strength = c.get("cfd.fringe.strength", 1.0);
+  d.re = c.number("re");
+  d.dt = c.number("dt");
+  d.length = c.number("length");
+  d.threads = c.integer("threads");
+  d.nx = c.integer("grid.nx");
+  d.ny = c.integer("grid.ny");
+  if (d.nx % 2 != 0) c.invalid("grid.nx", "must be even, got " + std::to_string(d.nx));
+  const std::string solve = c.string("implicit_solve");
+  d.implicit = solve == "sparse_lu" ? ImplicitSolve::SparseLu : ImplicitSolve::Precomputed;
+  s.t_end = c.number("t_end");
+  d.fringe.enabled = c.flag("fringe.enabled");
+  d.fringe.length = c.number("fringe.length");
+  d.fringe.rise = c.number("fringe.rise");
+  d.fringe.fall = c.number("fringe.fall");
+  d.fringe.strength = c.number("fringe.strength");
+  if (d.fringe.rise + d.fringe.fall > 1.0) c.invalid("fringe.fall", "rise + fall must be <= 1");
+  if (d.fringe.strength * d.dt >= 1.0) c.invalid("fringe.strength", "strength * dt must be < 1 (explicit fringe)");
 
-  s.inflow_alpha_r = c.get("cfd.inflow.alpha_r", std::vector<double>{});
-  s.inflow_amplitude = c.get("cfd.inflow.amplitude", std::vector<double>{});
-  s.inflow_phase = c.get("cfd.inflow.phase", std::vector<double>{});
-  s.os_n = c.get("cfd.inflow.os_n", 120);
-  s.init_with_modes = c.get("cfd.inflow.initialise", true);
+  s.inflow_alpha_r = c.numbers("inflow.alpha_r");
+  s.inflow_amplitude = c.numbers("inflow.amplitude");
+  s.inflow_phase = c.numbers("inflow.phase", {});
+  s.os_n = c.integer("inflow.os_n");
+  s.init_with_modes = c.flag("inflow.initialise");
   const std::size_t nm = s.inflow_alpha_r.size();
   if (s.inflow_amplitude.size() == 1 && nm > 1) s.inflow_amplitude.assign(nm, s.inflow_amplitude[0]);
   if (s.inflow_phase.empty()) s.inflow_phase.assign(nm, 0.0);
   if (s.inflow_amplitude.size() != nm)
-    io::Config::invalid("cfd.inflow.amplitude", "needs one value, or one per entry of cfd.inflow.alpha_r");
-  if (s.inflow_phase.size() != nm) io::Config::invalid("cfd.inflow.phase", "needs one value per entry of cfd.inflow.alpha_r");
-  if (nm > 0 && !d.fringe.enabled) io::Config::invalid("cfd.inflow.alpha_r", "inlet modes need cfd.fringe.enabled = true");
+    c.invalid("inflow.amplitude", "needs one value, or one per entry of cfd.inflow.alpha_r");
+  if (s.inflow_phase.size() != nm) c.invalid("inflow.phase", "needs one value per entry of cfd.inflow.alpha_r");
+  if (nm > 0 && !d.fringe.enabled) c.invalid("inflow.alpha_r", "inlet modes need cfd.fringe.enabled = true");
 
-  s.disturbance_enabled = c.get("cfd.disturbance_pair.enabled", false);
-  s.disturbance_geometry = read_geometry(c, "cfd.disturbance_pair", c.get("cfd.disturbance_pair.x0", 20 + kPi / 2));
-  s.disturbance_omega = c.get("cfd.disturbance_pair.omega", 0.22);
-  s.disturbance_amplitude = c.get("cfd.disturbance_pair.amplitude", 1e-4);
+  s.disturbance_enabled = c.flag("disturbance_pair.enabled");
+  s.disturbance_geometry = read_geometry(c, "disturbance_pair", c.number("disturbance_pair.x0"));
+  s.disturbance_omega = c.number("disturbance_pair.omega");
+  s.disturbance_amplitude = c.number("disturbance_pair.amplitude");
 
-  const auto ax = c.get("cfd.actuators.x0", std::vector<double>{});
-  PanelPairGeometry proto = read_geometry(c, "cfd.actuators", 0.0);
+  const auto ax = c.numbers("actuators.x0");
+  PanelPairGeometry proto = read_geometry(c, "actuators", 0.0);
   for (double x : ax) {
     auto g = proto;
     g.x0 = x;
     s.actuators.push_back(g);
   }
-  s.pump.a = c.get("cfd.pump.a", -1.0);
-  s.pump.b = c.get("cfd.pump.b", 100.0);
-  s.pump.c = c.get("cfd.pump.c", 1.0);
-  s.sensor_x = c.get("cfd.sensors.x", std::vector<double>{});
+  s.pump.a = c.number("pump.a");
+  s.pump.b = c.number("pump.b");
+  s.pump.c = c.number("pump.c");
+  s.sensor_x = c.numbers("sensors.x");
   for (double x : s.sensor_x)
-    if (x < 0 || x >= d.length) io::Config::invalid("cfd.sensors.x", "sensors must lie in [0, cfd.length)");
+    if (x < 0 || x >= d.length) c.invalid("sensors.x", "sensors must lie in [0, cfd.length)");
 
-  const std::string type = c.get("cfd.control.type", "none");
+  const std::string type = c.string("control.type");
   if (type == "none") s.control = ControlType::None;
   else if (type == "statespace") s.control = ControlType::StateSpace;
   else if (type == "gain") s.control = ControlType::Gain;
-  else if (type == "proportional") s.control = ControlType::Proportional;
-  else io::Config::invalid("cfd.control.type", "must be one of none, statespace, gain, proportional");
-  s.control_start = c.get("cfd.control.start_time", 0.0);
+  else s.control = ControlType::Proportional;
+  s.control_start = c.number("control.start_time");
   if (s.control == ControlType::StateSpace) {
-    s.control_file = c.get("cfd.control.file", "");
-    if (s.control_file.empty()) io::Config::invalid("cfd.control.file", "a controller file is required for type statespace");
+    s.control_file = c.string("control.file");
+    if (s.control_file.empty()) c.invalid("control.file", "a controller file is required for type statespace");
   }
   if (s.control == ControlType::StateSpace || s.control == ControlType::Gain) {
     std::vector<int> def_s, def_a;
     for (std::size_t i = 0; i < s.sensor_x.size(); ++i) def_s.push_back(int(i));
     for (std::size_t i = 0; i < s.actuators.size(); ++i) def_a.push_back(int(i));
-    s.sensor_order = c.get_ints("cfd.control.sensor_order", def_s, 0);
-    s.actuator_order = c.get_ints("cfd.control.actuator_order", def_a, 0);
+    s.sensor_order = c.integers("control.sensor_order", def_s);
+    s.actuator_order = c.integers("control.actuator_order", def_a);
     for (int i : s.sensor_order)
-      if (i >= int(s.sensor_x.size())) io::Config::invalid("cfd.control.sensor_order", "index beyond cfd.sensors.x");
+      if (i >= int(s.sensor_x.size())) c.invalid("control.sensor_order", "index beyond cfd.sensors.x");
     for (int i : s.actuator_order)
-      if (i >= int(s.actuators.size())) io::Config::invalid("cfd.control.actuator_order", "index beyond cfd.actuators.x0");
-    if (s.actuator_order.empty()) io::Config::invalid("cfd.actuators.x0", "the controller needs at least one actuator");
+      if (i >= int(s.actuators.size())) c.invalid("control.actuator_order", "index beyond cfd.actuators.x0");
+    if (s.actuator_order.empty()) c.invalid("actuators.x0", "the controller needs at least one actuator");
   }
   if (s.control == ControlType::Gain) {
-    s.gain = c.get("cfd.control.gain", -0.005);
+    s.gain = c.number("control.gain");
     if (s.sensor_order.size() != s.actuator_order.size())
-      io::Config::invalid("cfd.control.sensor_order", "type gain pairs sensor i with actuator i: equal lengths needed");
+      c.invalid("control.sensor_order", "type gain pairs sensor i with actuator i: equal lengths needed");
   }
   if (s.control == ControlType::Proportional) {
-    s.proportional.k = c.get("cfd.control.k", 0.005);
-    s.proportional.x_start = c.get("cfd.control.x_start", 9 * kPi);
-    s.proportional.x_end = c.get("cfd.control.x_end", 17 * kPi);
-    s.proportional.taper = c.get("cfd.control.taper", kPi / 2);
-    s.proportional.zero_mass_flux = c.get("cfd.control.zero_mass_flux", false);
-    if (s.proportional.taper < 0) io::Config::invalid("cfd.control.taper", "must be >= 0");
+    s.proportional.k = c.number("control.k");
+    s.proportional.x_start = c.number("control.x_start");
+    s.proportional.x_end = c.number("control.x_end");
+    s.proportional.taper = c.number("control.taper");
+    s.proportional.zero_mass_flux = c.flag("control.zero_mass_flux");
+    if (!(s.proportional.x_end > s.proportional.x_start)) c.invalid("control.x_end", "must be greater than cfd.control.x_start");
   }
-  s.series_every = c.get("cfd.output.series_every", 10);
-  if (s.series_every < 1) io::Config::invalid("cfd.output.series_every", "must be >= 1");
-  s.wall_times = c.get("cfd.output.wall_times", std::vector<double>{s.t_end});
-  s.field_times = c.get("cfd.output.field_times", std::vector<double>{s.t_end});
-  s.checkpoint_every = c.get("cfd.output.checkpoint_every", 0.0);
-  s.max_shear = c.get("cfd.divergence.max_shear", 2.0);
+  s.series_every = c.integer("output.series_every");
+  s.wall_times = c.numbers("output.wall_times", {s.t_end});
+  s.field_times = c.numbers("output.field_times", {s.t_end});
+  s.checkpoint_every = c.number("output.checkpoint_every");
+  s.max_shear = c.number("divergence.max_shear");
   return s;
 }
 

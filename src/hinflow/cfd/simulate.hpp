@@ -60,7 +60,8 @@ struct SimulationConfig {
   double max_shear = 2.0;       // divergence: |shear perturbation| above this (mean shear is 2)
 };
 
-/// Reads [cfd] (and checks nothing else; the caller runs check_unknown).
+/// Reads [cfd] through the schema (cfd/schema.hpp: types, defaults, ranges) and checks the
+/// cross-key conditions; InputError naming the key. Reads nothing outside [cfd].
 SimulationConfig read_simulation_config(io::Config& cfg);
 
 struct RunOptions {

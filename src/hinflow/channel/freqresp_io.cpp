@@ -3,24 +3,19 @@
 #include <stdexcept>
 
 #include "hinflow/channel/freqresp.hpp"
+#include "hinflow/channel/schema.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/h5.hpp"
 
 namespace hinflow::channel {
 
 FreqRespJob read_freqresp_job(io::Config& cfg) {
+  io::SectionReader r(cfg, freqresp_section());  // defaults and ranges: schema.cpp
   FreqRespJob job;
-  if (cfg.has("freqresp.omega")) {
-    job.omega = cfg.get("freqresp.omega", std::vector<double>{});
-    if (job.omega.empty()) io::Config::invalid("freqresp.omega", "the frequency list is empty");
-  } else {
-    job.omega = paper_frequencies();
-  }
-  for (double w : job.omega)
-    if (!std::isfinite(w)) io::Config::invalid("freqresp.omega", "frequencies must be finite numbers");
-  job.options.method = parse_method(cfg.get("freqresp.method", std::string("fast")));
-  job.options.threads = cfg.get("freqresp.threads", 0);
-  if (job.options.threads < 0) io::Config::invalid("freqresp.threads", "must be >= 0 (0: all cores)");
+  // absent: the paper's frequencies (not recorded, as the list is implied by the version)
+  job.omega = r.has("omega") ? r.numbers("omega", {}) : paper_frequencies();
+  job.options.method = parse_method(r.string("method"));
+  job.options.threads = r.integer("threads");
   return job;
 }
 

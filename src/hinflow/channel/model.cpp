@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "hinflow/channel/schema.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/numerics/chebyshev.hpp"
 
@@ -56,24 +57,25 @@ void ModelParameters::validate() const {
 }
 
 ModelParameters read_model_parameters(io::Config& cfg) {
+  io::SectionReader r(cfg, model_section());  // defaults and ranges: schema.cpp
   ModelParameters p;
-  p.re = cfg.get("channel.re", p.re);
-  p.chebyshev_order = cfg.get("channel.chebyshev_order", p.chebyshev_order);
-  p.delta = cfg.get_pi("channel.delta", p.delta);
-  p.x0 = cfg.get_pi("channel.x0", p.x0);
-  p.data_begin = cfg.get_pi("channel.data_begin", p.data_begin);
-  p.data_end = cfg.get_pi("channel.data_end", p.data_end);
-  p.sample_every = cfg.get("channel.sample_every", p.sample_every);
-  p.padding = cfg.get_pi("channel.padding", p.padding);
-  p.actuator = cfg.get("channel.actuator", p.actuator);
-  p.panel_length = cfg.get_pi("channel.panel_length", p.panel_length);
-  p.panel_gap = cfg.get_pi("channel.panel_gap", p.panel_gap);
-  p.lifting = cfg.get("channel.lifting", p.lifting);
-  p.pump.Ap = cfg.get("channel.pump.Ap", p.pump.Ap);
-  p.pump.Bp = cfg.get("channel.pump.Bp", p.pump.Bp);
-  p.pump.Cp = cfg.get("channel.pump.Cp", p.pump.Cp);
-  p.quadrature_points = cfg.get("channel.quadrature_points", p.quadrature_points);
-  p.validate();
+  p.re = r.number("re");
+  p.chebyshev_order = r.integer("chebyshev_order");
+  p.delta = r.number("delta");
+  p.x0 = r.number("x0");
+  p.data_begin = r.number("data_begin");
+  p.data_end = r.number("data_end");
+  p.sample_every = r.integer("sample_every");
+  p.padding = r.number("padding");
+  p.actuator = r.string("actuator");
+  p.panel_length = r.number("panel_length");
+  p.panel_gap = r.number("panel_gap");
+  p.lifting = r.string("lifting");
+  p.pump.Ap = r.number("pump.Ap");
+  p.pump.Bp = r.number("pump.Bp");
+  p.pump.Cp = r.number("pump.Cp");
+  p.quadrature_points = r.integer("quadrature_points");
+  p.validate();  // cross-key checks (panels inside the channel, data_end > data_begin, ...)
   return p;
 }
 

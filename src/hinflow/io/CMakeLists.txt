@@ -1,5 +1,5 @@
 add_library(hinflow_io
-  config.cpp h5.cpp matfile.cpp json.cpp atomic.cpp progress.cpp version.cpp interrupt.cpp
+  config.cpp schema.cpp h5.cpp matfile.cpp json.cpp atomic.cpp progress.cpp version.cpp interrupt.cpp
   ${HINFLOW_GEN_DIR}/version_info.cpp)
 add_library(hinflow::io ALIAS hinflow_io)
 add_dependencies(hinflow_io hinflow_version_info)

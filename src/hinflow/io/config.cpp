@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace hinflow::io {
@@ -15,6 +16,7 @@ struct Segment {
 };
 
 std::vector<Segment> split_path(std::string_view key) {
+  auto malformed = [&]() { return InputError("malformed key '" + std::string(key) + "'"); };
   std::vector<Segment> out;
   std::size_t start = 0;
   while (start <= key.size()) {
@@ -22,13 +24,17 @@ std::vector<Segment> split_path(std::string_view key) {
     std::string_view part = key.substr(start, dot == std::string_view::npos ? key.size() - start : dot - start);
     Segment s;
     auto br = part.find('[');
-    if (br != std::string_view::npos && part.back() == ']') {
+    if (br != std::string_view::npos) {
+      if (part.back() != ']' || br + 2 >= part.size()) throw malformed();
       s.name = std::string(part.substr(0, br));
-      s.index = std::stoi(std::string(part.substr(br + 1, part.size() - br - 2)));
+      const std::string_view digits = part.substr(br + 1, part.size() - br - 2);
+      if (digits.size() > 4 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+        throw malformed();
+      s.index = std::stoi(std::string(digits));
     } else {
       s.name = std::string(part);
     }
-    if (s.name.empty()) throw InputError("malformed key '" + std::string(key) + "'");
+    if (s.name.empty() || s.name.find(']') != std::string::npos) throw malformed();
     out.push_back(std::move(s));
     if (dot == std::string_view::npos) break;
     start = dot + 1;
@@ -58,6 +64,7 @@ void insert_at(toml::table& root, std::string_view key, toml::node&& value) {
       auto* arr = child->as_array();
       while (static_cast<int>(arr->size()) <= s.index) arr->push_back(toml::table{});
       t = (*arr)[static_cast<std::size_t>(s.index)].as_table();
+      if (!t) throw InputError("'" + std::string(key) + "': " + s.name + "[" + std::to_string(s.index) + "] is not a table");
     }
   }
   const auto& last = segs.back();
@@ -65,20 +72,8 @@ void insert_at(toml::table& root, std::string_view key, toml::node&& value) {
   t->insert_or_assign(last.name, std::move(value));
 }
 
-std::string type_name(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::table: return "a table";
-    default: return "a date/time";
-  }
-}
-
 [[noreturn]] void wrong_type(std::string_view key, const std::string& expected, const toml::node& got) {
-  throw InputError(std::string(key) + ": expected " + expected + ", got " + type_name(got));
+  throw InputError(std::string(key) + ": expected " + expected + ", got " + toml_type_name(got));
 }
 
 void collect_leaf_keys(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
@@ -95,7 +90,21 @@ void collect_leaf_keys(const toml::table& t, const std::string& prefix, std::vec
   }
 }
 
-std::string strip_indices(const std::string& key) {
+}  // namespace
+
+std::string toml_type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date/time";
+  }
+}
+
+std::string strip_indices(std::string_view key) {
   std::string out;
   bool skip = false;
   for (char c : key) {
@@ -105,8 +114,6 @@ std::string strip_indices(const std::string& key) {
   }
   return out;
 }
-
-}  // namespace
 
 int edit_distance(std::string_view a, std::string_view b) {
   std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
@@ -183,13 +190,38 @@ double Config::get(std::string_view key, double def) {
 }
 
 int Config::get(std::string_view key, int def) {
-  int64_t v = def;
+  const std::int64_t v = get_integer(key, def);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    invalid(key, "the integer " + std::to_string(v) + " is too large");
+  return static_cast<int>(v);
+}
+
+std::int64_t Config::get_integer(std::string_view key, std::int64_t def) {
+  std::int64_t v = def;
   if (auto* n = find(key)) {
     if (auto i = n->value_exact<int64_t>()) v = *i;
     else wrong_type(key, "an integer", *n);
   }
   record(key, toml::value<int64_t>(v));
-  return static_cast<int>(v);
+  return v;
+}
+
+std::vector<std::int64_t> Config::get_integers(std::string_view key, const std::vector<std::int64_t>& def) {
+  std::vector<std::int64_t> v = def;
+  if (auto* n = find(key)) {
+    auto* arr = n->as_array();
+    if (!arr) wrong_type(key, "an array of integers", *n);
+    v.clear();
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const auto& e = (*arr)[i];
+      if (auto iv = e.value_exact<int64_t>()) v.push_back(*iv);
+      else wrong_type(std::string(key) + "[" + std::to_string(i) + "]", "an integer", e);
+    }
+  }
+  toml::array out;
+  for (auto i : v) out.push_back(i);
+  record(key, std::move(out));
+  return v;
 }
 
 bool Config::get(std::string_view key, bool def) {
@@ -250,48 +282,64 @@ std::vector<std::string> Config::get(std::string_view key, const std::vector<std
 }
 
 namespace {
-// Parses "[a][*]pi[/b]" or a plain number; returns false if malformed.
-bool parse_pi_expression(std::string s, double& out) {
-  s.erase(std::remove_if(s.begin(), s.end(), [](unsigned char ch) { return std::isspace(ch); }), s.end());
-  auto pos = s.find("pi");
+// A whole string as a finite decimal number (std::stod alone would also take "inf", "nan",
+// hexadecimal and leading spaces).
+bool parse_double(const std::string& s, double& out) {
+  if (s.empty() || s.find_first_not_of("0123456789+-.eE") != std::string::npos) return false;
   try {
     std::size_t used = 0;
-    if (pos == std::string::npos) {
-      out = std::stod(s, &used);
-      return used == s.size();
-    }
-    double a = 1.0, b = 1.0;
-    std::string pre = s.substr(0, pos), post = s.substr(pos + 2);
-    if (!pre.empty() && pre.back() == '*') pre.pop_back();
-    if (!pre.empty()) {
-      if (pre == "-") a = -1.0;
-      else {
-        a = std::stod(pre, &used);
-        if (used != pre.size()) return false;
-      }
-    }
-    if (!post.empty()) {
-      if (post[0] != '/') return false;
-      post.erase(0, 1);
-      b = std::stod(post, &used);
-      if (used != post.size() || b == 0.0) return false;
-    }
-    out = a * M_PI / b;
-    return true;
+    out = std::stod(s, &used);
+    return used == s.size() && std::isfinite(out);
   } catch (const std::exception&) {
     return false;
   }
 }
+
+std::string trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string_view::npos) return "";
+  const auto e = s.find_last_not_of(" \t");
+  return std::string(s.substr(b, e - b + 1));
+}
 }  // namespace
+
+// "[a][*]pi[/b]" or a plain number, spaces allowed around "*", "pi" and "/".
+std::optional<double> parse_pi_expression(std::string_view text) {
+  const std::string s = trim(text);
+  const auto pos = s.find("pi");
+  double v = 0;
+  if (pos == std::string::npos) return parse_double(s, v) ? std::optional<double>(v) : std::nullopt;
+  double a = 1.0, b = 1.0;
+  std::string pre = trim(s.substr(0, pos)), post = trim(s.substr(pos + 2));
+  if (!pre.empty() && pre.back() == '*') {
+    pre = trim(pre.substr(0, pre.size() - 1));
+    if (pre.empty()) return std::nullopt;  // "*pi"
+  }
+  if (!pre.empty()) {
+    if (pre == "-") a = -1.0;
+    else if (pre == "+") a = 1.0;
+    else if (!parse_double(pre, a)) return std::nullopt;
+  }
+  if (!post.empty()) {
+    if (post[0] != '/') return std::nullopt;
+    if (!parse_double(trim(post.substr(1)), b) || b == 0.0) return std::nullopt;
+  }
+  v = a * M_PI / b;
+  if (!std::isfinite(v)) return std::nullopt;
+  return v;
+}
 
 std::vector<int> Config::get_ints(std::string_view key, const std::vector<int>& def, int min_value) {
   const std::vector<double> v = get(key, std::vector<double>(def.begin(), def.end()));
   std::vector<int> r;
+  toml::array recorded;
   for (double d : v) {
-    if (d != std::floor(d) || d < min_value)
+    if (d != std::floor(d) || d < min_value || d > std::numeric_limits<int>::max())
       invalid(key, "entries must be integers >= " + std::to_string(min_value));
     r.push_back(static_cast<int>(d));
+    recorded.push_back(static_cast<int64_t>(r.back()));
   }
+  record(key, std::move(recorded));
   return r;
 }
 
@@ -305,8 +353,10 @@ double Config::get_pi(std::string_view key, double def) {
   if (auto i = n->value_exact<int64_t>()) v = static_cast<double>(*i);
   else if (auto d = n->value_exact<double>()) v = *d;
   else if (auto s = n->value_exact<std::string>()) {
-    if (!parse_pi_expression(*s, v))
+    const auto parsed = parse_pi_expression(*s);
+    if (!parsed)
       throw InputError(std::string(key) + ": cannot read '" + *s + "' as a number (forms: 0.5, \"pi/50\", \"2.3pi\")");
+    v = *parsed;
     record(key, toml::value<std::string>(*s));
     return v;
   } else wrong_type(key, "a number or a string such as \"pi/50\"", *n);

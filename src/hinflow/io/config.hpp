@@ -2,17 +2,20 @@
 // hinflow::io::Config — TOML configuration with strict checking.
 //
 // Purpose
-//   Every stage reads its parameters through Config::get(key, default). Each read
-//   records the value actually used, so that resolved_toml() gives the complete
-//   resolved configuration (defaults included) that every output file stores.
-//   After a subcommand has read its sections, check_unknown(sections) rejects any
-//   key in those sections that nobody read, with a "did you mean" suggestion.
+//   The parsed file plus --set overrides. Stages read their keys through the schema
+//   (schema.hpp: io::SectionReader, declared defaults and ranges), which uses the typed
+//   getters below; each read records the value actually used, so that resolved_toml() gives
+//   the complete resolved configuration (defaults included) that every output file stores.
+//   Schema::validate checks a whole file. The older path — get(key, default) with the
+//   default at the call site, then check_unknown(sections) rejecting keys nobody read — is
+//   kept for the stages that have not declared their keys yet.
 //
 // Errors (all InputError, message names the key or the file)
 //   - file missing/unreadable, TOML syntax error (with line and column);
 //   - a value of the wrong type ("channel.re: expected a number, got string");
 //   - an unknown key or section;
 //   - a malformed --set assignment.
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <string>
@@ -42,7 +45,10 @@ class Config {
 
   /// Reads a value, or the default when absent; records the resolved value.
   double get(std::string_view key, double def);
-  int get(std::string_view key, int def);
+  int get(std::string_view key, int def);  ///< InputError if the value does not fit an int
+  std::int64_t get_integer(std::string_view key, std::int64_t def);
+  /// A list of TOML integers (1.0 is not an integer).
+  std::vector<std::int64_t> get_integers(std::string_view key, const std::vector<std::int64_t>& def);
   bool get(std::string_view key, bool def);
   std::string get(std::string_view key, const std::string& def);
   std::string get(std::string_view key, const char* def) { return get(key, std::string(def)); }
@@ -66,7 +72,12 @@ class Config {
 
   /// The resolved configuration (every key read, with the value used) as TOML text.
   std::string resolved_toml() const;
+  const toml::table& resolved() const { return resolved_; }
   const std::string& source() const { return source_; }
+  /// The parsed file with the overrides applied.
+  const toml::table& table() const { return table_; }
+  /// Every key read so far (full names, with indices into arrays of tables).
+  const std::set<std::string, std::less<>>& used() const { return used_; }
 
  private:
   const toml::node* find(std::string_view key) const;
@@ -79,5 +90,15 @@ class Config {
 
 /// Levenshtein distance, used for "did you mean" suggestions.
 int edit_distance(std::string_view a, std::string_view b);
+
+/// A length written with pi ("pi/50", "100pi", "2.3*pi", "9 * pi", "-80pi") or a plain
+/// number ("0.5"); nullopt when malformed or not finite.
+std::optional<double> parse_pi_expression(std::string_view text);
+
+/// "channel.panel[2].x0" -> "channel.panel.x0".
+std::string strip_indices(std::string_view key);
+
+/// "a string", "an integer", ... (the TOML type of a node, for messages).
+std::string toml_type_name(const toml::node& n);
 
 }  // namespace hinflow::io

@@ -1,0 +1,95 @@
+#include "hinflow/cfd/schema.hpp"
+
+#include "hinflow/cfd/simulate.hpp"
+
+namespace hinflow::cfd {
+
+const io::Section& config_section() {
+  static const io::Section section = [] {
+    using io::KeyType;
+    io::Section s("cfd", "nonlinear Navier-Stokes simulation with controllers in the loop (hinflow simulate, Sec. III-C)");
+    s.number("re", 1e4, "Reynolds number (centre-line velocity, half height)").above(0);
+    s.number("dt", 0.025, "time step (paper: 0.025); SBDF2, 2nd order").above(0);
+    s.number("t_end", 100.0, "final time").above(0);
+    s.length("length", "60pi", "physical channel length L (inlet x = 0, outflow x = L)").above(0);
+    s.integer("threads", 0, "OpenMP threads (0: OMP_NUM_THREADS / all cores)").at_least(0);
+    s.string("implicit_solve", "precomputed", {"precomputed", "sparse_lu"},
+             "per-mode inverses (fast) or one sparse LU of the same systems (the baseline)");
+
+    s.table("grid", "collocation grid");
+    s.integer("grid.nx", 1536, "Fourier points over L + fringe length (even; 2/3 de-aliasing)").at_least(8);
+    s.integer("grid.ny", 65, "Chebyshev-Lobatto points across the channel").at_least(9).at_most(513);
+
+    s.table("fringe", "buffer zone after x = L: outflow damping + inflow state at x = 0");
+    s.boolean("fringe.enabled", true, "false: periodic channel (verification mode; no inlet modes then)");
+    s.length("fringe.length", "8pi", "fringe length").above(0);
+    s.number("fringe.rise", 0.6, "fraction of the fringe over which its strength rises (rise + fall <= 1)").above(0).at_most(1);
+    s.number("fringe.fall", 0.2, "fraction over which it falls back to zero before the inlet").above(0).at_most(1);
+    s.number("fringe.strength", 1.0, "maximum damping rate lambda (1/time); strength * dt < 1").above(0);
+
+    s.table("inflow", "inlet Orr-Sommerfeld modes, eq. (31); omega chosen so that Re alpha = alpha_r");
+    s.numbers("inflow.alpha_r", {}, "real wavenumbers of the modes (none: no inlet modes)").above(0);
+    s.numbers("inflow.amplitude", {}, "max |u'| of each mode at the inlet (one value: the same for all)").at_least(0);
+    s.computed("inflow.phase", KeyType::NumberList, "all 0", "phases (radians), one per mode");
+    s.integer("inflow.os_n", 120, "Chebyshev order of the Orr-Sommerfeld solver").at_least(20).at_most(1000);
+    s.boolean("inflow.initialise", true, "start from the modes continued downstream (shorter transient)");
+
+    s.table("disturbance_pair", "upstream zero-mass-flux panel pair driven with q_d = amplitude sin(omega t)");
+    s.boolean("disturbance_pair.enabled", false, "drive the pair");
+    s.length("disturbance_pair.x0", "21.570796326794897", "end of its first panel, eq. (20) (20 + pi/2: the pair starts at x = 20)");
+    s.number("disturbance_pair.omega", 0.22, "frequency of q_d");
+    s.number("disturbance_pair.amplitude", 1e-4, "amplitude of q_d");
+    s.length("disturbance_pair.panel_length", "pi/2", "panel length, eq. (20)").above(0);
+    s.length("disturbance_pair.spacing", "pi", "start-to-start distance of the two panels (>= panel_length)");
+    s.boolean("disturbance_pair.single", false, "true: one panel, nonzero mass flux (returned inside the fringe)");
+
+    s.table("actuators", "actuator panel pairs (eq. (20)), each driven through a pump (18)-(19)");
+    s.numbers("actuators.x0", {}, "x0 of each pair (end of its first panel)");
+    s.length("actuators.panel_length", "pi/2", "panel length").above(0);
+    s.length("actuators.spacing", "pi", "start-to-start distance of the two panels (>= panel_length)");
+    s.boolean("actuators.single", false, "true: single panels (nonzero mass flux)");
+
+    s.table("pump", "eqs. (18)-(19): x_p' = a x_p + b u, q = c x_p (paper: -1, 100, 1)");
+    s.number("pump.a", -1.0, "pole of the pump (a stable pump)").below(0);
+    s.number("pump.b", 100.0, "input gain");
+    s.number("pump.c", 1.0, "output gain");
+
+    s.table("sensors", "lower-wall shear sensors");
+    s.numbers("sensors.x", {}, "positions, each in [0, cfd.length)").at_least(0);
+
+    s.table("control", "the controller in the loop");
+    s.string("control.type", "none", {"none", "statespace", "gain", "proportional"},
+             "statespace: x' = A x + B y, u = C x + D y from a .mat file; gain: static panel gains; proportional: eq. (33)");
+    s.number("control.start_time", 0.0, "the controller is switched on at this time");
+    s.string("control.file", "", {}, "type statespace: the controller .mat file (A, B, C, D), as hinflow design writes it");
+    s.computed("control.sensor_order", KeyType::IntegerList, "every sensor in order",
+               "types statespace/gain: controller input i <- cfd.sensors.x[sensor_order[i]]")
+        .at_least(0);
+    s.computed("control.actuator_order", KeyType::IntegerList, "every actuator in order",
+               "types statespace/gain: controller output o -> pump of cfd.actuators.x0[actuator_order[o]]")
+        .at_least(0);
+    s.number("control.gain", -0.005, "type gain: u_i = gain y_i");
+    s.number("control.k", 0.005, "type proportional: v_w = -k du/dy, eq. (33) (k = -0.005 is the stabilising sign)");
+    s.length("control.x_start", "9pi", "type proportional: start of the controlled range");
+    s.length("control.x_end", "17pi", "type proportional: end of the controlled range");
+    s.length("control.taper", "pi/2", "type proportional: smooth gain taper at both ends (0: the sharp window)").at_least(0);
+    s.boolean("control.zero_mass_flux", false, "type proportional: remove the net flux (false: eq. (33) as printed)");
+
+    s.table("output", "what is written");
+    s.integer("output.series_every", 10, "time-series sample every this many steps").at_least(1);
+    s.computed("output.wall_times", KeyType::NumberList, "[cfd.t_end]",
+               "wall shear and transpiration along x at these times");
+    s.computed("output.field_times", KeyType::NumberList, "[cfd.t_end]",
+               "field snapshots (fields.h5 + fields.xmf for ParaView)");
+    s.number("output.checkpoint_every", 0.0, "checkpoint interval (time); 0: only the final state").at_least(0);
+
+    s.table("divergence", "when a run counts as diverged (exit status 4, last checkpoint kept)");
+    s.number("divergence.max_shear", 2.0, "|wall shear perturbation| above this (the mean shear is 2) counts as divergence")
+        .above(0);
+    s.check([](io::Config& c) { read_simulation_config(c); });
+    return s;
+  }();
+  return section;
+}
+
+}  // namespace hinflow::cfd
