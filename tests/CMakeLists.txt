@@ -15,6 +15,9 @@ foreach(stage IN LISTS HINFLOW_TEST_STAGES)
     target_link_libraries(${target} PRIVATE ${lib} GTest::gtest_main)
     target_compile_definitions(${target} PRIVATE HINFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                HINFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    if(target STREQUAL "control_test_hinf_cli")
+      add_dependencies(${target} hinflow)  # runs the CLI: a missing executable is a failure, not a skip
+    endif()
     gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS ${stage} TIMEOUT 1800 ENVIRONMENT "HINFLOW_QUIET=1")
   endforeach()
@@ -26,3 +29,7 @@ foreach(t IN LISTS cli_tests)
   add_test(NAME cli.${name} COMMAND bash ${t} $<TARGET_FILE:hinflow> ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli.${name} PROPERTIES LABELS cli TIMEOUT 1200 ENVIRONMENT "HINFLOW_QUIET=1")
 endforeach()
+# libFuzzer targets (clang, with the sanitizers): each runs for a bounded time as a test.
+if(HINFLOW_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

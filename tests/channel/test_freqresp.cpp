@@ -59,7 +59,7 @@ TEST(ChannelSolvers, StarMatchesDirect) {
     auto S = run(m, w, FreqRespMethod::Star), D = run(m, w, FreqRespMethod::Direct);
     double e = rel_error(S.G, D.G);
     std::printf("[%s] star vs direct: max relative difference %.3e\n", act, e);
-    EXPECT_LT(e, 1e-9);
+    EXPECT_LT(e, 1e-9);  // measured 3.6e-10 (pair), 2.6e-10 (single)
   }
 }
 
@@ -76,9 +76,8 @@ TEST(ChannelSolvers, FastMatchesDirectAndDifferenceShrinksWithPadding) {
       // reflections from its far ends, which decay with the padding.
       EXPECT_LT(e, prev);
       prev = e;
-      if (pad >= 40) {
-        EXPECT_LT(e, 1e-6);
-      }
+      // measured (pair, single): 5.3e-5, 4.2e-5 at 20 pi; 1.5e-7, 1.3e-7 at 40 pi; 4.2e-10, 3.6e-10 at 60 pi
+      EXPECT_LT(e, pad < 30 ? 5e-4 : pad < 50 ? 1e-6 : 3e-9);
     }
   }
 }
@@ -94,21 +93,31 @@ TEST(ChannelSolvers, FastMatchesDirectAtPaperResolutionPointwise) {
   double worst = 0, scale = D.G.cwiseAbs().maxCoeff();
   for (Eigen::Index i = 0; i < D.G.cols(); ++i) worst = std::max(worst, std::abs(F.G(0, i) - D.G(0, i)) / scale);
   std::printf("M=40, delta=pi/50, padding 40 pi: fast vs direct %.3e (relative to max |G|)\n", worst);
-  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst, 5e-9);  // measured 8.1e-10
 }
 
 TEST(ChannelPhysics, DownstreamGrowthAndWavenumberAtOmega022) {
+  // The fast method builds G from the discrete spatial modes, so it is checked here against
+  // methods that do not use them: the paper's star products of the same finite channel, and
+  // the Orr–Sommerfeld TS mode of the stability stage (Chebyshev collocation, no x-grid; the
+  // model's central differences (10) differ from it by O(delta^2)).
   ModelParameters p;  // the paper's configuration
   ChannelModel m(p);
   auto d = run(m, {0.22}, FreqRespMethod::Fast);
+  auto s = run(m, {0.22}, FreqRespMethod::Star);
   auto fit = downstream_fit(d, 0, 40 * M_PI, 90 * M_PI);
-  SpatialModes modes(m, 0, {0.0, 0.22});
-  const auto ts = modes.alpha(modes.least_stable_downstream());
-  std::printf("omega = 0.22: growth %.5f per 2 pi, alpha_r from phase %.6f, discrete TS alpha %.6f%+.6fi\n",
-              fit.growth_per_2pi, fit.alpha_r, ts.real(), ts.imag());
-  EXPECT_NEAR(fit.growth_per_2pi, 1.080, 0.002);                   // the paper: about 1.08 per 2 pi
-  EXPECT_NEAR(fit.alpha_r / ts.real(), 1.0, 1e-3);                  // phase slope = discrete TS wavenumber
-  EXPECT_NEAR(std::exp(-ts.imag() * 2 * M_PI), fit.growth_per_2pi, 2e-3);
+  auto fit_star = downstream_fit(s, 0, 40 * M_PI, 90 * M_PI);
+  const auto os = hinflow::stability::OrrSommerfeld(1e4).spatial_mode({0.22, 0.0});
+  std::printf("omega = 0.22: fast: growth %.7f per 2 pi, alpha_r %.8f; star: %.7f, %.8f; Orr-Sommerfeld: %.7f, %.8f\n",
+              fit.growth_per_2pi, fit.alpha_r, fit_star.growth_per_2pi, fit_star.alpha_r, os.growth_per_2pi(),
+              os.alpha.real());
+  std::printf("  fast - star: %.2e, %.2e; fast - Orr-Sommerfeld: %.2e, %.2e\n", fit.growth_per_2pi - fit_star.growth_per_2pi,
+              fit.alpha_r - fit_star.alpha_r, fit.growth_per_2pi - os.growth_per_2pi(), fit.alpha_r - os.alpha.real());
+  EXPECT_NEAR(fit.growth_per_2pi, 1.08, 0.005);  // the paper: "about 1.08 per 2 pi" (two decimals); measured 1.08018
+  EXPECT_NEAR(fit.growth_per_2pi, fit_star.growth_per_2pi, 5e-10);  // measured 5.1e-11
+  EXPECT_NEAR(fit.alpha_r, fit_star.alpha_r, 5e-11);                 // measured 7.8e-12
+  EXPECT_NEAR(fit.growth_per_2pi, os.growth_per_2pi(), 2e-4);        // measured 2.5e-5 (O(delta^2))
+  EXPECT_NEAR(fit.alpha_r, os.alpha.real(), 2e-3);                   // measured 3.8e-4 (O(delta^2))
   // Phase change over x = 170 (the paper quotes about 9240 degrees from Orr–Sommerfeld).
   std::printf("phase change over x = 170: %.0f degrees\n", fit.alpha_r * 170 * 180 / M_PI);
 }
@@ -134,6 +143,7 @@ TEST(ChannelPhysics, BandOfDownstreamGrowth) {
   ASSERT_LT(growth(0.35), 1.0);
   double a = edge(0.12, 0.22), b = edge(0.22, 0.35);
   std::printf("band of downstream growth: [%.4f, %.4f]\n", a, b);
+  // the paper gives two digits (rounding 0.005); measured 0.1696, 0.2698
   EXPECT_NEAR(a, 0.170, 0.005);
   EXPECT_NEAR(b, 0.270, 0.005);
 }
@@ -231,5 +241,5 @@ TEST(ChannelModelTest, ResponseDoesNotDependOnTheLifting) {
     if (A.x[i] > 5 * M_PI)
       for (int k = 0; k < 2; ++k) worst = std::max(worst, std::abs(A.G(k, static_cast<Eigen::Index>(i)) - B.G(k, static_cast<Eigen::Index>(i))) / scale);
   std::printf("cubic vs quartic lifting downstream: %.3e\n", worst);
-  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst, 2e-12);  // measured 1.9e-13
 }

@@ -60,9 +60,9 @@ void check_factors(const StateSpace& G) {
   }
   std::printf("states %d: max ||M M* + N N* - I|| = %.3e, max ||M^-1 N - G||/||G|| = %.3e, Riccati residual %.3e\n",
               G.states(), e_norm, e_g, f.riccati_residual);
-  EXPECT_LT(e_norm, 1e-9);
-  EXPECT_LT(e_g, 1e-9);
-  EXPECT_LT(f.riccati_residual, 1e-12);
+  EXPECT_LT(e_norm, 3e-12);  // measured at most 4.3e-13
+  EXPECT_LT(e_g, 2e-13);  // measured at most 2.1e-14
+  EXPECT_LT(f.riccati_residual, 2e-13);  // measured at most 2.7e-14
 }
 
 }  // namespace
@@ -74,8 +74,8 @@ TEST(Riccati, ScalarAnalytic) {
   g << 1;
   q << 1;
   const CareResult r = solve_care(a, g, q);
-  EXPECT_NEAR(r.X(0, 0), 1 + std::sqrt(2.0), 1e-13);
-  EXPECT_NEAR(r.closed_loop(0).real(), -std::sqrt(2.0), 1e-13);
+  EXPECT_NEAR(r.X(0, 0), 1 + std::sqrt(2.0), 2e-15);  // measured 4.4e-16
+  EXPECT_NEAR(r.closed_loop(0).real(), -std::sqrt(2.0), 2e-15);  // measured 0 (exact)
 }
 
 TEST(Riccati, AgreesWithHamiltonianEigenvectors) {
@@ -104,8 +104,8 @@ TEST(Riccati, AgreesWithHamiltonianEigenvectors) {
   const Eigen::MatrixXcd X2 = U.bottomRows(n) * U.topRows(n).inverse();
   const double diff = (X2 - r.X.cast<cd>()).norm() / r.X.norm();
   std::printf("SB02MD vs eigenvector method: relative difference %.3e, residual %.3e\n", diff, r.residual);
-  EXPECT_LT(diff, 1e-10);
-  EXPECT_LT(r.residual, 1e-12);
+  EXPECT_LT(diff, 1e-13);  // measured 9.7e-15
+  EXPECT_LT(r.residual, 3e-14);  // measured 3.8e-15
 }
 
 TEST(Riccati, NoStabilisingSolutionIsReported) {
@@ -126,10 +126,10 @@ TEST(Coprime, FirstOrderAnalytic) {
   const CoprimeFactors f = normalized_lcf(StateSpace(A, B, C, D));
   for (double w : {0.0, 0.1, 1.0, 10.0}) {
     const cd s(0, w);
-    EXPECT_LT(std::abs(f.M.eval(s)(0, 0) - (s + a) / (s + b)), 1e-14);
-    EXPECT_LT(std::abs(f.N.eval(s)(0, 0) - 1.0 / (s + b)), 1e-14);
+    EXPECT_LT(std::abs(f.M.eval(s)(0, 0) - (s + a) / (s + b)), 1e-15);  // measured at most 1.1e-16
+    EXPECT_LT(std::abs(f.N.eval(s)(0, 0) - 1.0 / (s + b)), 1e-15);  // measured 0 (exact)
   }
-  EXPECT_NEAR(f.Y(0, 0), -a + b, 1e-14);
+  EXPECT_NEAR(f.Y(0, 0), -a + b, 1e-15);  // measured 0 (exact)
 }
 
 TEST(Coprime, StableMimoWithFeedthrough) { check_factors(random_model(8, 3, 2, true, 11u)); }

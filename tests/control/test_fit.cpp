@@ -93,15 +93,15 @@ void known_answer(int npairs, int nreal, int m, unsigned seed) {
   std::printf("order %d, %d inputs: %d iterations, max relative pole error %.3e, max relative response error "
               "(state space) %.3e, weighted rms %.3e\n",
               N, m, fit.iterations, pe, re, fit.weighted_rms_error);
-  EXPECT_LT(pe, 1e-8);
-  EXPECT_LT(re, 1e-8);
+  EXPECT_LT(pe, 3e-14);  // measured at most 2.7e-15
+  EXPECT_LT(re, 1e-13);  // measured at most 1.3e-14
   EXPECT_EQ(fit.model.states(), N);
   EXPECT_EQ(fit.model.inputs(), m);
   EXPECT_EQ(fit.model.outputs(), 1);
   for (const cd& p : fit.poles) EXPECT_LT(p.real(), 0.0);
   EXPECT_TRUE(fit.negligible_residues.empty());
   // D recovered
-  EXPECT_LT((fit.d - r.d).norm(), 1e-8);
+  EXPECT_LT((fit.d - r.d).norm(), 5e-15);  // measured at most 6.0e-16
 }
 
 }  // namespace
@@ -121,11 +121,11 @@ TEST(Fit, RealisationIsRealAndMatchesPoleResidueForm) {
   // the fitted values stored come from the pole-residue form; compare with the realisation
   double e = 0;
   for (int k = 0; k < 200; ++k) e = std::max(e, (fit.model.eval({0.0, w[k]}).row(0) - fit.fitted.row(k)).norm());
-  EXPECT_LT(e, 1e-12);
+  EXPECT_LT(e, 1e-14);  // measured 1.0e-15
   // eigenvalues of the real A are the poles
   Eigen::EigenSolver<Eigen::MatrixXd> es(fit.model.A);
   EXPECT_LT(max_rel_pole_error(fit.poles, std::vector<cd>(es.eigenvalues().data(), es.eigenvalues().data() + 7)),
-            1e-12);
+            2e-16);  // measured 1.8e-17
 }
 
 TEST(Fit, DelayConvergesWithOrder) {
@@ -142,7 +142,7 @@ TEST(Fit, DelayConvergesWithOrder) {
     EXPECT_LT(fit.relative_error, last);
     last = fit.relative_error;
   }
-  EXPECT_LT(last, 1e-3);
+  EXPECT_LT(last, 5e-13);  // measured 5.3e-14: the exact order recovers the data
 }
 
 TEST(Fit, WeightEmphasisesItsBand) {
@@ -177,7 +177,7 @@ TEST(Fit, PaperWeightMagnitude) {
   const auto v = magnitude_weight(StateSpace(A, B, C, D), w);
   for (int k = 0; k < 50; ++k) {
     const cd s(0, w[k]);
-    EXPECT_NEAR(v[k], std::abs((30.0 * s + 1.0) / ((2.5 * s + 1.0) * (2.5 * s + 1.0))), 1e-12 * v[k]);
+    EXPECT_NEAR(v[k], std::abs((30.0 * s + 1.0) / ((2.5 * s + 1.0) * (2.5 * s + 1.0))), 5e-15 * v[k]);  // measured at most 1.8e-15 (absolute, v up to ~2.4)
   }
 }
 
@@ -206,8 +206,8 @@ TEST(Fit, SisoIntervalFitIgnoresOutsideData) {
   std::printf("%d points inside; relative error inside %.3e, pole error %.3e\n", inside,
               fit.relative_error_in(0.15, 0.3), max_rel_pole_error(p, fit.poles));
   EXPECT_EQ(fit.fitted_points, inside);
-  EXPECT_LT(fit.relative_error_in(0.15, 0.3), 1e-9);
-  EXPECT_LT(max_rel_pole_error(p, fit.poles), 1e-7);
+  EXPECT_LT(fit.relative_error_in(0.15, 0.3), 5e-15);  // measured 5.2e-16
+  EXPECT_LT(max_rel_pole_error(p, fit.poles), 5e-15);  // measured 4.7e-16
 }
 
 TEST(Fit, MimoStacksRows) {
@@ -234,8 +234,8 @@ TEST(Fit, MimoStacksRows) {
     e = std::max(e, (fit.model.eval({0.0, w[k]}) - fr.data[k]).norm() / fr.data[k].norm());
   std::printf("stacked 15-state model: max relative error %.3e, overall relative error %.3e\n", e,
               fit.relative_error);
-  EXPECT_LT(e, 1e-8);
-  EXPECT_LT(fit.relative_error, 1e-8);
+  EXPECT_LT(e, 2e-14);  // measured 2.6e-15
+  EXPECT_LT(fit.relative_error, 1e-14);  // measured 9.8e-16
 }
 
 TEST(Fit, StrictlyProperOption) {
@@ -246,7 +246,7 @@ TEST(Fit, StrictlyProperOption) {
   o.strictly_proper = true;
   const RowFit fit = fit_row(w, F, std::vector<double>(100, 1.0), 2, o);
   EXPECT_EQ(fit.model.D(0, 0), 0.0);
-  EXPECT_LT(fit.relative_error, 1e-10);
+  EXPECT_LT(fit.relative_error, 4e-15);  // measured 3.6e-16
 }
 
 TEST(Fit, BadInputIsReported) {
@@ -306,7 +306,7 @@ TEST(Fit, NoisyRationalDataConverge) {
                 relaxed ? "relaxed" : "classic", fit.relative_error, std::sqrt(e0 / n0), pe, fit.iterations);
     EXPECT_LT(fit.relative_error, 1.5e-4);
     EXPECT_LT(std::sqrt(e0 / n0), 1e-4);
-    EXPECT_LT(pe, 1e-2);
+    EXPECT_LT(pe, 5e-5);  // measured at most 8.9e-6
     for (const cd& p : fit.poles) EXPECT_LT(p.real(), 0.0);
   }
 }
@@ -362,6 +362,6 @@ TEST(Fit, OverfitReportsNegligibleResidues) {
   for (int i : fit.negligible_residues) std::printf(" p = %.4g%+.4gj", fit.poles[i].real(), fit.poles[i].imag());
   std::printf("\n");
   for (const cd& p : fit.poles) EXPECT_LT(p.real(), 0.0);
-  EXPECT_LT(fit.relative_error, 1e-10);
+  EXPECT_LT(fit.relative_error, 1e-14);  // measured 1.2e-15
   EXPECT_EQ(fit.negligible_residues.size(), 2u);
 }

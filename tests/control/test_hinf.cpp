@@ -54,18 +54,20 @@ TEST(Hinf, MitMixedSensitivityKnownAnswer) {
   const HinfResult r = hinf_synthesis(p, 1, 1, o);
   std::printf("MIT example: gamma = %.6f (rejected %.6f), ||Tzw|| = %.6f, %d SB10FD calls\n", r.gamma, r.gamma_lower,
               r.closed_loop_norm, r.iterations);
-  EXPECT_NEAR(r.gamma, 0.923430, 1e-3);
+  // REFERENCES.md: 0.92342 (five decimals, rounding 5e-6); the bisection stops within 1e-5 (relative)
+  // above the optimum. Measured 0.923419 (1e-6 from the reference).
+  EXPECT_NEAR(r.gamma, 0.92342, 1.5e-5);
   EXPECT_TRUE(r.closed_loop_stable);
   EXPECT_LE(r.closed_loop_norm, r.gamma * (1 + 1e-6));
   // Independent closed loop: rebuild F_l(P, K) and evaluate with the Eigen
   // Hamiltonian iteration (attained gains). Near the optimum the central controller
-  // has a pole near -4e6 next to the weight pole at -1e-3; AB13DD's value is then
-  // accurate only to ~1e-5 (it over-estimates: its peak at w = 0 is not attained by
-  // sigma_max(G(0))), so the two are compared at 1e-4; the bound itself is exact.
+  // has a pole near -4e6 next to the weight pole at -1e-3, a stiff loop on which AB13DD
+  // over-estimates slightly (its peak at w = 0 is not attained by sigma_max(G(0))).
   const auto b = linf_norm_bisection(lft(p, r.controller, 1, 1), 1e-9);
-  std::printf("  independent closed-loop norm %.8f (AB13DD %.8f)\n", b.norm, r.closed_loop_norm);
+  std::printf("  independent closed-loop norm %.8f (AB13DD %.8f, relative difference %.1e)\n", b.norm,
+              r.closed_loop_norm, std::abs(b.norm - r.closed_loop_norm) / r.closed_loop_norm);
   EXPECT_LE(b.norm, r.gamma * (1 + 1e-6));
-  EXPECT_NEAR(b.norm, r.closed_loop_norm, 1e-4 * r.closed_loop_norm);
+  EXPECT_NEAR(b.norm, r.closed_loop_norm, 3e-7 * r.closed_loop_norm);  // measured 2.9e-8 (relative)
 }
 
 // SLICOT SB10FD example (SLICOT Library documentation of SB10FD, example program data;
@@ -103,7 +105,7 @@ TEST(Hinf, Sb10fdExampleAtGamma15) {
   const HinfAttempt a = hinf_controller(p, 2, 2, 15.0);
   ASSERT_TRUE(a.feasible) << a.reason;
   std::printf("SB10FD example at gamma 15: ||Tzw|| = %.6f\n", a.closed_loop_norm);
-  EXPECT_NEAR(a.closed_loop_norm, 13.3242, 5e-4);
+  EXPECT_NEAR(a.closed_loop_norm, 13.3242, 5e-5);  // the reference's rounding; measured 3.5e-6
   EXPECT_LT(a.closed_loop_abscissa, 0.0);
 }
 
@@ -114,7 +116,7 @@ TEST(Hinf, Sb10fdExampleOptimalGamma) {
   const HinfResult r = hinf_synthesis(p, 2, 2, o);
   std::printf("SB10FD example: gamma = %.7f (rejected %.7f), ||Tzw|| = %.7f, %d SB10FD calls\n", r.gamma,
               r.gamma_lower, r.closed_loop_norm, r.iterations);
-  EXPECT_NEAR(r.gamma, 10.18426, 2e-5 * 10.18426);
+  EXPECT_NEAR(r.gamma, 10.18426, 2e-5);  // reference rounding 5e-6 + bisection 1e-6 relative; measured 2.7e-6
   EXPECT_TRUE(r.closed_loop_stable);
   EXPECT_LE(r.closed_loop_norm, r.gamma * (1 + 1e-6));
 }

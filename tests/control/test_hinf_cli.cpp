@@ -89,7 +89,7 @@ StateSpace mit_plant() {
 }  // namespace
 
 TEST(Cli, SynthWritesVerifiedController) {
-  if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
+  ASSERT_TRUE(fs::exists(kExe)) << kExe << " not built: these tests run the CLI (the test target depends on it)";
   const fs::path d = workdir("synth");
   const StateSpace p = mit_plant();
   write_model(d / "P.mat", p, 1, 1);  // nmeas/ncon read from the file
@@ -115,7 +115,7 @@ TEST(Cli, SynthWritesVerifiedController) {
 }
 
 TEST(Cli, HinfnormAndReduce) {
-  if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
+  ASSERT_TRUE(fs::exists(kExe)) << kExe << " not built: these tests run the CLI (the test target depends on it)";
   const fs::path d = workdir("norm");
   std::mt19937_64 rng(99);
   std::printf("[seed] HinfnormAndReduce: 99\n");
@@ -155,7 +155,7 @@ TEST(Cli, HinfnormAndReduce) {
 }
 
 TEST(Cli, BadInputsExitTwoWithOneLine) {
-  if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
+  ASSERT_TRUE(fs::exists(kExe)) << kExe << " not built: these tests run the CLI (the test target depends on it)";
   const fs::path d = workdir("bad");
   write_model(d / "noC.mat", mit_plant(), 1, 1, /*omit_c=*/true);
   for (const std::string& args : {"synth --plant " + (d / "noC.mat").string() + " --out " + (d / "K.mat").string(),

@@ -50,12 +50,12 @@ TEST(Interconnect, SeriesParallelAppend) {
   EXPECT_EQ(a.inputs(), 5);
   EXPECT_EQ(a.outputs(), 5);
   for (cd z : test_points(rng)) {
-    EXPECT_LT(rel(s.eval(z), g2.eval(z) * g1.eval(z)), 1e-11);
-    EXPECT_LT(rel(p.eval(z), g1.eval(z) + g3.eval(z)), 1e-11);
+    EXPECT_LT(rel(s.eval(z), g2.eval(z) * g1.eval(z)), 5e-15);  // measured at most 5.1e-16
+    EXPECT_LT(rel(p.eval(z), g1.eval(z) + g3.eval(z)), 2e-15);  // measured at most 2.1e-16
     MatrixXcd blk = MatrixXcd::Zero(5, 5);
     blk.topLeftCorner(3, 2) = g1.eval(z);
     blk.bottomRightCorner(2, 3) = g2.eval(z);
-    EXPECT_LT(rel(a.eval(z), blk), 1e-11);
+    EXPECT_LT(rel(a.eval(z), blk), 1e-15);  // measured at most 6.7e-17
   }
   EXPECT_THROW(series(g1, g1), hinflow::InputError);
 }
@@ -69,7 +69,7 @@ TEST(Interconnect, FeedbackBothSigns) {
       const MatrixXcd G = g.eval(z), H = h.eval(z);
       // y = G (r + sign H y)  =>  y = (I - sign G H)^{-1} G r
       const MatrixXcd ref = (MatrixXcd::Identity(2, 2) - sign * G * H).lu().solve(G);
-      EXPECT_LT(rel(cl.eval(z), ref), 1e-10) << "sign " << sign;
+      EXPECT_LT(rel(cl.eval(z), ref), 5e-14) << "sign " << sign;  // measured at most 4.8e-15
     }
   }
 }
@@ -86,7 +86,7 @@ TEST(Interconnect, LowerLftWithFeedthrough) {
     const MatrixXcd P11 = P.topLeftCorner(nz, nw), P12 = P.topRightCorner(nz, nu), P21 = P.bottomLeftCorner(ny, nw),
                     P22 = P.bottomRightCorner(ny, nu);
     const MatrixXcd ref = P11 + P12 * K * (MatrixXcd::Identity(ny, ny) - P22 * K).lu().solve(P21);
-    EXPECT_LT(rel(cl.eval(z), ref), 1e-10);
+    EXPECT_LT(rel(cl.eval(z), ref), 5e-15);  // measured at most 6.5e-16
   }
   EXPECT_THROW(lft(p, rss(2, nu + 1, ny, rng), ny, nu), hinflow::InputError);
 }
@@ -103,7 +103,7 @@ TEST(Interconnect, MixedSensitivityPlantMatchesAugw) {
     const MatrixXcd I = MatrixXcd::Identity(2, 2);
     MatrixXcd ref(7, 4);
     ref << WS, -WS * G, MatrixXcd::Zero(2, 2), WU, MatrixXcd::Zero(1, 2), WT * G, I, -G;
-    EXPECT_LT(rel(p.eval(z), ref), 1e-11);
+    EXPECT_LT(rel(p.eval(z), ref), 3e-15);  // measured at most 3.7e-16
   }
   // Without WT: outputs [WS e; WU u; e].
   const StateSpace p2 = mixed_sensitivity_plant(g, ws, wu, StateSpace{});
@@ -122,7 +122,7 @@ TEST(Interconnect, MinrealRemovesHiddenStates) {
   const StateSpace big = parallel(parallel(g, hidden1), hidden2);
   const StateSpace m = minreal(big);
   EXPECT_EQ(m.states(), 4);
-  for (cd z : test_points(rng)) EXPECT_LT(rel(m.eval(z), g.eval(z)), 1e-9);
+  for (cd z : test_points(rng)) EXPECT_LT(rel(m.eval(z), g.eval(z)), 5e-15);  // measured at most 5.4e-16
 }
 
 TEST(Interconnect, PolesStabilityAndPbh) {
@@ -130,7 +130,7 @@ TEST(Interconnect, PolesStabilityAndPbh) {
   A << -1, 1, 0, 0, 2, 0, 0, 0, -3;
   const StateSpace g(A, MatrixXd::Identity(3, 1), MatrixXd::Identity(1, 3), MatrixXd::Zero(1, 1));
   EXPECT_FALSE(is_stable(g));
-  EXPECT_NEAR(spectral_abscissa(g), 2.0, 1e-12);
+  EXPECT_NEAR(spectral_abscissa(g), 2.0, 1e-15);  // measured 0 (exact)
   // B = e1 reaches the unstable mode 2 through A(0,1)? No: x2' = 2 x2 is driven only
   // by column 2 of B. So (A, e1) is not stabilisable; (A, e2) is.
   EXPECT_FALSE(is_stabilizable(A, MatrixXd::Identity(3, 1)));

@@ -114,8 +114,8 @@ TEST(Lmi, ScalarS1OptimumIsMaxRatio) {
   for (int i : r.binding_frequencies) std::printf(" %d", i);
   std::printf(" (analytic %d)\n", imax);
   EXPECT_TRUE(r.converged);
-  EXPECT_NEAR(r.S1(0), s1, 1e-6);
-  EXPECT_NEAR(r.cost, s1, 1e-6);
+  EXPECT_NEAR(r.S1(0), s1, 2e-11);  // DSDP to its stopping accuracy: measured 1.7e-12
+  EXPECT_NEAR(r.cost, s1, 2e-11);  // measured 1.7e-12
   ASSERT_EQ(r.binding_frequencies.size(), 1u);
   EXPECT_EQ(r.binding_frequencies[0], imax);
   EXPECT_GE(r.worst_min_eigenvalue, -1e-9);
@@ -137,7 +137,7 @@ TEST(Lmi, ScalarS3OptimumIsMaxResidual) {
   const ScalingResult r = minimize_scalings(d, {0.0, 0.0, 1.0});
   std::printf("%s\ns3 = %.12f (analytic %.12f)\n", r.solver_status.c_str(), r.S3(0), s3);
   EXPECT_TRUE(r.converged);
-  EXPECT_NEAR(r.S3(0), s3, 1e-6);
+  EXPECT_NEAR(r.S3(0), s3, 1e-10);  // measured 1.0e-11
 }
 
 TEST(Lmi, MimoSolutionFeasibleAndLocallyOptimal) {
@@ -225,7 +225,7 @@ TEST(Lmi, EndToEndFitFactorValidateScale) {
   std::printf("fit error %.3e; worst norm ratio at the primed weights %.3e; S1 = %.10f (analytic %.10f); %s\n",
               fit.relative_error, c.worst_norm_ratio, r.S1(0), std::max(s1, 1e-6), r.solver_status.c_str());
   EXPECT_TRUE(r.converged);
-  EXPECT_NEAR(r.S1(0), std::max(s1, 1e-6), 1e-6);
+  EXPECT_NEAR(r.S1(0), std::max(s1, 1e-6), 2e-11);  // measured 2.1e-12
   EXPECT_TRUE(validate_consistency(apply_scalings(d, r), ConsistencyOptions{1e-9}).all_consistent);
 }
 

@@ -31,9 +31,9 @@ TEST(Norms, FirstOrderLowPass) {
                      MatrixXd::Zero(1, 1));
   const auto r = hinf_norm(g);
   EXPECT_TRUE(r.stable);
-  EXPECT_NEAR(r.norm, 1.5, 1e-10);
-  EXPECT_NEAR(r.peak_frequency, 0.0, 1e-6);
-  EXPECT_NEAR(h2_norm(g), 3.0 / std::sqrt(4.0), 1e-12);  // ||c/(s+a)||_2 = c / sqrt(2a)
+  EXPECT_NEAR(r.norm, 1.5, 2e-15);  // measured 0 (exact)
+  EXPECT_NEAR(r.peak_frequency, 0.0, 1e-14);  // measured 0 (exact)
+  EXPECT_NEAR(h2_norm(g), 3.0 / std::sqrt(4.0), 2e-15);  // ||c/(s+a)||_2 = c / sqrt(2a); measured 0
 }
 
 TEST(Norms, ResonantSecondOrder) {
@@ -44,8 +44,8 @@ TEST(Norms, ResonantSecondOrder) {
   const StateSpace g(A, (MatrixXd(2, 1) << 0, 1).finished(), (MatrixXd(1, 2) << wn * wn, 0).finished(),
                      MatrixXd::Zero(1, 1));
   const auto r = hinf_norm(g);
-  EXPECT_NEAR(r.norm, 1.0 / (2 * zeta * std::sqrt(1 - zeta * zeta)), 1e-8);
-  EXPECT_NEAR(r.peak_frequency, wn * std::sqrt(1 - 2 * zeta * zeta), 1e-5);
+  EXPECT_NEAR(r.norm, 1.0 / (2 * zeta * std::sqrt(1 - zeta * zeta)), 1e-14);  // measured 0 (peak 10.01)
+  EXPECT_NEAR(r.peak_frequency, wn * std::sqrt(1 - 2 * zeta * zeta), 5e-15);  // measured 4.4e-16
 }
 
 TEST(Norms, RandomStableAgainstBisectionAndSweep) {
@@ -66,7 +66,7 @@ TEST(Norms, RandomStableAgainstBisectionAndSweep) {
     EXPECT_GE(sw, r.norm * 0.9) << "trial " << trial;  // a 4000-point sweep comes close
     // The reported peak frequency attains the norm.
     if (std::isfinite(r.peak_frequency)) {
-      EXPECT_NEAR(sigma_max(g, r.peak_frequency), r.norm, 1e-7 * r.norm);
+      EXPECT_NEAR(sigma_max(g, r.peak_frequency), r.norm, 5e-12 * r.norm);  // measured 7e-13 (relative)
     }
   }
 }
@@ -77,7 +77,7 @@ TEST(Norms, UnstableSystemReportsLinfAndNotStable) {
                      MatrixXd::Zero(1, 1));
   const auto r = hinf_norm(g);
   EXPECT_FALSE(r.stable);
-  EXPECT_NEAR(r.norm, 1.0, 1e-9);
+  EXPECT_NEAR(r.norm, 1.0, 1e-15);  // measured 0 (exact)
   EXPECT_THROW(h2_norm(g), hinflow::InputError);
 }
 
@@ -94,5 +94,5 @@ TEST(Norms, H2AgainstFrequencyIntegral) {
     acc += g.eval({0.0, w}).squaredNorm() * dw;
   }
   acc += 0.5 * g.eval({0.0, 0.0}).squaredNorm() * (M_PI / 2) / K;
-  EXPECT_NEAR(h2_norm(g), std::sqrt(acc / M_PI), 1e-5 * std::sqrt(acc / M_PI));
+  EXPECT_NEAR(h2_norm(g), std::sqrt(acc / M_PI), 3e-6 * std::sqrt(acc / M_PI));  // quadrature of the integral: measured 3.7e-7 (relative)
 }

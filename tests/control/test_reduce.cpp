@@ -56,9 +56,9 @@ TEST(Reduce, HankelSingularValuesMatchGramians) {
   const auto r = hankel_reduction(g, 5);
   const Eigen::VectorXd ref = hsv_reference(g);
   ASSERT_EQ(r.hankel_singular_values.size(), 12);
-  for (int i = 0; i < 12; ++i) EXPECT_NEAR(r.hankel_singular_values(i), ref(i), 1e-8 * ref(0)) << i;
+  for (int i = 0; i < 12; ++i) EXPECT_NEAR(r.hankel_singular_values(i), ref(i), 5e-14 * ref(0)) << i;  // measured at most 6.7e-15 ref(0)
   const auto b = balanced_truncation(g, 5);
-  for (int i = 0; i < 12; ++i) EXPECT_NEAR(b.hankel_singular_values(i), ref(i), 1e-8 * ref(0)) << i;
+  for (int i = 0; i < 12; ++i) EXPECT_NEAR(b.hankel_singular_values(i), ref(i), 5e-14 * ref(0)) << i;  // measured at most 6.7e-15 ref(0)
 }
 
 TEST(Reduce, ErrorWithinTheoreticalBounds) {
@@ -81,11 +81,11 @@ TEST(Reduce, ErrorWithinTheoreticalBounds) {
       const double e2 = linf_norm_bisection(parallel(g, neg), 1e-9).norm;
       std::printf("  %s trial %d n=%d r=%d: sigma_{r+1} = %.6g <= err = %.6g (bisection %.6g) <= %.6g\n",
                   method == 0 ? "hankel  " : "balanced", trial, n, r, lower, e, e2, upper);
-      EXPECT_NEAR(e, e2, 1e-6 * e);
+      EXPECT_NEAR(e, e2, 1e-7 * e);  // measured at most 5.0e-10 (absolute; e >= 0.043)
       EXPECT_GE(e, lower * (1 - 1e-7));
       EXPECT_LE(e, upper * (1 + 1e-7));
-      EXPECT_NEAR(red.error_bound, upper, 1e-12 * upper);
-      EXPECT_NEAR(red.error_lower_bound, lower, 1e-12 * lower);
+      EXPECT_NEAR(red.error_bound, upper, 1e-15 * upper);  // measured 0 (exact)
+      EXPECT_NEAR(red.error_lower_bound, lower, 1e-15 * lower);  // measured 0 (exact)
     }
   }
 }

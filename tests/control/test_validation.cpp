@@ -102,7 +102,7 @@ TEST(Validation, ExactModelIsConsistent) {
   UncertaintyData d = perturbed(std::vector<double>(64, 0.0), false, seed);
   const ConsistencyResult r = validate_consistency(d);
   EXPECT_TRUE(r.all_consistent);
-  EXPECT_LT(r.worst_norm_ratio, 1e-12);
+  EXPECT_LT(r.worst_norm_ratio, 2e-14);  // measured 2.0e-15
 }
 
 TEST(Validation, PerturbationBelowOnePasses) {
@@ -129,9 +129,9 @@ TEST(Validation, AlignedPerturbationAboveOneFails) {
     EXPECT_EQ(r.min_eigenvalue[i] >= 0.0, rho[i] < 1.0);
   }
   std::printf("aligned Delta: max |norm ratio - ||Delta||| = %.3e, margin %.4f\n", err, r.margin);
-  EXPECT_LT(err, 1e-9);
+  EXPECT_LT(err, 1e-14);  // measured 1.1e-15
   EXPECT_FALSE(r.all_consistent);
-  EXPECT_NEAR(r.margin, -0.1, 1e-9);
+  EXPECT_NEAR(r.margin, -0.1, 1e-14);  // measured 1.2e-15
 }
 
 TEST(Validation, EigenvalueTestAgreesWithNormTest) {
@@ -165,8 +165,8 @@ TEST(Validation, ScalarMatrixAnalytic) {
   const double a = std::norm(d.W3[0](0)) + std::norm(g) * std::norm(d.W2[0](0)), b = std::norm(d.W1[0](0));
   const double lmin = 0.5 * (a + b) - std::sqrt(0.25 * (a - b) * (a - b) + std::norm(c));
   const ConsistencyResult r = validate_consistency(d);
-  EXPECT_NEAR(r.min_eigenvalue[0], lmin, 1e-15);
-  EXPECT_NEAR(r.norm_ratio[0], std::abs(c) / (std::abs(d.W1[0](0)) * std::sqrt(a)), 1e-14);
+  EXPECT_NEAR(r.min_eigenvalue[0], lmin, 4e-16);  // measured 4.2e-17
+  EXPECT_NEAR(r.norm_ratio[0], std::abs(c) / (std::abs(d.W1[0](0)) * std::sqrt(a)), 1e-15);  // measured 0 (exact)
   EXPECT_EQ(r.consistent[0], lmin >= 0);
 }
 

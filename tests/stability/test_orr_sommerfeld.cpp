@@ -76,8 +76,9 @@ TEST(OrrSommerfeldTemporal, Nek5000Re7000) {
   OrrSommerfeld os(7000);
   const cdouble w = os.temporal_mode(1.0).omega;
   std::printf("Re=7000: omega = %.13f %+.13fi (ref 0.25292936546 + 0.00171539180i)\n", w.real(), w.imag());
-  EXPECT_NEAR(w.real(), 0.25292936546, 1e-10);
-  EXPECT_NEAR(w.imag(), 0.00171539180, 1e-10);
+  // the reference has 11 decimals (rounding 5e-12); measured 1.5e-12 and 2.9e-12
+  EXPECT_NEAR(w.real(), 0.25292936546, 1e-11);
+  EXPECT_NEAR(w.imag(), 0.00171539180, 1e-11);
 }
 
 // REFERENCES.md: spectralDNS demo, Re = 8000, alpha = 1, c = 0.2470750606 + 0.0026644127i.
@@ -97,8 +98,9 @@ TEST(OrrSommerfeldTemporal, NeutralPoint) {
   OrrSommerfeld os(5772.22);
   const cdouble c = os.temporal_mode(1.02056).omega / 1.02056;
   std::printf("Re=5772.22 alpha=1.02056: c = %.9f %+.3ei\n", c.real(), c.imag());
-  // Rounding of the published Re (0.005) moves Im c by ~2e-9; 1e-7 is a clear "neutral".
-  EXPECT_NEAR(c.imag(), 0.0, 1e-7);
+  // Rounding of the published Re (0.005) moves Im c by ~2e-9; measured Im c = -3.0e-9, and
+  // c_r 2.6e-7 from the published six decimals (rounding 5e-7).
+  EXPECT_NEAR(c.imag(), 0.0, 3e-8);
   EXPECT_NEAR(c.real(), 0.264002, 1e-6);
   // Slightly below/above the critical Re the mode is stable/unstable.
   EXPECT_LT(OrrSommerfeld(5700).temporal_mode(1.02056).omega.imag(), 0.0);
@@ -111,24 +113,29 @@ TEST(OrrSommerfeldTemporal, EigenfunctionSolvesOdeAndBcs) {
   const double re = 1e4;
   OrrSommerfeld os(re);
   const OsMode m = os.temporal_mode(1.0);
-  for (double y : {-1.0, 1.0}) {
-    EXPECT_LT(std::abs(m.phi(y, 0)), 1e-12) << "phi(" << y << ")";
-    EXPECT_LT(std::abs(m.phi(y, 1)), 1e-11) << "phi'(" << y << ")";
-  }
+  double bc0 = 0, bc1 = 0;
+  for (double y : {-1.0, 1.0}) bc0 = std::max(bc0, std::abs(m.phi(y, 0))), bc1 = std::max(bc1, std::abs(m.phi(y, 1)));
   // normalisation: max |phi'| = 1 and phase: phi''(-1) real positive
   double mx = 0.0;
   for (int k = 0; k <= 4000; ++k) mx = std::max(mx, std::abs(m.phi(-1.0 + k / 2000.0, 1)));
-  EXPECT_NEAR(mx, 1.0, 1e-6);
   const cdouble w = m.phi(-1.0, 2);
+  const double even = std::abs(m.phi(0.3) - m.phi(-0.3));
+  std::printf("temporal TS eigenfunction: |phi(+-1)| %.1e, |phi'(+-1)| %.1e, max|phi'| - 1 = %.1e (sampled), "
+              "Im phi''(-1)/|phi''| %.1e, |phi(0.3) - phi(-0.3)| %.1e\n",
+              bc0, bc1, mx - 1, std::abs(w.imag()) / std::abs(w), even);
+  EXPECT_LT(bc0, 3e-15);   // measured 3.1e-16
+  EXPECT_LT(bc1, 5e-13);   // measured 7.7e-14
+  EXPECT_NEAR(mx, 1.0, 1e-6);  // the maximum is sampled on a grid of 4001 points: measured -5.6e-7
   EXPECT_GT(w.real(), 0.0);
-  EXPECT_LT(std::abs(w.imag()), 1e-12 * std::abs(w));
+  EXPECT_LT(std::abs(w.imag()), 4e-15 * std::abs(w));  // measured 3.9e-16
   // TS mode: phi even in y
-  EXPECT_LT(std::abs(m.phi(0.3) - m.phi(-0.3)), 1e-10);
+  EXPECT_LT(even, 1e-12);   // measured 1.9e-13
   const unsigned seed = std::random_device{}();
   std::printf("EigenfunctionSolvesOdeAndBcs: seed %u\n", seed);
   std::mt19937 gen(seed);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   const cdouble a = m.alpha, om = m.omega, i(0, 1);
+  double worst = 0;
   for (int k = 0; k < 20; ++k) {
     const double y = uni(gen), U = 1 - y * y, Upp = -2;
     const cdouble p0 = m.phi(y, 0), p2 = m.phi(y, 2), p4 = m.phi(y, 4);
@@ -136,8 +143,10 @@ TEST(OrrSommerfeldTemporal, EigenfunctionSolvesOdeAndBcs) {
     const cdouble conv = i * (a * U - om) * (p2 - a * a * p0);
     const cdouble res = visc - conv + i * a * Upp * p0;
     const double scale = std::abs(visc) + std::abs(conv) + std::abs(a * Upp * p0);
-    EXPECT_LT(std::abs(res), 1e-8 * scale) << "y = " << y;
+    worst = std::max(worst, std::abs(res) / scale);
   }
+  std::printf("ODE (32) residual at 20 random points, relative to its terms: %.1e\n", worst);
+  EXPECT_LT(worst, 5e-10);  // measured 8.2e-11 (random points, seed printed)
 }
 
 // REFERENCES.md self-check: omega(alpha = 1) fed as a complex frequency returns alpha = 1.
@@ -146,20 +155,20 @@ TEST(OrrSommerfeldSpatial, RoundTripTemporalToSpatial) {
   const cdouble w = os.temporal_mode(1.0).omega;
   const OsMode s = os.spatial_mode(w);
   std::printf("round trip: alpha = %.14f %+.3ei\n", s.alpha.real(), s.alpha.imag());
-  EXPECT_NEAR(s.alpha.real(), 1.0, 1e-9);
-  EXPECT_NEAR(s.alpha.imag(), 0.0, 1e-9);
+  EXPECT_NEAR(s.alpha.real(), 1.0, 1e-13);  // measured: exact (0) to double precision
+  EXPECT_NEAR(s.alpha.imag(), 0.0, 1e-13);
 }
 
-// Resolution study: alpha_TS(omega = 0.22) changes < 1e-10 between n and n + 20 (n = 60..140),
+// Resolution study: alpha_TS(omega = 0.22) changes < 4e-11 between n and n + 20 (n = 60..140),
 // and at the ends of the paper's band, omega = 0.15 and 0.30, the default n = 100 agrees with
-// n = 120 and 140 to 1e-10 (the accuracy target is 1e-8 on alpha for omega in [0.15, 0.30]).
+// n = 120 and 140 to 1e-11 (the accuracy target is 1e-8 on alpha for omega in [0.15, 0.30]).
 TEST(OrrSommerfeldSpatial, ConvergenceInN) {
   cdouble prev;
   for (int n = 60; n <= 140; n += 20) {
     const cdouble a = OrrSommerfeld(1e4, {n}).spatial_mode(0.22).alpha;
     std::printf("n = %3d: alpha(0.22) = %.14f %+.14fi\n", n, a.real(), a.imag());
     if (n > 60) {
-      EXPECT_LT(std::abs(a - prev), 1e-10) << "n = " << n;
+      EXPECT_LT(std::abs(a - prev), 4e-11) << "n = " << n;  // measured at most 4.5e-12 (n = 60 -> 80)
     }
     prev = a;
   }
@@ -168,7 +177,7 @@ TEST(OrrSommerfeldSpatial, ConvergenceInN) {
     for (int n : {120, 140}) {
       const cdouble b = OrrSommerfeld(1e4, {n}).spatial_mode(w).alpha;
       std::printf("omega = %.2f: |alpha(n=%d) - alpha(n=100)| = %.2e\n", w, n, std::abs(b - a));
-      EXPECT_LT(std::abs(b - a), 1e-10) << "omega = " << w << ", n = " << n;
+      EXPECT_LT(std::abs(b - a), 1e-11) << "omega = " << w << ", n = " << n;  // measured at most 1.2e-12
     }
   }
 }
@@ -182,7 +191,7 @@ TEST(OrrSommerfeldSpatial, SpectrumAgreesWithPolishedMode) {
     const cdouble b = nearest(os.spatial_spectrum(w), a);
     std::printf("omega = %.2f: polished %.12f %+.12fi, companion differs by %.2e\n", w, a.real(), a.imag(),
                 std::abs(a - b));
-    EXPECT_LT(std::abs(a - b), 1e-8);
+    EXPECT_LT(std::abs(a - b), 3e-12);  // measured at most 3.5e-13
   }
 }
 
@@ -196,7 +205,7 @@ TEST(OrrSommerfeldSpatial, SpectrumHasEvenAndOddModes) {
     const cdouble w = nearest(tspec, r);
     const cdouble a = nearest(os.spatial_spectrum(w), 1.0);
     std::printf("omega = %.8f %+.8fi: spatial alpha = %.10f %+.2ei\n", w.real(), w.imag(), a.real(), a.imag());
-    EXPECT_LT(std::abs(a - 1.0), 1e-8);
+    EXPECT_LT(std::abs(a - 1.0), 2e-13);  // measured 2.0e-14, 3.2e-15
   }
   EXPECT_EQ(os.spatial_spectrum(0.22).size(), 4u * 99u);
 }
@@ -210,20 +219,24 @@ TEST(OrrSommerfeldSpatial, PaperGrowthAtOmega022) {
   std::printf("omega=0.22: alpha = %.12f %+.12fi, growth/2pi = %.6f, phase over 170 = %.1f deg\n", m.alpha.real(),
               m.alpha.imag(), m.growth_per_2pi(), phase_deg);
   EXPECT_NEAR(m.growth_per_2pi(), 1.08, 0.005);
-  EXPECT_NEAR(phase_deg, 9240.0, 20.0);
+  EXPECT_NEAR(phase_deg, 9240.0, 5.0);  // "about 9240" (rounding 5); measured 9240.8
   EXPECT_LT(m.alpha.imag(), 0.0);
   // spatial eigenfunction (complex alpha) also satisfies the BCs and eq. (32)
-  EXPECT_LT(std::abs(m.phi(-1.0, 1)), 1e-11);
-  EXPECT_LT(std::abs(m.phi(1.0, 0)), 1e-12);
+  const double sbc1 = std::abs(m.phi(-1.0, 1)), sbc0 = std::abs(m.phi(1.0, 0));
   const cdouble a = m.alpha, om = m.omega, i(0, 1);
+  double worst = 0;
   for (double y : {-0.95, -0.6, -0.2, 0.1, 0.5, 0.9}) {
     const double U = 1 - y * y;
     const cdouble p0 = m.phi(y, 0), p2 = m.phi(y, 2), p4 = m.phi(y, 4);
     const cdouble visc = (p4 - 2.0 * a * a * p2 + a * a * a * a * p0) / 1e4;
     const cdouble conv = i * (a * U - om) * (p2 - a * a * p0);
     const cdouble res = visc - conv - 2.0 * i * a * p0;
-    EXPECT_LT(std::abs(res), 1e-8 * (std::abs(visc) + std::abs(conv) + std::abs(2.0 * a * p0))) << "y = " << y;
+    worst = std::max(worst, std::abs(res) / (std::abs(visc) + std::abs(conv) + std::abs(2.0 * a * p0)));
   }
+  std::printf("spatial eigenfunction: |phi'(-1)| %.1e, |phi(1)| %.1e, ODE residual %.1e\n", sbc1, sbc0, worst);
+  EXPECT_LT(sbc1, 2e-12);   // measured 2.1e-13
+  EXPECT_LT(sbc0, 1e-15);   // measured 9.5e-17
+  EXPECT_LT(worst, 2e-9);  // measured 3.6e-10
 }
 
 // spatial_mode_for_alpha_r (inlet disturbances, eq. (31)): the mode has Re alpha = alpha_r and a
@@ -234,7 +247,8 @@ TEST(OrrSommerfeldSpatial, ModeForAlphaR) {
   OrrSommerfeld os(1e4);
   for (double ar : {0.6, 0.8, 1.0, 1.2, 1.3}) {
     const OsMode c = os.spatial_mode_for_alpha_r(ar);
-    EXPECT_NEAR(c.alpha.real(), ar, 1e-12);
+    std::printf("alpha_r = %.1f: Re alpha - alpha_r = %.1e\n", ar, c.alpha.real() - ar);
+    EXPECT_NEAR(c.alpha.real(), ar, 5e-13);  // measured at most 8.6e-14
     EXPECT_EQ(c.omega.imag(), 0.0);
     const OsMode s = os.spatial_mode(c.omega);
     const cdouble e = nearest(os.spatial_spectrum(c.omega), s.alpha);
@@ -242,14 +256,17 @@ TEST(OrrSommerfeldSpatial, ModeForAlphaR) {
     std::printf("alpha_r = %.1f: omega = %.12f, alpha = %.12f %+.12fi; spatial %.1e, companion %.1e, temporal %.1e\n",
                 ar, c.omega.real(), c.alpha.real(), c.alpha.imag(), std::abs(s.alpha - c.alpha), std::abs(e - s.alpha),
                 std::abs(wt - c.omega));
-    EXPECT_LT(std::abs(s.alpha - c.alpha), 1e-9) << "alpha_r = " << ar;
-    EXPECT_LT(std::abs(e - s.alpha), 1e-8) << "alpha_r = " << ar;
-    EXPECT_LT(std::abs(wt - c.omega), 1e-9) << "alpha_r = " << ar;
+    // measured at most 2.1e-13, 1.1e-12, 1.6e-13
+    EXPECT_LT(std::abs(s.alpha - c.alpha), 2e-12) << "alpha_r = " << ar;
+    EXPECT_LT(std::abs(e - s.alpha), 1e-11) << "alpha_r = " << ar;
+    EXPECT_LT(std::abs(wt - c.omega), 2e-12) << "alpha_r = " << ar;
   }
   // Gaster (1962): at alpha_r = 1 the temporal growth rate over the group velocity.
   const OsMode t = os.temporal_mode(1.0);
   const double cg = (os.temporal_mode(1.0 + 1e-4).omega.real() - os.temporal_mode(1.0 - 1e-4).omega.real()) / 2e-4;
-  EXPECT_NEAR(os.spatial_mode_for_alpha_r(1.0).alpha.imag(), -t.omega.imag() / cg, 2e-4);
+  const double gaster = -t.omega.imag() / cg, exact = os.spatial_mode_for_alpha_r(1.0).alpha.imag();
+  std::printf("Gaster: alpha_i = %.6f, -omega_i/c_g = %.6f (difference %.1e)\n", exact, gaster, exact - gaster);
+  EXPECT_NEAR(exact, gaster, 2e-4);  // an approximation (first order in the growth rate): measured 7.3e-5
 }
 
 // The simple criterion "smallest Im alpha among Re alpha > 0, 0 < c_r < 1" picks the TS mode
@@ -265,7 +282,11 @@ TEST(OrrSommerfeldSpatial, SimpleCriterionOnlyInsideUnstableBand) {
     }
     return best;
   };
-  for (double w : {0.18, 0.22, 0.26}) EXPECT_LT(std::abs(simple(w) - os.spatial_mode(w).alpha), 1e-8) << w;
+  for (double w : {0.18, 0.22, 0.26}) {
+    const double d = std::abs(simple(w) - os.spatial_mode(w).alpha);
+    std::printf("omega = %.2f: simple criterion vs TS mode %.1e\n", w, d);
+    EXPECT_LT(d, 3e-12) << w;  // measured at most 5.7e-13
+  }
   const cdouble ts = os.spatial_mode(0.30).alpha, other = simple(0.30);
   std::printf("omega = 0.30: TS alpha = %.8f %+.8fi, least damped candidate %.8f %+.8fi (c_r = %.3f)\n", ts.real(),
               ts.imag(), other.real(), other.imag(), (0.30 / other).real());
@@ -294,10 +315,15 @@ TEST(OrrSommerfeldSpatial, NeutralFrequenciesRe1e4) {
   for (double w : nf) std::printf(" %.10f", w);
   std::printf("\n");
   ASSERT_EQ(nf.size(), 2u);
-  EXPECT_NEAR(nf[0], 0.17, 0.01);
-  EXPECT_NEAR(nf[1], 0.27, 0.01);
+  // the paper gives two digits (rounding 0.005); measured 0.169619, 0.269876
+  EXPECT_NEAR(nf[0], 0.17, 0.005);
+  EXPECT_NEAR(nf[1], 0.27, 0.005);
   // each is neutral for the TS mode found by the spectrum criterion, unstable between, stable outside
-  for (double w : nf) EXPECT_LT(std::abs(os.spatial_mode(w).alpha.imag()), 1e-9);
+  for (double w : nf) {
+    const double ai = std::abs(os.spatial_mode(w).alpha.imag());
+    std::printf("|Im alpha| at the neutral frequency %.6f: %.1e\n", w, ai);
+    EXPECT_LT(ai, 1e-12);  // measured at most 1.4e-13
+  }
   EXPECT_LT(os.spatial_mode(0.5 * (nf[0] + nf[1])).alpha.imag(), 0.0);
   EXPECT_GT(os.spatial_mode(nf[0] - 0.01).alpha.imag(), 0.0);
   EXPECT_GT(os.spatial_mode(nf[1] + 0.01).alpha.imag(), 0.0);
