@@ -20,6 +20,7 @@ find_package(LAPACK REQUIRED)
 pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke)
 find_package(HDF5 REQUIRED COMPONENTS C)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_package(ZLIB REQUIRED)  # the .mat reader checks compressed variables before matio allocates them
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)

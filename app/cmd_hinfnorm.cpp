@@ -12,10 +12,10 @@ namespace {
 Register reg("hinfnorm", "H-infinity norm and peak frequency of a state-space model (.mat)", [](CLI::App& sub) {
   auto model = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  sub.add_option("--model", *model, ".mat with A, B, C, D")->required();
+  sub.add_option("--model", *model, ".mat (or .h5) with A, B, C, D")->required();
   sub.add_flag("--json", *json, "machine-readable output");
   return [model, json]() {
-    const control::StateSpace g = control::read_statespace_mat(*model);
+    const control::StateSpace g = control::read_statespace(*model);
     const control::HinfNormResult r = control::hinf_norm(g);
     auto num = [](double v) { return std::isfinite(v) ? io::Json(v) : io::Json("inf"); };
     if (*json) {

@@ -25,7 +25,7 @@ struct Args {
 };
 Register reg("reduce", "reduce a state-space model (.mat): Hankel-norm or balanced truncation", [](CLI::App& sub) {
   auto a = std::make_shared<Args>();
-  sub.add_option("--model", a->model, ".mat with A, B, C, D")->required();
+  sub.add_option("--model", a->model, ".mat (or .h5) with A, B, C, D")->required();
   sub.add_option("--order", a->order, "order of the reduced model")->required();
   sub.add_option("--method", a->method, "hankel | balanced")->capture_default_str();
   sub.add_option("--out", a->out, "reduced model .mat (an .h5 copy is written next to it)")->required();
@@ -33,7 +33,7 @@ Register reg("reduce", "reduce a state-space model (.mat): Hankel-norm or balanc
   return [a]() {
     require(a->method == "hankel" || a->method == "balanced",
             "--method: expected 'hankel' or 'balanced', got '" + a->method + "'");
-    const control::StateSpace g = control::read_statespace_mat(a->model);
+    const control::StateSpace g = control::read_statespace(a->model);
     const control::ReductionResult r =
         a->method == "hankel" ? control::hankel_reduction(g, a->order) : control::balanced_truncation(g, a->order);
     io::Config cfg = load_config("", {});

@@ -96,7 +96,10 @@ TEST(Cli, SynthWritesVerifiedController) {
   const CliRun r = run("synth --plant " + (d / "P.mat").string() + " --out " + (d / "K.mat").string() + " --json", d);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = io::Json::parse(r.out);
-  EXPECT_NEAR(j["gamma"].get<double>(), 0.923430, 1e-3);
+  std::printf("synth: gamma = %.7f (REFERENCES.md: 0.92342)\n", j["gamma"].get<double>());
+  // the default --gamma-tol 1e-4 (relative) above the optimum, plus the reference's rounding 5e-6;
+  // measured 0.9234353 (1.5e-5 above)
+  EXPECT_NEAR(j["gamma"].get<double>(), 0.92342, 1e-4);
   EXPECT_TRUE(j["closed_loop_stable"].get<bool>());
   EXPECT_EQ(j["order"].get<int>(), 4);
   ASSERT_TRUE(fs::exists(d / "K.mat"));

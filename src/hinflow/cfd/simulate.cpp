@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -42,6 +43,66 @@ void write_matrix_rows(io::H5Writer& w, const std::string& name, const std::vect
 
 std::vector<double> read_or_empty(const io::H5Reader& r, const std::string& name) {
   return r.exists(name) ? r.read(name) : std::vector<double>{};
+}
+
+struct Checkpoint {
+  ChannelDns::State state;
+  Eigen::VectorXd loop_state, loop_y_prev;
+  bool loop_have_prev = false;
+  Series series;
+};
+
+// Reads a checkpoint written by run_simulation and checks it against this run: every dataset
+// present, of the size the solver, the controller and the sensors/actuators need, times and
+// step counts finite. InputError naming the file and the dataset otherwise (a damaged or
+// foreign file must not reach the solver).
+Checkpoint read_checkpoint(const std::string& path, const ChannelDns& dns, const DiscreteLoop& loop, int ns, int na) {
+  io::H5Reader r(path);
+  auto bad = [&](const std::string& what) { return InputError("--restart " + path + ": " + what); };
+  const ChannelDns::State fresh = dns.state();  // the shapes this configuration needs
+  Checkpoint c;
+  auto& s = c.state;
+  s.t = r.read_scalar("/t");
+  const double step = r.read_scalar("/step");
+  if (!std::isfinite(s.t) || !(step >= 0 && step < 1e15) || step != std::floor(step))
+    throw bad("time or step count is not a valid number");
+  s.step = long(step);
+  s.have_prev = r.read_scalar("/have_prev") != 0;
+  s.last_bdf2 = r.read_scalar("/last_bdf2") != 0;
+  for (auto [name, m, want] : {std::tuple{"/psih", &s.psih, &fresh.psih}, {"/zetah_prev", &s.zetah_prev, &fresh.zetah_prev},
+                               {"/nh_prev", &s.nh_prev, &fresh.nh_prev}}) {
+    *m = r.read_complex_matrix(name);
+    if (m->rows() != want->rows() || m->cols() != want->cols())
+      throw bad(fmt::format("{} is {} x {}, this configuration needs {} x {} (the checkpoint's grid does not match "
+                            "cfd.grid)",
+                            name, m->rows(), m->cols(), want->rows(), want->cols()));
+    if (!m->allFinite()) throw bad(std::string(name) + " holds numbers that are not finite");
+  }
+  const auto g = r.read("/g");
+  if (long(g.size()) != dns.nx()) throw bad(fmt::format("/g has {} values, cfd.grid.nx is {}", g.size(), dns.nx()));
+  s.g = Eigen::Map<const Eigen::VectorXd>(g.data(), long(g.size()));
+  const auto ls = r.read("/loop/state"), ly = r.read("/loop/y_prev");
+  if (long(ls.size()) != loop.state_.size() || long(ly.size()) != loop.y_prev_.size())
+    throw bad("the checkpoint's controller does not match the configuration");
+  c.loop_state = Eigen::Map<const Eigen::VectorXd>(ls.data(), long(ls.size()));
+  c.loop_y_prev = Eigen::Map<const Eigen::VectorXd>(ly.data(), long(ly.size()));
+  c.loop_have_prev = r.read_scalar("/loop/have_prev") != 0;
+  auto& ser = c.series;
+  ser.t = read_or_empty(r, "/series/t");
+  ser.y = read_or_empty(r, "/series/y");
+  ser.q = read_or_empty(r, "/series/q");
+  ser.u = read_or_empty(r, "/series/u");
+  ser.wall_t = read_or_empty(r, "/series/wall_t");
+  ser.wall_tau = read_or_empty(r, "/series/wall_tau");
+  ser.wall_v = read_or_empty(r, "/series/wall_v");
+  ser.vmax = read_or_empty(r, "/series/vmax");
+  ser.taumax = read_or_empty(r, "/series/taumax");
+  const std::size_t nt = ser.t.size(), nw = ser.wall_t.size(), nx = std::size_t(dns.nx());
+  if (ser.y.size() != nt * std::size_t(ns) || ser.q.size() != nt * std::size_t(na) || ser.u.size() != nt * std::size_t(na) ||
+      ser.wall_tau.size() != nw * nx || ser.wall_v.size() != nw * nx || ser.vmax.size() != ser.taumax.size() ||
+      (!ser.vmax.empty() && ser.vmax.size() != nt))
+    throw bad("its time series do not match the sensors, actuators and grid of this configuration");
+  return c;
 }
 
 }  // namespace
@@ -218,7 +279,7 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   // controller
   control::StateSpace k;
   if (cfg.control == ControlType::StateSpace) {
-    k = control::read_statespace_mat(cfg.control_file);
+    k = control::read_statespace(cfg.control_file);
     require(k.inputs() == int(cfg.sensor_order.size()),
             fmt::format("cfd.control.sensor_order: the controller in {} has {} inputs, {} sensors are routed",
                         cfg.control_file, k.inputs(), cfg.sensor_order.size()));
@@ -292,32 +353,12 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   };
 
   if (!opt.restart.empty()) {
-    io::H5Reader r(opt.restart);
-    ChannelDns::State s;
-    s.t = r.read("/t")[0];
-    s.step = long(r.read("/step")[0]);
-    s.have_prev = r.read("/have_prev")[0] != 0;
-    s.last_bdf2 = r.read("/last_bdf2")[0] != 0;
-    s.psih = r.read_complex_matrix("/psih");
-    s.zetah_prev = r.read_complex_matrix("/zetah_prev");
-    s.nh_prev = r.read_complex_matrix("/nh_prev");
-    const auto g = r.read("/g");
-    s.g = Eigen::Map<const Eigen::VectorXd>(g.data(), long(g.size()));
-    dns.restore(s);
-    const auto ls = r.read("/loop/state"), ly = r.read("/loop/y_prev");
-    require(long(ls.size()) == loop.state_.size(), "--restart: the checkpoint's controller does not match the configuration");
-    loop.state_ = Eigen::Map<const Eigen::VectorXd>(ls.data(), long(ls.size()));
-    loop.y_prev_ = Eigen::Map<const Eigen::VectorXd>(ly.data(), long(ly.size()));
-    loop.have_prev_ = r.read("/loop/have_prev")[0] != 0;
-    ser.t = read_or_empty(r, "/series/t");
-    ser.y = read_or_empty(r, "/series/y");
-    ser.q = read_or_empty(r, "/series/q");
-    ser.u = read_or_empty(r, "/series/u");
-    ser.wall_t = read_or_empty(r, "/series/wall_t");
-    ser.wall_tau = read_or_empty(r, "/series/wall_tau");
-    ser.wall_v = read_or_empty(r, "/series/wall_v");
-    ser.vmax = read_or_empty(r, "/series/vmax");
-    ser.taumax = read_or_empty(r, "/series/taumax");
+    const Checkpoint c = read_checkpoint(opt.restart, dns, loop, ns, na);
+    dns.restore(c.state);
+    loop.state_ = c.loop_state;
+    loop.y_prev_ = c.loop_y_prev;
+    loop.have_prev_ = c.loop_have_prev;
+    ser = c.series;
   } else if (cfg.init_with_modes && !modes.empty()) {
     dns.set_state(mode_field(dns, modes, 0.0), 0.0);
   }

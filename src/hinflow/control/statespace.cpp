@@ -45,13 +45,10 @@ FrequencyResponse FrequencyResponse::of(const StateSpace& g, const std::vector<d
   return f;
 }
 
-StateSpace read_statespace_mat(const std::string& path) {
-  io::MatReader r(path);
-  StateSpace g;
-  g.A = r.matrix("A");
-  g.B = r.matrix("B");
-  g.C = r.matrix("C");
-  g.D = r.matrix("D");
+namespace {
+
+// Shapes consistent and every entry finite, or InputError naming the file.
+StateSpace checked(StateSpace g, const std::string& path) {
   // MATLAB stores an empty A as 0x0; normalise empty B/C shapes.
   if (g.A.size() == 0) {
     g.A.resize(0, 0);
@@ -63,7 +60,37 @@ StateSpace read_statespace_mat(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     throw InputError(path + ": " + e.what());
   }
+  for (auto [name, m] : {std::pair{"A", &g.A}, {"B", &g.B}, {"C", &g.C}, {"D", &g.D}})
+    if (!m->allFinite()) throw InputError(path + ": " + std::string(name) + " has entries that are not finite numbers");
   return g;
+}
+
+}  // namespace
+
+StateSpace read_statespace_mat(const std::string& path) {
+  io::MatReader r(path);
+  StateSpace g;
+  g.A = r.matrix("A");
+  g.B = r.matrix("B");
+  g.C = r.matrix("C");
+  g.D = r.matrix("D");
+  return checked(std::move(g), path);
+}
+
+StateSpace read_statespace_h5(const std::string& path) {
+  io::H5Reader r(path);
+  StateSpace g;
+  g.A = r.read_matrix("A");
+  g.B = r.read_matrix("B");
+  g.C = r.read_matrix("C");
+  g.D = r.read_matrix("D");
+  return checked(std::move(g), path);
+}
+
+StateSpace read_statespace(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+  return ext == ".h5" || ext == ".hdf5" ? read_statespace_h5(path) : read_statespace_mat(path);
 }
 
 void write_statespace_mat(const std::string& path, const StateSpace& g, const std::string& resolved_toml,

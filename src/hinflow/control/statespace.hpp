@@ -39,8 +39,13 @@ struct FrequencyResponse {
   static FrequencyResponse of(const StateSpace& g, const std::vector<double>& omega);
 };
 
-/// Reads variables A, B, C, D from a .mat file (InputError naming a missing variable).
+/// Reads variables A, B, C, D from a .mat file. InputError naming the file for a missing
+/// variable, inconsistent shapes or entries that are not finite.
 StateSpace read_statespace_mat(const std::string& path);
+/// The same from the datasets A, B, C, D of an HDF5 file (as write_statespace_h5 writes them).
+StateSpace read_statespace_h5(const std::string& path);
+/// By extension: .h5 / .hdf5 -> read_statespace_h5, anything else -> read_statespace_mat.
+StateSpace read_statespace(const std::string& path);
 /// Writes A, B, C, D plus provenance (and any extra scalars) to a .mat file, atomically.
 void write_statespace_mat(const std::string& path, const StateSpace& g, const std::string& resolved_toml,
                           const std::vector<std::pair<std::string, double>>& extra = {});

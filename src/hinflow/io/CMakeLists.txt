@@ -7,4 +7,4 @@ set_source_files_properties(${HINFLOW_GEN_DIR}/version_info.cpp PROPERTIES GENER
 target_include_directories(hinflow_io PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(hinflow_io
   PUBLIC hinflow_options Eigen3::Eigen tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-  PRIVATE hdf5::hdf5 PkgConfig::MATIO)
+  PRIVATE hdf5::hdf5 PkgConfig::MATIO ZLIB::ZLIB)

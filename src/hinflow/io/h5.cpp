@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <algorithm>
 #include <filesystem>
 
 #include "hinflow/io/atomic.hpp"
@@ -181,6 +182,7 @@ H5Reader::~H5Reader() {
 
 bool H5Reader::exists(const std::string& name) const {
   std::string n = abs_name(name);
+  if (n == "/") return true;
   std::size_t pos = 1;
   while ((pos = n.find('/', pos)) != std::string::npos) {
     if (H5Lexists(file_, n.substr(0, pos).c_str(), H5P_DEFAULT) <= 0) return false;
@@ -189,34 +191,98 @@ bool H5Reader::exists(const std::string& name) const {
   return H5Lexists(file_, n.c_str(), H5P_DEFAULT) > 0;
 }
 
-std::vector<std::size_t> H5Reader::dims(const std::string& name) const {
+namespace {
+
+// Closes an HDF5 identifier at scope exit.
+struct Handle {
+  hid_t id;
+  herr_t (*close)(hid_t);
+  ~Handle() {
+    if (id >= 0) close(id);
+  }
+};
+
+// Elements of a dataspace; InputError if they overflow or exceed what the file can hold.
+std::size_t element_count(hid_t ds, hid_t space, std::size_t element_size, const std::string& what) {
+  const int nd = H5Sget_simple_extent_ndims(space);
+  if (nd < 0) throw InputError(what + " has an unreadable shape");
+  std::vector<hsize_t> d(static_cast<std::size_t>(nd));
+  if (nd > 0 && H5Sget_simple_extent_dims(space, d.data(), nullptr) < 0) throw InputError(what + " has an unreadable shape");
+  if (H5Sget_simple_extent_type(space) == H5S_NULL) return 0;
+  std::size_t n = 1;
+  for (auto v : d) {
+    if (v != 0 && n > (std::size_t(1) << 40) / v) throw InputError(what + " is too large");
+    n *= static_cast<std::size_t>(v);
+  }
+  // Uncompressed data must be stored in full; allow compression up to 1000x (and 1 MiB of fill).
+  const hsize_t stored = H5Dget_storage_size(ds);
+  if (n * element_size > std::max<hsize_t>(hsize_t(1) << 20, 1000 * stored))
+    throw InputError(what + " claims " + std::to_string(n) + " elements but stores " + std::to_string(stored) + " bytes");
+  return n;
+}
+
+bool is_complex_type(hid_t t) {
+  if (H5Tget_class(t) != H5T_COMPOUND || H5Tget_nmembers(t) != 2) return false;
+  for (unsigned m = 0; m < 2; ++m) {
+    char* name = H5Tget_member_name(t, m);
+    const bool ok = name && std::string(name) == (m == 0 ? "r" : "i");
+    if (name) H5free_memory(name);
+    const H5T_class_t c = H5Tget_member_class(t, m);
+    if (!ok || (c != H5T_FLOAT && c != H5T_INTEGER)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+long long H5Reader::open_dataset(const std::string& name) const {
   if (!exists(name)) throw InputError(path_ + ": no dataset '" + name + "'");
-  hid_t ds = H5Dopen2(file_, abs_name(name).c_str(), H5P_DEFAULT);
-  hid_t space = H5Dget_space(ds);
-  int nd = H5Sget_simple_extent_ndims(space);
-  std::vector<hsize_t> d(static_cast<std::size_t>(std::max(nd, 0)));
-  H5Sget_simple_extent_dims(space, d.data(), nullptr);
-  H5Sclose(space);
-  H5Dclose(ds);
+  hid_t obj = H5Oopen(file_, abs_name(name).c_str(), H5P_DEFAULT);
+  if (obj < 0) throw InputError(path_ + ": cannot open '" + name + "'");
+  if (H5Iget_type(obj) != H5I_DATASET) {
+    H5Oclose(obj);
+    throw InputError(path_ + ": '" + name + "' is not a dataset");
+  }
+  return obj;
+}
+
+std::vector<std::size_t> H5Reader::dims(const std::string& name) const {
+  Handle ds{open_dataset(name), H5Dclose};
+  Handle space{H5Dget_space(ds.id), H5Sclose};
+  const int nd = space.id < 0 ? -1 : H5Sget_simple_extent_ndims(space.id);
+  if (nd < 0) throw InputError(path_ + ": dataset '" + name + "' has an unreadable shape");
+  std::vector<hsize_t> d(static_cast<std::size_t>(nd));
+  if (nd > 0) H5Sget_simple_extent_dims(space.id, d.data(), nullptr);
   return {d.begin(), d.end()};
 }
 
 std::vector<double> H5Reader::read(const std::string& name) const {
-  auto d = dims(name);
-  std::size_t n = 1;
-  for (auto v : d) n *= v;
+  Handle ds{open_dataset(name), H5Dclose};
+  Handle type{H5Dget_type(ds.id), H5Tclose};
+  const H5T_class_t c = type.id < 0 ? H5T_NO_CLASS : H5Tget_class(type.id);
+  if (c != H5T_FLOAT && c != H5T_INTEGER) throw InputError(path_ + ": dataset '" + name + "' is not real numbers");
+  Handle space{H5Dget_space(ds.id), H5Sclose};
+  const std::size_t n = element_count(ds.id, space.id, sizeof(double), path_ + ": dataset '" + name + "'");
   std::vector<double> out(n);
-  hid_t ds = H5Dopen2(file_, abs_name(name).c_str(), H5P_DEFAULT);
-  check(H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name);
-  H5Dclose(ds);
+  if (n > 0 && H5Dread(ds.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    throw InputError(path_ + ": cannot read dataset '" + name + "'");
   return out;
+}
+
+double H5Reader::read_scalar(const std::string& name) const {
+  const auto v = read(name);
+  if (v.size() != 1)
+    throw InputError(path_ + ": dataset '" + name + "' must hold one number, it holds " + std::to_string(v.size()));
+  return v[0];
 }
 
 Eigen::MatrixXd H5Reader::read_matrix(const std::string& name) const {
   auto d = dims(name);
   auto v = read(name);
+  if (d.size() > 2) throw InputError(path_ + ": dataset '" + name + "' has rank " + std::to_string(d.size()) + ", expected a matrix");
   Eigen::Index r = d.size() > 0 ? static_cast<Eigen::Index>(d[0]) : 1;
   Eigen::Index c = d.size() > 1 ? static_cast<Eigen::Index>(d[1]) : 1;
+  if (static_cast<std::size_t>(r * c) != v.size()) throw InputError(path_ + ": dataset '" + name + "' has an inconsistent shape");
   Eigen::MatrixXd m(r, c);
   for (Eigen::Index i = 0; i < r; ++i)
     for (Eigen::Index j = 0; j < c; ++j) m(i, j) = v[static_cast<std::size_t>(i * c + j)];
@@ -224,23 +290,26 @@ Eigen::MatrixXd H5Reader::read_matrix(const std::string& name) const {
 }
 
 std::vector<std::complex<double>> H5Reader::read_complex(const std::string& name) const {
-  auto d = dims(name);
-  std::size_t n = 1;
-  for (auto v : d) n *= v;
+  Handle ds{open_dataset(name), H5Dclose};
+  Handle type{H5Dget_type(ds.id), H5Tclose};
+  if (type.id < 0 || !is_complex_type(type.id))
+    throw InputError(path_ + ": dataset '" + name + "' is not complex ({r, i} compound)");
+  Handle space{H5Dget_space(ds.id), H5Sclose};
+  const std::size_t n = element_count(ds.id, space.id, sizeof(Complex), path_ + ": dataset '" + name + "'");
   std::vector<std::complex<double>> out(n);
-  hid_t ds = H5Dopen2(file_, abs_name(name).c_str(), H5P_DEFAULT);
-  hid_t t = complex_type();
-  check(H5Dread(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name);
-  H5Tclose(t);
-  H5Dclose(ds);
+  Handle t{complex_type(), H5Tclose};
+  if (n > 0 && H5Dread(ds.id, t.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    throw InputError(path_ + ": cannot read dataset '" + name + "'");
   return out;
 }
 
 Eigen::MatrixXcd H5Reader::read_complex_matrix(const std::string& name) const {
   auto d = dims(name);
   auto v = read_complex(name);
+  if (d.size() > 2) throw InputError(path_ + ": dataset '" + name + "' has rank " + std::to_string(d.size()) + ", expected a matrix");
   Eigen::Index r = d.size() > 0 ? static_cast<Eigen::Index>(d[0]) : 1;
   Eigen::Index c = d.size() > 1 ? static_cast<Eigen::Index>(d[1]) : 1;
+  if (static_cast<std::size_t>(r * c) != v.size()) throw InputError(path_ + ": dataset '" + name + "' has an inconsistent shape");
   Eigen::MatrixXcd m(r, c);
   for (Eigen::Index i = 0; i < r; ++i)
     for (Eigen::Index j = 0; j < c; ++j) m(i, j) = v[static_cast<std::size_t>(i * c + j)];
@@ -248,22 +317,32 @@ Eigen::MatrixXcd H5Reader::read_complex_matrix(const std::string& name) const {
 }
 
 std::string H5Reader::attr_string(const std::string& object, const std::string& name) const {
-  hid_t obj = H5Oopen(file_, object.c_str(), H5P_DEFAULT);
-  if (obj < 0 || H5Aexists(obj, name.c_str()) <= 0) {
-    if (obj >= 0) H5Oclose(obj);
-    throw InputError(path_ + ": no attribute '" + name + "' on '" + object + "'");
+  const std::string missing = path_ + ": no attribute '" + name + "' on '" + object + "'";
+  if (!exists(object)) throw InputError(missing);
+  Handle obj{H5Oopen(file_, object.c_str(), H5P_DEFAULT), H5Oclose};
+  if (obj.id < 0 || H5Aexists(obj.id, name.c_str()) <= 0) throw InputError(missing);
+  Handle a{H5Aopen(obj.id, name.c_str(), H5P_DEFAULT), H5Aclose};
+  Handle t{a.id < 0 ? -1 : H5Aget_type(a.id), H5Tclose};
+  Handle space{a.id < 0 ? -1 : H5Aget_space(a.id), H5Sclose};
+  const std::string bad = path_ + ": attribute '" + name + "' on '" + object + "' is not a string";
+  if (t.id < 0 || space.id < 0 || H5Tget_class(t.id) != H5T_STRING || H5Sget_simple_extent_npoints(space.id) != 1)
+    throw InputError(bad);
+  std::string s;
+  if (H5Tis_variable_str(t.id) > 0) {  // h5py's default
+    Handle mt{H5Tcopy(H5T_C_S1), H5Tclose};
+    H5Tset_size(mt.id, H5T_VARIABLE);
+    char* p = nullptr;
+    if (H5Aread(a.id, mt.id, &p) < 0) throw InputError(bad);
+    if (p) s = p;
+    H5free_memory(p);
+  } else {
+    const std::size_t n = H5Tget_size(t.id);
+    if (n == 0 || n > (std::size_t(1) << 30)) throw InputError(bad);
+    s.assign(n, '\0');
+    Handle mt{H5Tcopy(H5T_C_S1), H5Tclose};
+    H5Tset_size(mt.id, n);
+    if (H5Aread(a.id, mt.id, s.data()) < 0) throw InputError(bad);
   }
-  hid_t a = H5Aopen(obj, name.c_str(), H5P_DEFAULT);
-  hid_t t = H5Aget_type(a);
-  std::size_t n = H5Tget_size(t);
-  std::string s(n, '\0');
-  hid_t mt = H5Tcopy(H5T_C_S1);
-  H5Tset_size(mt, n);
-  H5Aread(a, mt, s.data());
-  H5Tclose(mt);
-  H5Tclose(t);
-  H5Aclose(a);
-  H5Oclose(obj);
   if (auto z = s.find('\0'); z != std::string::npos) s.resize(z);
   return s;
 }

@@ -54,6 +54,9 @@ void write_provenance(H5Writer& w, const std::string& resolved_toml);
 void set_command_line(int argc, char** argv);
 const std::string& command_line();
 
+/// Every read checks what it reads: the object is a dataset, of real numbers (read, read_matrix,
+/// read_scalar) or of {r, i} compounds (read_complex*), with no more elements than the file can
+/// hold; anything else is an InputError naming the file and the dataset (never a crash).
 class H5Reader {
  public:
   explicit H5Reader(const std::string& path);  // InputError if missing/unreadable
@@ -63,12 +66,18 @@ class H5Reader {
   bool exists(const std::string& name) const;
   std::vector<std::size_t> dims(const std::string& name) const;
   std::vector<double> read(const std::string& name) const;
+  /// A dataset that holds exactly one number (a scalar or a one-element array).
+  double read_scalar(const std::string& name) const;
   Eigen::MatrixXd read_matrix(const std::string& name) const;
   std::vector<std::complex<double>> read_complex(const std::string& name) const;
   Eigen::MatrixXcd read_complex_matrix(const std::string& name) const;
+  /// A fixed-length or variable-length (h5py) string attribute.
   std::string attr_string(const std::string& object, const std::string& name) const;
+  const std::string& path() const { return path_; }
 
  private:
+  /// Opens a dataset after checking it exists and is one; the caller closes it.
+  long long open_dataset(const std::string& name) const;
   long long file_ = -1;
   std::string path_;
 };
