@@ -246,6 +246,12 @@ TEST(SchemaDefaults, TheDefaultFileValidatesAndReadsBackTheDefaults) {
     EXPECT_NE(text.find(leaf), std::string::npos) << k.name;
     EXPECT_NE(text.find(k.doc), std::string::npos) << k.name;
   }
+  ASSERT_NE(sc.find("demo.pump.Ap"), nullptr);
+  EXPECT_EQ(sc.find("demo.pump.Ap")->type, KeyType::Number);
+  EXPECT_NE(sc.find("demo.panel[3].x0"), nullptr);
+  EXPECT_EQ(sc.find("demo.nothing"), nullptr);
+  EXPECT_EQ(sc.find("legacy.a"), nullptr);
+  EXPECT_EQ(sc.find("demo"), nullptr);
   const std::string help = sc.help({"demo"});
   EXPECT_NE(help.find("demo.re = 10000.0  [number > 0]  Reynolds number"), std::string::npos) << help;
   EXPECT_NE(help.find("demo.order = 40  [integer in [4, 400]]"), std::string::npos) << help;

@@ -521,6 +521,13 @@ const Section* Schema::section(std::string_view name) const {
   return nullptr;
 }
 
+const KeySpec* Schema::find(std::string_view full_key) const {
+  const auto dot = full_key.find('.');
+  if (dot == std::string_view::npos) return nullptr;
+  const Section* s = section(full_key.substr(0, dot));
+  return s && s->declares_keys() ? s->find(full_key.substr(dot + 1)) : nullptr;
+}
+
 namespace {
 
 struct Walker {

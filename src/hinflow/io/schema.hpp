@@ -155,6 +155,9 @@ class Schema {
   void add(Section s);
   const Section* section(std::string_view name) const;
   const std::vector<Section>& sections() const { return sections_; }
+  /// The spec of a full key ("channel.re", "cfd.panel[1].x0"); nullptr when no section declares
+  /// it (also for the keys of a reader-checked section: set the value and validate instead).
+  const KeySpec* find(std::string_view full_key) const;
 
   /// Checks the whole configuration: every top-level section known; every key declared, of
   /// the declared type and in range; then each section's cross-key checks (its reader on a
