@@ -4,6 +4,8 @@ project(hinflow VERSION 0.1.0 DESCRIPTION "H-infinity control of non-periodic 2-
 option(HINFLOW_BUILD_TESTS "Build the test suite" ON)
 option(HINFLOW_BUILD_BENCH "Build the benchmarks" ON)
 option(HINFLOW_WERROR "Treat warnings as errors" OFF)
+option(HINFLOW_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (scripts/run-sanitized-tests.sh)" OFF)
+option(HINFLOW_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; with HINFLOW_SANITIZE)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -35,6 +37,19 @@ add_library(hinflow_options INTERFACE)
 target_compile_options(hinflow_options INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${HINFLOW_WERROR}>:-Werror>)
 target_compile_definitions(hinflow_options INTERFACE EIGEN_MPL2_ONLY)
+if(HINFLOW_SANITIZE)
+  # Any undefined behaviour aborts the test that hits it (no recovery, no silent report).
+  set(HINFLOW_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_compile_options(hinflow_options INTERFACE ${HINFLOW_SANITIZER_FLAGS})
+  target_link_options(hinflow_options INTERFACE ${HINFLOW_SANITIZER_FLAGS})
+endif()
+if(HINFLOW_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "HINFLOW_BUILD_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # coverage feedback for libFuzzer in every library the targets link
+  target_compile_options(hinflow_options INTERFACE -fsanitize=fuzzer-no-link)
+endif()
 
 # Version and git revision, regenerated at every build (cheap, only rewritten on change).
 set(HINFLOW_GEN_DIR ${CMAKE_BINARY_DIR}/generated)

@@ -5,7 +5,7 @@ pkgs=(cmake g++ make pkg-config git
       libeigen3-dev liblapack-dev liblapacke-dev libopenblas-dev libslicot-dev libdsdp-dev
       libhdf5-dev libmatio-dev zlib1g-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
       libgtest-dev libgmock-dev libbenchmark-dev
-      libfftw3-dev libopenmpi-dev openmpi-bin clang libclang-rt-14-dev ccache
+      libfftw3-dev libopenmpi-dev openmpi-bin clang libclang-rt-14-dev libomp-dev llvm ccache
       octave octave-control
       python3 python3-matplotlib python3-h5py python3-numpy)
 missing=()

@@ -206,7 +206,8 @@ Vec star_parity(const ChannelModel& model, int par, cd s) {
   plain.s2 = Vec::Zero(m);
 
   const int nseg = g.points / 5;
-  auto [w0, w1] = model.forcing_window();
+  // (not a structured binding: clang 14, used for the sanitizer build, cannot capture those)
+  const int w0 = model.forcing_window().first, w1 = model.forcing_window().second;
   const bool tail = model.forcing_extends_downstream();
   auto forced = [&](int k, Vec& s1, Vec& s2) {  // the segment's q-column
     Vec R(5 * K);
@@ -302,7 +303,7 @@ Vec star_parity(const ChannelModel& model, int par, cd s) {
 Vec fast_parity(const ChannelModel& model, int par, cd s) {
   const auto& g = model.grid();
   SpatialModes modes(model, par, s);
-  auto [w0, w1] = model.forcing_window();
+  const int w0 = model.forcing_window().first, w1 = model.forcing_window().second;  // (clang 14: no captured bindings)
   const bool tail = model.forcing_extends_downstream();
   const int nm = modes.count(), W = w1 - w0 + 1;
   // beta(j, m) = rho_j . r_m over the compact window.
