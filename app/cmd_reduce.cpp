@@ -39,7 +39,7 @@ double closed_loop_gamma(const control::StateSpace& p, const control::StateSpace
 Register reg("reduce", "reduce a model (.mat), or a controller in the closed loop of its plant (--plant)",
              [](CLI::App& sub) {
   auto a = std::make_shared<Args>();
-  sub.add_option("--model", a->model, ".mat with A, B, C, D (a controller u = K y when --plant is given)")->required();
+  sub.add_option("--model", a->model, ".mat (or .h5) with A, B, C, D (a controller u = K y when --plant is given)")->required();
   sub.add_option("--plant", a->plant,
                  "generalised plant .mat (A, B, C, D, nmeas, ncon; controls and measurements last) for closed-loop "
                  "methods and verification");
@@ -55,7 +55,7 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
     require(a->method == "hankel" || a->method == "balanced" || closed,
             "--method: expected 'hankel', 'balanced', 'closed_loop' or 'sb16ad', got '" + a->method + "'");
     require(!closed || !a->plant.empty(), "--method " + a->method + " needs --plant P.mat (the loop K sits in)");
-    const control::StateSpace g = control::read_statespace_mat(a->model);
+    const control::StateSpace g = control::read_statespace(a->model);
     control::StateSpace plant;
     int nmeas = 0, ncon = 0;
     if (!a->plant.empty()) {

@@ -17,6 +17,12 @@
 
 namespace hinflow::app {
 namespace {
+// The top-level sections of the program's configuration (a study's base file may hold any).
+std::vector<std::string> section_names() {
+  std::vector<std::string> s;
+  for (const auto& sec : config_schema().sections()) s.push_back(sec.name());
+  return s;
+}
 
 struct Args {
   std::string study, out;
@@ -50,7 +56,7 @@ Register reg("study", "a grid of robust designs with optional nonlinear checks; 
     par.apply_thread_policy();
     study::StudySpec spec;
     try {
-      spec = study::read_study_spec(a->study, a->sets, known_sections());
+      spec = study::read_study_spec(a->study, a->sets, section_names(), validate_config);
       spec.retry_failed = a->retry_failed;
       study::check_writable(a->out);
     } catch (const InputError&) {

@@ -89,14 +89,17 @@ StateSpace mit_plant() {
 }  // namespace
 
 TEST(Cli, SynthWritesVerifiedController) {
-  if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
+  ASSERT_TRUE(fs::exists(kExe)) << kExe << " not built: these tests run the CLI (the test target depends on it)";
   const fs::path d = workdir("synth");
   const StateSpace p = mit_plant();
   write_model(d / "P.mat", p, 1, 1);  // nmeas/ncon read from the file
   const CliRun r = run("synth --plant " + (d / "P.mat").string() + " --out " + (d / "K.mat").string() + " --json", d);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = io::Json::parse(r.out);
-  EXPECT_NEAR(j["gamma"].get<double>(), 0.923430, 1e-3);
+  std::printf("synth: gamma = %.7f (REFERENCES.md: 0.92342)\n", j["gamma"].get<double>());
+  // the default --gamma-tol 1e-4 (relative) above the optimum, plus the reference's rounding 5e-6;
+  // measured 0.9234353 (1.5e-5 above)
+  EXPECT_NEAR(j["gamma"].get<double>(), 0.92342, 1e-4);
   EXPECT_TRUE(j["closed_loop_stable"].get<bool>());
   EXPECT_EQ(j["order"].get<int>(), 4);
   ASSERT_TRUE(fs::exists(d / "K.mat"));
@@ -115,7 +118,7 @@ TEST(Cli, SynthWritesVerifiedController) {
 }
 
 TEST(Cli, HinfnormAndReduce) {
-  if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
+  ASSERT_TRUE(fs::exists(kExe)) << kExe << " not built: these tests run the CLI (the test target depends on it)";
   const fs::path d = workdir("norm");
   std::mt19937_64 rng(99);
   std::printf("[seed] HinfnormAndReduce: 99\n");
@@ -155,7 +158,7 @@ TEST(Cli, HinfnormAndReduce) {
 }
 
 TEST(Cli, BadInputsExitTwoWithOneLine) {
-  if (!fs::exists(kExe)) GTEST_SKIP() << kExe << " not built";
+  ASSERT_TRUE(fs::exists(kExe)) << kExe << " not built: these tests run the CLI (the test target depends on it)";
   const fs::path d = workdir("bad");
   write_model(d / "noC.mat", mit_plant(), 1, 1, /*omit_c=*/true);
   for (const std::string& args : {"synth --plant " + (d / "noC.mat").string() + " --out " + (d / "K.mat").string(),

@@ -63,14 +63,16 @@ double closed_loop_norm(const StateSpace& P, const StateSpace& K, int nmeas, int
   // A log sweep, then a golden-section refinement of every local maximum of the sweep (an
   // H-infinity optimal loop has several peaks of nearly equal height: refining only the highest
   // sample can settle on the wrong one, 1.5e-5 low on the paper design's 32-state reduction).
-  constexpr int n = 300;
+  // The sweep spans 1e-5..1e4 and omega = infinity (the feedthrough) counts as well.
+  constexpr int n = 450;
   std::vector<double> lw(n + 1), v(n + 1);
-  for (int i = 0; i <= n; ++i) lw[i] = -4 + 6.0 * i / n, v[i] = f(lw[i]);
-  double best = *std::max_element(v.begin(), v.end());
+  for (int i = 0; i <= n; ++i) lw[i] = -5 + 9.0 * i / n, v[i] = f(lw[i]);
+  Eigen::JacobiSVD<Eigen::MatrixXd> dsv(cl.D);
+  double best = std::max(*std::max_element(v.begin(), v.end()), dsv.singularValues().size() ? dsv.singularValues()(0) : 0.0);
   const double g = (std::sqrt(5.0) - 1) / 2;
   for (int i = 0; i <= n; ++i) {
     if ((i > 0 && v[i] < v[i - 1]) || (i < n && v[i] < v[i + 1])) continue;
-    double a = lw[i] - 6.0 / n, b = lw[i] + 6.0 / n;
+    double a = lw[i] - 9.0 / n, b = lw[i] + 9.0 / n;
     double c = b - g * (b - a), d = a + g * (b - a), fc = f(c), fd = f(d);
     for (int it = 0; it < 50; ++it) {
       if (fc > fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
@@ -188,7 +190,8 @@ TEST(DesignPipeline, ExportedFilesCloseTheLoopAtGamma) {
     if (!red.error.empty() || !red.norms.stable) continue;
     const double gr = closed_loop_norm(P.r.plant, design::to_physical_controller(red.controller, P.r.shear_scale),
                                        nmeas, ncon);
-    EXPECT_NEAR(gr / red.norms.total, 1.0, 1e-6) << red.method << " " << red.order;
+    EXPECT_NEAR(gr / red.norms.total, 1.0, 1e-6) << red.method << " " << red.order << ", AB13DD peak at omega = "
+                                                 << control::hinf_norm(control::lft(P.r.plant, design::to_physical_controller(red.controller, P.r.shear_scale), nmeas, ncon)).peak_frequency;
   }
 }
 

@@ -72,7 +72,7 @@ TEST(StudySpec, AxesInFileOrderLastFastest) {
   EXPECT_EQ(back.get("design.pairs", 0), 4);
   EXPECT_EQ(back.get("channel.chebyshev_order", 0), 40);
   if (!p4.valid) {  // today: the weight vector's length names the key
-    EXPECT_NE(p4.error.find("design.weights.q3"), std::string::npos) << p4.error;
+    EXPECT_NE(p4.error.find("design.weights.control_penalty"), std::string::npos) << p4.error;
   }
 }
 
@@ -94,18 +94,18 @@ TEST(StudySpec, LinkedAxisSetsKeysTogether) {
   const char* text = R"(
 [study]
 [study.grid]
-pairs = [{ "design.pairs" = 3, "design.weights.q3" = [1.0, 2.0, 3.0] },
-         { design.pairs = 4, design.weights.q3 = [1.0, 2.0, 3.0, 4.0] }]
+pairs = [{ "design.pairs" = 3, "design.weights.control_penalty" = [1.0, 2.0, 3.0] },
+         { design.pairs = 4, design.weights.control_penalty = [1.0, 2.0, 3.0, 4.0] }]
 )";
   auto spec = study::read_study_spec(write_file("linked.toml", text), {}, kSections);
   ASSERT_EQ(spec.axes.size(), 1u);
-  EXPECT_EQ(spec.axes[0].keys, (std::vector<std::string>{"design.pairs", "design.weights.q3"}));
+  EXPECT_EQ(spec.axes[0].keys, (std::vector<std::string>{"design.pairs", "design.weights.control_penalty"}));
   for (int id : {0, 1}) {
     const auto p = study::plan_point(spec, id);
     ASSERT_TRUE(p.valid) << p.error;
     EXPECT_EQ(p.design.pairs, 3 + id);
-    EXPECT_EQ(p.design.q3.size(), static_cast<std::size_t>(3 + id));
-    EXPECT_EQ(p.design.q3.back(), 3.0 + id);
+    EXPECT_EQ(p.design.control_penalty.size(), static_cast<std::size_t>(3 + id));
+    EXPECT_EQ(p.design.control_penalty.back(), 3.0 + id);
   }
 }
 
@@ -182,7 +182,7 @@ TEST(StudySpec, ResolvedConfigurationReadsBackToTheSamePoints) {
 chain_length = 1
 [study.grid]
 "channel.re" = [9000.0, 10000.0]
-pairs = [{ "design.pairs" = 3, "design.weights.q3" = [1.0, 2.0, 3.0] }, { "design.pairs" = 4 }]
+pairs = [{ "design.pairs" = 3, "design.weights.control_penalty" = [1.0, 2.0, 3.0] }, { "design.pairs" = 4 }]
 )";
   EXPECT_NE(error_of(text).find("same keys"), std::string::npos);  // linked entries must set the same keys
   const char* good = R"(
@@ -190,8 +190,8 @@ pairs = [{ "design.pairs" = 3, "design.weights.q3" = [1.0, 2.0, 3.0] }, { "desig
 chain_length = 1
 [study.grid]
 "channel.re" = [9000.0, 10000.0]
-pairs = [{ "design.pairs" = 3, "design.weights.q3" = [1.0, 2.0, 3.0] },
-         { "design.pairs" = 4, "design.weights.q3" = [1.0, 2.0, 3.0, 4.0] }]
+pairs = [{ "design.pairs" = 3, "design.weights.control_penalty" = [1.0, 2.0, 3.0] },
+         { "design.pairs" = 4, "design.weights.control_penalty" = [1.0, 2.0, 3.0, 4.0] }]
 )";
   auto spec = study::read_study_spec(write_file("good.toml", good), {}, kSections);
   auto again = study::read_study_spec(write_file("resolved.toml", spec.resolved_toml), {}, kSections);

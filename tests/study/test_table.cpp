@@ -47,7 +47,7 @@ TEST(StudyTable, Hdf5AndCsvHoldTheRecords) {
   std::vector<io::Json> rec(2);
   rec[0] = {{"id", 0}, {"name", "p000"}, {"parameters", {{"design.sensor_spacing", "2pi"}, {"channel.re", 9000.0}}},
             {"status", "ok"}, {"error", ""}, {"design", {{"gamma", 0.9454}, {"reduction_022", 43.25}, {"closed_loop_stable", true},
-            {"reduced_orders", "32 24"}, {"rs_margin", nullptr}}}, {"warm_start", {{"used", false}, {"from", ""}}},
+            {"reduced_orders", "32 24"}, {"rs_norm", nullptr}}}, {"warm_start", {{"used", false}, {"from", ""}}},
             {"seconds", 12.0}, {"rank", 1}};
   rec[1] = {{"id", 1}, {"name", "p001"}, {"parameters", {{"design.sensor_spacing", "2.2pi"}, {"channel.re", 9000.0}}},
             {"status", "failed"}, {"error", "design: offset 2.33 pi is not on the output grid, \"5 delta\""},
@@ -66,7 +66,7 @@ TEST(StudyTable, Hdf5AndCsvHoldTheRecords) {
   const auto g = r.read("/table/gamma");
   EXPECT_EQ(g[0], 0.9454);
   EXPECT_TRUE(std::isnan(g[1]));
-  EXPECT_TRUE(std::isnan(r.read("/table/rs_margin")[0]));
+  EXPECT_TRUE(std::isnan(r.read("/table/rs_norm")[0]));
   EXPECT_EQ(r.read("/table/closed_loop_stable")[0], 1.0);
   EXPECT_EQ(r.read("/table/warm_started"), (std::vector<double>{0.0, 1.0}));
   EXPECT_EQ(r.read_strings("/table/warm_start_from")[1], "p000");

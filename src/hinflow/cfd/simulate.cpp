@@ -11,11 +11,13 @@
 #include <fstream>
 #include <memory>
 #include <numbers>
+#include <tuple>
 
 #include <fmt/format.h>
 
 #include "hinflow/cfd/disturbance.hpp"
 #include "hinflow/io/atomic.hpp"
+#include "hinflow/cfd/schema.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/h5.hpp"
 #include "hinflow/io/interrupt.hpp"
@@ -26,16 +28,13 @@
 namespace hinflow::cfd {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
-PanelPairGeometry read_geometry(io::Config& c, const std::string& p, double x0) {
+PanelPairGeometry read_geometry(io::SectionReader& r, const std::string& p, double x0) {
   PanelPairGeometry g;
   g.x0 = x0;
-  g.panel_length = c.get(p + ".panel_length", kPi / 2);
-  g.spacing = c.get(p + ".spacing", kPi);
-  g.single = c.get(p + ".single", false);
-  if (!(g.panel_length > 0)) io::Config::invalid(p + ".panel_length", "must be positive");
-  if (!g.single && g.spacing < g.panel_length) io::Config::invalid(p + ".spacing", "must be >= panel_length");
+  g.panel_length = r.number(p + ".panel_length");
+  g.spacing = r.number(p + ".spacing");
+  g.single = r.flag(p + ".single");
+  if (!g.single && g.spacing < g.panel_length) r.invalid(p + ".spacing", "must be >= panel_length");
   return g;
 }
 
@@ -92,107 +91,164 @@ void prepare_output_folder(const std::string& dir) {
   }
 }
 
+struct Checkpoint {
+  ChannelDns::State state;
+  Eigen::VectorXd loop_state, loop_y_prev;
+  bool loop_have_prev = false;
+  Series series;
+};
+
+// Reads a checkpoint written by run_simulation and checks it against this run: every dataset
+// present, of the size the solver, the controller and the sensors/actuators need, times and
+// step counts finite. InputError naming the file and the dataset otherwise (a damaged or
+// foreign file must not reach the solver).
+Checkpoint read_checkpoint(const std::string& path, const ChannelDns& dns, const DiscreteLoop& loop, int ns, int na) {
+  io::H5Reader r(path);
+  auto bad = [&](const std::string& what) { return InputError("--restart " + path + ": " + what); };
+  const ChannelDns::State fresh = dns.state();  // the shapes this configuration needs
+  Checkpoint c;
+  auto& s = c.state;
+  s.t = r.read_scalar("/t");
+  const double step = r.read_scalar("/step");
+  if (!std::isfinite(s.t) || !(step >= 0 && step < 1e15) || step != std::floor(step))
+    throw bad("time or step count is not a valid number");
+  s.step = long(step);
+  s.have_prev = r.read_scalar("/have_prev") != 0;
+  s.last_bdf2 = r.read_scalar("/last_bdf2") != 0;
+  for (auto [name, m, want] : {std::tuple{"/psih", &s.psih, &fresh.psih}, {"/zetah_prev", &s.zetah_prev, &fresh.zetah_prev},
+                               {"/nh_prev", &s.nh_prev, &fresh.nh_prev}}) {
+    *m = r.read_complex_matrix(name);
+    if (m->rows() != want->rows() || m->cols() != want->cols())
+      throw bad(fmt::format("{} is {} x {}, this configuration needs {} x {} (the checkpoint's grid does not match "
+                            "cfd.grid)",
+                            name, m->rows(), m->cols(), want->rows(), want->cols()));
+    if (!m->allFinite()) throw bad(std::string(name) + " holds numbers that are not finite");
+  }
+  const auto g = r.read("/g");
+  if (long(g.size()) != dns.nx()) throw bad(fmt::format("/g has {} values, cfd.grid.nx is {}", g.size(), dns.nx()));
+  s.g = Eigen::Map<const Eigen::VectorXd>(g.data(), long(g.size()));
+  const auto ls = r.read("/loop/state"), ly = r.read("/loop/y_prev");
+  if (long(ls.size()) != loop.state_.size() || long(ly.size()) != loop.y_prev_.size())
+    throw bad("the checkpoint's controller does not match the configuration");
+  c.loop_state = Eigen::Map<const Eigen::VectorXd>(ls.data(), long(ls.size()));
+  c.loop_y_prev = Eigen::Map<const Eigen::VectorXd>(ly.data(), long(ly.size()));
+  c.loop_have_prev = r.read_scalar("/loop/have_prev") != 0;
+  auto& ser = c.series;
+  ser.t = read_or_empty(r, "/series/t");
+  ser.y = read_or_empty(r, "/series/y");
+  ser.q = read_or_empty(r, "/series/q");
+  ser.u = read_or_empty(r, "/series/u");
+  ser.wall_t = read_or_empty(r, "/series/wall_t");
+  ser.wall_tau = read_or_empty(r, "/series/wall_tau");
+  ser.wall_v = read_or_empty(r, "/series/wall_v");
+  ser.vmax = read_or_empty(r, "/series/vmax");
+  ser.taumax = read_or_empty(r, "/series/taumax");
+  const std::size_t nt = ser.t.size(), nw = ser.wall_t.size(), nx = std::size_t(dns.nx());
+  if (ser.y.size() != nt * std::size_t(ns) || ser.q.size() != nt * std::size_t(na) || ser.u.size() != nt * std::size_t(na) ||
+      ser.wall_tau.size() != nw * nx || ser.wall_v.size() != nw * nx || ser.vmax.size() != ser.taumax.size() ||
+      (!ser.vmax.empty() && ser.vmax.size() != nt))
+    throw bad("its time series do not match the sensors, actuators and grid of this configuration");
+  return c;
+}
+
 }  // namespace
 
-SimulationConfig read_simulation_config(io::Config& c) {
+SimulationConfig read_simulation_config(io::Config& cfg) {
+  io::SectionReader c(cfg, config_section());  // types, defaults and ranges: schema.cpp
   SimulationConfig s;
   auto& d = s.dns;
-  d.re = c.get("cfd.re", 1.0e4);
-  d.dt = c.get("cfd.dt", 0.025);
-  d.length = c.get("cfd.length", 60 * kPi);
-  d.threads = c.get("cfd.threads", 0);
-  d.nx = c.get("cfd.grid.nx", 1536);
-  d.ny = c.get("cfd.grid.ny", 65);
-  const std::string solve = c.get("cfd.implicit_solve", std::string("precomputed"));
-  if (solve == "precomputed") d.implicit = ImplicitSolve::Precomputed;
-  else if (solve == "sparse_lu") d.implicit = ImplicitSolve::SparseLu;
-  else io::Config::invalid("cfd.implicit_solve", "must be \"precomputed\" or \"sparse_lu\"");
-  const std::string kernel = c.get("cfd.kernel", std::string("fast"));
-  if (kernel == "fast") d.kernel = StepKernel::Fast;
-  else if (kernel == "reference") d.kernel = StepKernel::Reference;
-  else io::Config::invalid("cfd.kernel", "must be \"fast\" or \"reference\"");
-  s.t_end = c.get("cfd.t_end", 100.0);
-  if (!(s.t_end > 0)) io::Config::invalid("cfd.t_end", "must be positive");
-  d.fringe.enabled = c.get("cfd.fringe.enabled", true);
-  d.fringe.length = c.get("cfd.fringe.length", 8 * kPi);
-  d.fringe.rise = c.get("cfd.fringe.rise", 0.6);
-  d.fringe.fall = c.get("cfd.fringe.fall", 0.2);
-  d.fringe.strength = c.get("cfd.fringe.strength", 1.0);
+  d.re = c.number("re");
+  d.dt = c.number("dt");
+  d.length = c.number("length");
+  d.threads = c.integer("threads");
+  d.nx = c.integer("grid.nx");
+  d.ny = c.integer("grid.ny");
+  if (d.nx % 2 != 0) c.invalid("grid.nx", "must be even, got " + std::to_string(d.nx));
+  const std::string solve = c.string("implicit_solve");
+  d.implicit = solve == "sparse_lu" ? ImplicitSolve::SparseLu : ImplicitSolve::Precomputed;
+  s.t_end = c.number("t_end");
+  d.fringe.enabled = c.flag("fringe.enabled");
+  d.fringe.length = c.number("fringe.length");
+  d.fringe.rise = c.number("fringe.rise");
+  d.fringe.fall = c.number("fringe.fall");
+  d.fringe.strength = c.number("fringe.strength");
+  if (d.fringe.rise + d.fringe.fall > 1.0) c.invalid("fringe.fall", "rise + fall must be <= 1");
+  if (d.fringe.strength * d.dt >= 1.0) c.invalid("fringe.strength", "strength * dt must be < 1 (explicit fringe)");
+  const std::string kernel = c.string("kernel");
+  d.kernel = kernel == "reference" ? StepKernel::Reference : StepKernel::Fast;
 
-  s.inflow_alpha_r = c.get("cfd.inflow.alpha_r", std::vector<double>{});
-  s.inflow_amplitude = c.get("cfd.inflow.amplitude", std::vector<double>{});
-  s.inflow_phase = c.get("cfd.inflow.phase", std::vector<double>{});
-  s.os_n = c.get("cfd.inflow.os_n", 120);
-  s.init_with_modes = c.get("cfd.inflow.initialise", true);
+  s.inflow_alpha_r = c.numbers("inflow.alpha_r");
+  s.inflow_amplitude = c.numbers("inflow.amplitude");
+  s.inflow_phase = c.numbers("inflow.phase", {});
+  s.os_n = c.integer("inflow.os_n");
+  s.init_with_modes = c.flag("inflow.initialise");
   const std::size_t nm = s.inflow_alpha_r.size();
   if (s.inflow_amplitude.size() == 1 && nm > 1) s.inflow_amplitude.assign(nm, s.inflow_amplitude[0]);
   if (s.inflow_phase.empty()) s.inflow_phase.assign(nm, 0.0);
   if (s.inflow_amplitude.size() != nm)
-    io::Config::invalid("cfd.inflow.amplitude", "needs one value, or one per entry of cfd.inflow.alpha_r");
-  if (s.inflow_phase.size() != nm) io::Config::invalid("cfd.inflow.phase", "needs one value per entry of cfd.inflow.alpha_r");
-  if (nm > 0 && !d.fringe.enabled) io::Config::invalid("cfd.inflow.alpha_r", "inlet modes need cfd.fringe.enabled = true");
+    c.invalid("inflow.amplitude", "needs one value, or one per entry of cfd.inflow.alpha_r");
+  if (s.inflow_phase.size() != nm) c.invalid("inflow.phase", "needs one value per entry of cfd.inflow.alpha_r");
+  if (nm > 0 && !d.fringe.enabled) c.invalid("inflow.alpha_r", "inlet modes need cfd.fringe.enabled = true");
 
-  s.disturbance_enabled = c.get("cfd.disturbance_pair.enabled", false);
-  s.disturbance_geometry = read_geometry(c, "cfd.disturbance_pair", c.get("cfd.disturbance_pair.x0", 20 + kPi / 2));
-  s.disturbance_omega = c.get("cfd.disturbance_pair.omega", 0.22);
-  s.disturbance_amplitude = c.get("cfd.disturbance_pair.amplitude", 1e-4);
+  s.disturbance_enabled = c.flag("disturbance_pair.enabled");
+  s.disturbance_geometry = read_geometry(c, "disturbance_pair", c.number("disturbance_pair.x0"));
+  s.disturbance_omega = c.number("disturbance_pair.omega");
+  s.disturbance_amplitude = c.number("disturbance_pair.amplitude");
 
-  const auto ax = c.get("cfd.actuators.x0", std::vector<double>{});
-  PanelPairGeometry proto = read_geometry(c, "cfd.actuators", 0.0);
+  const auto ax = c.numbers("actuators.x0");
+  PanelPairGeometry proto = read_geometry(c, "actuators", 0.0);
   for (double x : ax) {
     auto g = proto;
     g.x0 = x;
     s.actuators.push_back(g);
   }
-  s.pump.a = c.get("cfd.pump.a", -1.0);
-  s.pump.b = c.get("cfd.pump.b", 100.0);
-  s.pump.c = c.get("cfd.pump.c", 1.0);
-  s.sensor_x = c.get("cfd.sensors.x", std::vector<double>{});
+  s.pump.a = c.number("pump.a");
+  s.pump.b = c.number("pump.b");
+  s.pump.c = c.number("pump.c");
+  s.sensor_x = c.numbers("sensors.x");
   for (double x : s.sensor_x)
-    if (x < 0 || x >= d.length) io::Config::invalid("cfd.sensors.x", "sensors must lie in [0, cfd.length)");
+    if (x < 0 || x >= d.length) c.invalid("sensors.x", "sensors must lie in [0, cfd.length)");
 
-  const std::string type = c.get("cfd.control.type", "none");
+  const std::string type = c.string("control.type");
   if (type == "none") s.control = ControlType::None;
   else if (type == "statespace") s.control = ControlType::StateSpace;
   else if (type == "gain") s.control = ControlType::Gain;
-  else if (type == "proportional") s.control = ControlType::Proportional;
-  else io::Config::invalid("cfd.control.type", "must be one of none, statespace, gain, proportional");
-  s.control_start = c.get("cfd.control.start_time", 0.0);
+  else s.control = ControlType::Proportional;
+  s.control_start = c.number("control.start_time");
   if (s.control == ControlType::StateSpace) {
-    s.control_file = c.get("cfd.control.file", "");
-    if (s.control_file.empty()) io::Config::invalid("cfd.control.file", "a controller file is required for type statespace");
+    s.control_file = c.string("control.file");
+    if (s.control_file.empty()) c.invalid("control.file", "a controller file is required for type statespace");
   }
   if (s.control == ControlType::StateSpace || s.control == ControlType::Gain) {
     std::vector<int> def_s, def_a;
     for (std::size_t i = 0; i < s.sensor_x.size(); ++i) def_s.push_back(int(i));
     for (std::size_t i = 0; i < s.actuators.size(); ++i) def_a.push_back(int(i));
-    s.sensor_order = c.get_ints("cfd.control.sensor_order", def_s, 0);
-    s.actuator_order = c.get_ints("cfd.control.actuator_order", def_a, 0);
+    s.sensor_order = c.integers("control.sensor_order", def_s);
+    s.actuator_order = c.integers("control.actuator_order", def_a);
     for (int i : s.sensor_order)
-      if (i >= int(s.sensor_x.size())) io::Config::invalid("cfd.control.sensor_order", "index beyond cfd.sensors.x");
+      if (i >= int(s.sensor_x.size())) c.invalid("control.sensor_order", "index beyond cfd.sensors.x");
     for (int i : s.actuator_order)
-      if (i >= int(s.actuators.size())) io::Config::invalid("cfd.control.actuator_order", "index beyond cfd.actuators.x0");
-    if (s.actuator_order.empty()) io::Config::invalid("cfd.actuators.x0", "the controller needs at least one actuator");
+      if (i >= int(s.actuators.size())) c.invalid("control.actuator_order", "index beyond cfd.actuators.x0");
+    if (s.actuator_order.empty()) c.invalid("actuators.x0", "the controller needs at least one actuator");
   }
   if (s.control == ControlType::Gain) {
-    s.gain = c.get("cfd.control.gain", -0.005);
+    s.gain = c.number("control.gain");
     if (s.sensor_order.size() != s.actuator_order.size())
-      io::Config::invalid("cfd.control.sensor_order", "type gain pairs sensor i with actuator i: equal lengths needed");
+      c.invalid("control.sensor_order", "type gain pairs sensor i with actuator i: equal lengths needed");
   }
   if (s.control == ControlType::Proportional) {
-    s.proportional.k = c.get("cfd.control.k", 0.005);
-    s.proportional.x_start = c.get("cfd.control.x_start", 9 * kPi);
-    s.proportional.x_end = c.get("cfd.control.x_end", 17 * kPi);
-    s.proportional.taper = c.get("cfd.control.taper", kPi / 2);
-    s.proportional.zero_mass_flux = c.get("cfd.control.zero_mass_flux", false);
-    if (s.proportional.taper < 0) io::Config::invalid("cfd.control.taper", "must be >= 0");
+    s.proportional.k = c.number("control.k");
+    s.proportional.x_start = c.number("control.x_start");
+    s.proportional.x_end = c.number("control.x_end");
+    s.proportional.taper = c.number("control.taper");
+    s.proportional.zero_mass_flux = c.flag("control.zero_mass_flux");
+    if (!(s.proportional.x_end > s.proportional.x_start)) c.invalid("control.x_end", "must be greater than cfd.control.x_start");
   }
-  s.series_every = c.get("cfd.output.series_every", 10);
-  if (s.series_every < 1) io::Config::invalid("cfd.output.series_every", "must be >= 1");
-  s.wall_times = c.get("cfd.output.wall_times", std::vector<double>{s.t_end});
-  s.field_times = c.get("cfd.output.field_times", std::vector<double>{s.t_end});
-  s.checkpoint_every = c.get("cfd.output.checkpoint_every", 0.0);
-  s.max_shear = c.get("cfd.divergence.max_shear", 2.0);
+  s.series_every = c.integer("output.series_every");
+  s.wall_times = c.numbers("output.wall_times", {s.t_end});
+  s.field_times = c.numbers("output.field_times", {s.t_end});
+  s.checkpoint_every = c.number("output.checkpoint_every");
+  s.max_shear = c.number("divergence.max_shear");
   return s;
 }
 
@@ -271,7 +327,7 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   // controller
   control::StateSpace k;
   if (cfg.control == ControlType::StateSpace) {
-    k = control::read_statespace_mat(cfg.control_file);
+    k = control::read_statespace(cfg.control_file);
     require(k.inputs() == int(cfg.sensor_order.size()),
             fmt::format("cfd.control.sensor_order: the controller in {} has {} inputs, {} sensors are routed",
                         cfg.control_file, k.inputs(), cfg.sensor_order.size()));
@@ -338,32 +394,13 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   };
 
   if (!opt.restart.empty()) {
+    const Checkpoint c = read_checkpoint(opt.restart, dns, loop, ns, na);
+    dns.restore(c.state);
+    loop.state_ = c.loop_state;
+    loop.y_prev_ = c.loop_y_prev;
+    loop.have_prev_ = c.loop_have_prev;
+    ser = c.series;
     io::H5Reader r(opt.restart);
-    ChannelDns::State s;
-    s.t = r.read("/t")[0];
-    s.step = long(r.read("/step")[0]);
-    s.have_prev = r.read("/have_prev")[0] != 0;
-    s.last_bdf2 = r.read("/last_bdf2")[0] != 0;
-    s.psih = r.read_complex_matrix("/psih");
-    s.zetah_prev = r.read_complex_matrix("/zetah_prev");
-    s.nh_prev = r.read_complex_matrix("/nh_prev");
-    const auto g = r.read("/g");
-    s.g = Eigen::Map<const Eigen::VectorXd>(g.data(), long(g.size()));
-    dns.restore(s);
-    const auto ls = r.read("/loop/state"), ly = r.read("/loop/y_prev");
-    require(long(ls.size()) == loop.state_.size(), "--restart: the checkpoint's controller does not match the configuration");
-    loop.state_ = Eigen::Map<const Eigen::VectorXd>(ls.data(), long(ls.size()));
-    loop.y_prev_ = Eigen::Map<const Eigen::VectorXd>(ly.data(), long(ly.size()));
-    loop.have_prev_ = r.read("/loop/have_prev")[0] != 0;
-    ser.t = read_or_empty(r, "/series/t");
-    ser.y = read_or_empty(r, "/series/y");
-    ser.q = read_or_empty(r, "/series/q");
-    ser.u = read_or_empty(r, "/series/u");
-    ser.wall_t = read_or_empty(r, "/series/wall_t");
-    ser.wall_tau = read_or_empty(r, "/series/wall_tau");
-    ser.wall_v = read_or_empty(r, "/series/wall_v");
-    ser.vmax = read_or_empty(r, "/series/vmax");
-    ser.taumax = read_or_empty(r, "/series/taumax");
     const int nsnap = r.exists("/snaps/count") ? int(r.read("/snaps/count")[0]) : 0;
     for (int i = 0; i < nsnap; ++i) {
       const std::string g = fmt::format("/snaps/s{:04d}", i);

@@ -35,12 +35,10 @@ std::string short_number(double x) {
 DesignNumbers design_numbers(const io::Json& j) {
   DesignNumbers n;
   n.gamma = number(j, {"/synthesis/gamma"});
-  // The performance level: rho once the design chooses it by bisection (issue 8 item 3); today
-  // the hand-set multiplier of the disturbance and noise weights.
-  n.rho = number(j, {"/performance/rho", "/synthesis/rho", "/rho", "/weights/rho", "/weights/performance_scale"});
-  // The robust-stability channel alone (issue 8 item 3; not in design.json yet).
-  n.rs_margin = number(j, {"/synthesis/robust_stability_norm", "/synthesis/robust_stability_margin",
-                           "/robust_stability/norm", "/robust_stability_margin"});
+  // The performance level rho (the largest with a verified gamma <= gamma_target).
+  n.rho = number(j, {"/synthesis/rho"});
+  // The robust-stability channel alone: its norm (< 1: Theorem 1 holds with margin 1 / norm).
+  n.rs_norm = number(j, {"/synthesis/robust_stability_norm"});
   n.closed_loop_abscissa = number(j, {"/synthesis/closed_loop_abscissa"});
   n.theorem1_ratio = number(j, {"/validation/final_worst_norm_ratio"});
   n.reduction_022 = number(j, {"/closed_loop_analysis/reduction_factor_at_0.22"});
@@ -62,18 +60,19 @@ DesignNumbers design_numbers(const io::Json& j) {
       if (!e.contains("order")) continue;
       if (!n.reduced_orders.empty()) n.reduced_orders += " ", n.reduced_gamma += " ";
       n.reduced_orders += std::to_string(e["order"].get<int>());
-      const auto* g = at(e, "/hankel/closed_loop_gamma");
+      const auto* g = at(e, "/gamma");
       n.reduced_gamma += g == nullptr ? "error" : g->is_number() ? short_number(g->get<double>()) : g->get<std::string>();
     }
   }
   // Status: the design's own verdict when it gives one, else gamma < 1 with a stable loop
   // (Theorem 1: robust stability for the model set (22)).
   bool guaranteed = n.closed_loop_stable && n.gamma < 1.0;
-  if (const auto* g = at(j, "/synthesis/robust_stability_guaranteed"); g && g->is_boolean()) guaranteed = g->get<bool>();
+  if (const auto* g = at(j, "/robust_stability_guaranteed"); g && g->is_boolean()) guaranteed = g->get<bool>();
   if (const auto* s = at(j, "/status"); s && s->is_string()) guaranteed = s->get<std::string>() == "ok";
   n.status = guaranteed ? "ok" : "no_guarantee";
   if (!guaranteed) {
-    if (const auto* m = at(j, "/status_message"); m && m->is_string()) n.note = m->get<std::string>();
+    // design.json "status" is "ok" or the reason there is no guarantee
+    if (const auto* s = at(j, "/status"); s && s->is_string() && s->get<std::string>() != "ok") n.note = s->get<std::string>();
     else n.note = !n.closed_loop_stable ? "the closed loop is not stable"
                                         : "gamma = " + short_number(n.gamma) + " >= 1: no robust-stability guarantee";
   }

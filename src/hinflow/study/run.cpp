@@ -121,7 +121,7 @@ io::Json base_record(const PointPlan& p, int rank) {
 io::Json design_json(const DesignNumbers& n) {
   return {{"gamma", n.gamma},
           {"rho", n.rho},
-          {"rs_margin", n.rs_margin},
+          {"rs_norm", n.rs_norm},
           {"closed_loop_stable", n.closed_loop_stable},
           {"closed_loop_abscissa", n.closed_loop_abscissa},
           {"theorem1_ratio", n.theorem1_ratio},

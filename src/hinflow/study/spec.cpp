@@ -129,7 +129,8 @@ struct Read {
   design::DesignParameters design;
   cfd::SimulationConfig controlled;
 };
-Read read_all(io::Config& c, const CheckOptions& o, const std::vector<std::string>& known_sections) {
+Read read_all(io::Config& c, const CheckOptions& o, const std::vector<std::string>& known_sections,
+              const std::function<void(const io::Config&)>& validate) {
   Read r;
   r.channel = channel::read_model_parameters(c);
   r.job = channel::read_freqresp_job(c);
@@ -139,6 +140,7 @@ Read read_all(io::Config& c, const CheckOptions& o, const std::vector<std::strin
     r.controlled = cfd::read_simulation_config(c);
   }
   c.check_unknown(sections_read(o), known_sections);
+  if (validate) validate(c);
   return r;
 }
 
@@ -182,10 +184,12 @@ GridAxis make_axis(const std::string& where, const std::string& name, const toml
 }  // namespace
 
 StudySpec read_study_spec(const std::string& path, const std::vector<std::string>& sets,
-                          const std::vector<std::string>& known_sections) {
+                          const std::vector<std::string>& known_sections,
+                          std::function<void(const io::Config&)> validate) {
   StudySpec spec;
   spec.source = path;
   spec.known_sections = known_sections;
+  spec.validate = std::move(validate);
   // ---- the file ------------------------------------------------------------------------------
   toml::table root;
   {
@@ -288,7 +292,7 @@ StudySpec read_study_spec(const std::string& path, const std::vector<std::string
   // The base itself must be a valid configuration; its resolved keys are the keys a grid may vary.
   io::Config probe = spec.base;
   try {
-    read_all(probe, spec.check, known_sections);
+    read_all(probe, spec.check, known_sections, spec.validate);
   } catch (const InputError& e) {
     throw InputError(std::string("base configuration of the study: ") + e.what());
   }
@@ -336,7 +340,7 @@ StudySpec read_study_spec(const std::string& path, const std::vector<std::string
       io::Config c = spec.base;
       for (std::size_t j = 0; j < p.axis.keys.size(); ++j) c.set(p.axis.keys[j] + "=" + p.axis.values[0][j]);
       try {
-        read_all(c, spec.check, known_sections);
+        read_all(c, spec.check, known_sections, spec.validate);
         read = resolved_keys(c);
       } catch (const InputError&) {
       }
@@ -407,7 +411,7 @@ PointPlan plan_point(const StudySpec& spec, int id) {
   }
   io::Config c = raw;
   try {
-    auto r = read_all(c, spec.check, spec.known_sections);
+    auto r = read_all(c, spec.check, spec.known_sections, spec.validate);
     p.channel = r.channel;
     p.job = r.job;
     p.design = r.design;

@@ -69,6 +69,7 @@
 // References
 //   Baramov, Tutty & Rogers, IEEE TCST 12(1), 2004 (the design of each point: Sections II-B to
 //   III-C); issue 8 item 6 of this project.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,9 @@ struct StudySpec {
   bool retry_failed = false; ///< recompute points that failed (CLI --retry-failed)
   CheckOptions check;
   std::vector<std::string> known_sections;
+  /// Validates a point's whole configuration (the program's schema: types, ranges, unknown
+  /// keys with "did you mean"); when empty only unknown keys of the sections read are errors.
+  std::function<void(const io::Config&)> validate;
   std::string resolved_toml; ///< the base's resolved configuration and the resolved [study]
 };
 
@@ -113,9 +117,11 @@ struct StudySpec {
 /// configuration schema). sets: --set KEY=VALUE, for [study] keys ("study.check.enabled=true",
 /// "study.grid.channel.re=[8000, 9000]" replaces or adds an axis) and for base keys.
 /// known_sections: top-level sections of the base configuration that are not errors.
+/// validate: checks each point's whole configuration (CLI: the program's schema), see StudySpec.
 /// Throws InputError naming the file and key (see Errors above).
 StudySpec read_study_spec(const std::string& path, const std::vector<std::string>& sets,
-                          const std::vector<std::string>& known_sections);
+                          const std::vector<std::string>& known_sections,
+                          std::function<void(const io::Config&)> validate = {});
 
 /// One grid point, resolved (configuration read, check configuration derived).
 struct PointPlan {
@@ -150,7 +156,7 @@ std::vector<int> deal_chains(const std::vector<int>& work, int ranks);
 struct DesignNumbers {
   std::string status;  ///< "ok" or "no_guarantee"
   std::string note;    ///< why no guarantee
-  double gamma = NAN, rho = NAN, rs_margin = NAN, closed_loop_abscissa = NAN, theorem1_ratio = NAN;
+  double gamma = NAN, rho = NAN, rs_norm = NAN, closed_loop_abscissa = NAN, theorem1_ratio = NAN;
   double reduction_022 = NAN, reduction_band_min = NAN, reduction_band_max = NAN, peak_control = NAN;
   double model_order = NAN, plant_order = NAN, controller_order = NAN, fits_converged = NAN, seconds = NAN;
   bool closed_loop_stable = false;

@@ -26,7 +26,7 @@ const std::vector<Column>& result_columns() {
       {"error", "/error", true},
       {"gamma", "/design/gamma", false},
       {"rho", "/design/rho", false},
-      {"rs_margin", "/design/rs_margin", false},
+      {"rs_norm", "/design/rs_norm", false},
       {"closed_loop_stable", "/design/closed_loop_stable", false},
       {"closed_loop_abscissa", "/design/closed_loop_abscissa", false},
       {"theorem1_ratio", "/design/theorem1_ratio", false},
