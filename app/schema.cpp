@@ -2,7 +2,7 @@
 
 #include "hinflow/cfd/schema.hpp"
 #include "hinflow/channel/schema.hpp"
-#include "hinflow/design/design.hpp"
+#include "hinflow/design/schema.hpp"
 #include "hinflow/stability/schema.hpp"
 
 namespace hinflow::app {
@@ -13,11 +13,7 @@ const io::Schema& config_schema() {
     s.add(stability::config_section());
     s.add(channel::model_section());
     s.add(channel::freqresp_section());
-    // Until the design stage declares its keys (src/hinflow/design/schema.cpp), its reader
-    // checks them: types and values as it reads, and any key of [design] it does not read is
-    // rejected as unknown.
-    s.add(io::Section::reader_checked("design", "robust H-infinity design, Sections II-B to III-B (hinflow design)",
-                                      [](io::Config& c) { design::read_design_parameters(c); }));
+    s.add(design::config_section());
     s.add(cfd::config_section());
     return s;
   }();

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # CLI test of the configuration schema: `hinflow config defaults` is the shipped
-# examples/defaults.toml and validates; every examples/*.toml passes `hinflow config check`;
-# examples/paper.toml holds the defaults it claims to hold; every command validates the whole
-# file (a typo in a section it does not read still fails it, exit 2, one line naming the key);
-# --help lists the keys from the schema.
+# examples/defaults.toml and validates; every examples/*.toml but the study files passes
+# `hinflow config check`; examples/paper.toml holds the defaults it claims to hold; every
+# command validates the whole file (a typo in a section it does not read still fails it, exit 2,
+# one line naming the key); --help lists the keys from the schema.
 # $1 = path of the hinflow executable, $2 = source dir.
 set -euo pipefail
 HINFLOW="$1"
@@ -24,6 +24,7 @@ cmp "$tmp/defaults.toml" "$tmp/d2.toml"
 grep -q "valid" "$tmp/out"
 
 for f in "$SRC"/examples/*.toml; do
+  case "$(basename "$f")" in study_*) continue ;; esac  # study files: [study] + a base, checked by `hinflow study`
   "$HINFLOW" config check "$f" > "$tmp/out" || { echo "FAIL: $f does not validate"; exit 1; }
 done
 "$HINFLOW" config check "$SRC/examples/paper.toml" --json > "$tmp/check.json"
@@ -61,7 +62,8 @@ for k, v in pk.items():
     a, b = length(v), length(dk[k])
     same = math.isclose(a, b, rel_tol=1e-15, abs_tol=0) if isinstance(a, float) or isinstance(b, float) else a == b
     if isinstance(a, list):
-        same = len(a) == len(b) and all(math.isclose(x, y, rel_tol=1e-15) for x, y in zip(a, b))
+        same = len(a) == len(b) and all(math.isclose(x, y, rel_tol=1e-15) if isinstance(x, (int, float)) else x == y
+                                        for x, y in zip(a, b))
     assert same, f"{k}: paper.toml has {v!r}, the default is {dk[k]!r}"
 print(f"paper.toml: {len(pk)} keys, all equal to the schema defaults")
 PYEOF
@@ -92,7 +94,7 @@ expect_error "$cfg: unknown key 'cfd.grid.nxx' (did you mean 'cfd.grid.nx'?)" fr
 expect_error "cfd.grid.ny: must be in [9, 513], got 4" os --config "$cfg" --set cfd.grid.ny=4 --alpha 1
 expect_error "cfd.grid.nx: must be even, got 97" config check "$cfg" --set cfd.grid.nx=97
 expect_error "cfd.sensors.x: sensors must lie in [0, cfd.length)" config check "$SRC/examples/cfd_short.toml" --set 'cfd.sensors.x=[1e6]'
-expect_error "design.sensors: must be in 1..16" freqresp "$cfg" --set design.sensors=0 --out "$tmp/x.h5"
+expect_error "design.sensors: must be in [1, 16], got 0" freqresp "$cfg" --set design.sensors=0 --out "$tmp/x.h5"
 expect_error "$cfg: unknown key 'channel.omega' (did you mean 'freqresp.omega'?)" config check "$cfg" --set 'channel.omega=[0.2]'
 expect_error "$cfg: unknown section or key 'report'" config check "$cfg" --set report.x=1
 expect_error "stability.n: must be in [20, 1000], got 10" config check "$cfg" --set stability.n=10

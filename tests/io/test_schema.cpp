@@ -1,10 +1,11 @@
 // The configuration schema (src/hinflow/io/schema.hpp): typed reads with declared defaults and
 // ranges, whole-file validation with one message naming the culprit, arrays of tables,
-// "one number or one per channel", sections checked by their reader, the commented default
-// file and --help text. Deterministic (no random input).
+// "one number or one per channel" (also with "auto"), sections checked by their reader, the
+// commented default file and --help text. Deterministic (no random input).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -255,4 +256,84 @@ TEST(SchemaDefaults, TheDefaultFileValidatesAndReadsBackTheDefaults) {
   const std::string help = sc.help({"demo"});
   EXPECT_NE(help.find("demo.re = 10000.0  [number > 0]  Reynolds number"), std::string::npos) << help;
   EXPECT_NE(help.find("demo.order = 40  [integer in [4, 400]]"), std::string::npos) << help;
+}
+
+TEST(SchemaReader, AutoOrOneValueOrOnePerChannel) {
+  Section s("demo", "");
+  s.integer("pairs", 3, "panel pairs").at_least(1);
+  s.auto_per_channel("penalty", {}, "demo.pairs", "\"auto\" or per-pair penalties").above(0);
+  s.auto_per_channel_integers("orders", {8, 10, 12}, "demo.pairs", "orders, or \"auto\"").at_least(1);
+  auto read = [&](const std::string& toml, std::size_t n, auto&& f) {
+    Config c = Config::from_string(toml, "t.toml");
+    SectionReader r(c, s);
+    return f(r, n);
+  };
+  auto penalty = [](SectionReader& r, std::size_t n) { return r.auto_per_channel("penalty", n); };
+  auto orders = [](SectionReader& r, std::size_t n) { return r.auto_per_channel_integers("orders", n); };
+  // the declared defaults: "auto" and a vector
+  EXPECT_EQ(read("", 3, penalty), std::nullopt);
+  EXPECT_EQ(read("", 3, orders), (std::vector<int>{8, 10, 12}));
+  // "auto", one value for every channel, one per channel
+  EXPECT_EQ(read("[demo]\npenalty = \"auto\"", 3, penalty), std::nullopt);
+  EXPECT_EQ(read("[demo]\npenalty = 2", 3, penalty), (std::vector<double>{2.0, 2.0, 2.0}));
+  EXPECT_EQ(read("[demo]\npenalty = [1, 2.5]", 2, penalty), (std::vector<double>{1.0, 2.5}));
+  EXPECT_EQ(read("[demo]\norders = \"auto\"", 3, orders), std::nullopt);
+  EXPECT_EQ(read("[demo]\norders = 10", 5, orders), std::vector<int>(5, 10));
+  EXPECT_EQ(read("[demo]\norders = [6, 7]", 2, orders), (std::vector<int>{6, 7}));
+  // a default the reader computes replaces the declared one for an absent key only
+  {
+    Config c = Config::from_string("", "t.toml");
+    SectionReader r(c, s);
+    EXPECT_EQ(r.auto_per_channel_integers("orders", 2, std::nullopt), std::nullopt);
+    EXPECT_NE(c.resolved_toml().find("orders = 'auto'"), std::string::npos) << c.resolved_toml();
+    Config c2 = Config::from_string("[demo]\norders = 4", "t.toml");
+    SectionReader r2(c2, s);
+    EXPECT_EQ(r2.auto_per_channel_integers("orders", 2, std::nullopt), (std::vector<int>{4, 4}));
+  }
+  // the value used is recorded as written
+  {
+    Config c = Config::from_string("[demo]\npenalty = 2", "t.toml");
+    SectionReader r(c, s);
+    r.auto_per_channel("penalty", 3);
+    r.auto_per_channel_integers("orders", 3);
+    EXPECT_NE(c.resolved_toml().find("penalty = 2"), std::string::npos) << c.resolved_toml();
+    EXPECT_NE(c.resolved_toml().find("orders = [ 8, 10, 12 ]"), std::string::npos) << c.resolved_toml();
+  }
+  // bad values name the key and what is expected
+  auto msg = [&](const std::string& toml, std::size_t n, auto&& f) { return error_of([&] { read(toml, n, f); }); };
+  EXPECT_EQ(msg("[demo]\npenalty = \"automatic\"", 3, penalty),
+            "demo.penalty: expected \"auto\", a number or an array of numbers, got \"automatic\"");
+  EXPECT_EQ(msg("[demo]\npenalty = true", 3, penalty),
+            "demo.penalty: expected \"auto\", a number or an array of numbers, got a boolean");
+  EXPECT_EQ(msg("[demo]\npenalty = [1, 2]", 3, penalty),
+            "demo.penalty: expected \"auto\", one number or 3 (one per channel: demo.pairs = 3), got 2 entries");
+  EXPECT_EQ(msg("[demo]\npenalty = -1", 3, penalty), "demo.penalty: must be > 0, got -1");
+  EXPECT_EQ(msg("[demo]\npenalty = [1, 0]", 2, penalty), "demo.penalty[1]: must be > 0, got 0");
+  EXPECT_EQ(msg("[demo]\npenalty = []", 2, penalty), "demo.penalty: the list is empty");
+  EXPECT_EQ(msg("[demo]\norders = 10.0", 3, orders),
+            "demo.orders: expected \"auto\", an integer or an array of integers, got a number");
+  EXPECT_EQ(msg("[demo]\norders = [8, 9.5]", 2, orders), "demo.orders[1]: expected an integer, got a number");
+  EXPECT_EQ(msg("[demo]\norders = 0", 3, orders), "demo.orders: must be >= 1, got 0");
+  EXPECT_EQ(msg("[demo]\norders = [8, 10]", 3, orders),
+            "demo.orders: expected \"auto\", one integer or 3 (one per channel: demo.pairs = 3), got 2 entries");
+  EXPECT_EQ(msg("", 2, orders),  // a vector default that does not fit the channel count
+            "demo.orders: expected \"auto\", one integer or 2 (one per channel: demo.pairs = 2), got 3 entries");
+  EXPECT_THROW(read("", 3, [](SectionReader& r, std::size_t n) { return r.per_channel("penalty", n); }),
+               std::logic_error);  // declared as "auto" or numbers
+  // the validation checks the value (the count is the reader's), the default file holds it
+  io::Schema sc = schema_with(s);
+  auto vmsg = [&](const std::string& toml) { return error_of([&] { sc.validate(Config::from_string(toml, "t.toml")); }); };
+  EXPECT_EQ(vmsg("[demo]\npenalty = \"auto\"\norders = [1, 2, 3, 4]"), "");
+  EXPECT_EQ(vmsg("[demo]\npenalty = \"none\""),
+            "demo.penalty: expected \"auto\", a number or an array of numbers, got \"none\"");
+  EXPECT_EQ(vmsg("[demo]\norders = [0]"), "demo.orders[0]: must be >= 1, got 0");
+  const std::string text = sc.defaults_toml();
+  EXPECT_NE(text.find("penalty = \"auto\""), std::string::npos) << text;
+  EXPECT_NE(text.find("orders = [8, 10, 12]"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"auto\", one number or one per demo.pairs, each > 0"), std::string::npos) << text;
+  EXPECT_NO_THROW(sc.validate(Config::from_string(text, "defaults.toml")));
+  const std::string help = sc.help({"demo"});
+  EXPECT_NE(help.find("demo.orders = [8, 10, 12]  [\"auto\", one integer or one per demo.pairs, each >= 1]"),
+            std::string::npos)
+      << help;
 }

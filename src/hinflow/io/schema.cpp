@@ -154,6 +154,8 @@ std::string key_type_name(KeyType t) {
     case KeyType::IntegerList: return "an array of integers";
     case KeyType::StringList: return "an array of strings";
     case KeyType::NumberOrList: return "a number or an array of numbers";
+    case KeyType::AutoOrNumbers: return "\"auto\", a number or an array of numbers";
+    case KeyType::AutoOrIntegers: return "\"auto\", an integer or an array of integers";
   }
   return "?";
 }
@@ -170,9 +172,17 @@ std::string KeySpec::describe() const {
     case KeyType::IntegerList: d = "list of integers"; break;
     case KeyType::StringList: d = "list of strings"; break;
     case KeyType::NumberOrList: d = "one number or one per " + (count_key.empty() ? std::string("channel") : count_key); break;
+    case KeyType::AutoOrNumbers:
+      d = "\"auto\", one number or one per " + (count_key.empty() ? std::string("channel") : count_key);
+      break;
+    case KeyType::AutoOrIntegers:
+      d = "\"auto\", one integer or one per " + (count_key.empty() ? std::string("channel") : count_key);
+      break;
   }
   const std::string r = range_text(*this);
-  if (!r.empty()) d += (type == KeyType::NumberList || type == KeyType::IntegerList || type == KeyType::NumberOrList ? ", each " : " ") + r;
+  const bool list = type == KeyType::NumberList || type == KeyType::IntegerList || type == KeyType::NumberOrList ||
+                    type == KeyType::AutoOrNumbers || type == KeyType::AutoOrIntegers;
+  if (!r.empty()) d += (list ? ", each " : " ") + r;
   if (!choices.empty()) d += ": " + join_choices(choices);
   if (min_entries > 0) d += ", non-empty";
   return d;
@@ -284,6 +294,37 @@ KeySpec& Section::per_channel(std::string key, std::vector<double> def, std::str
   return s;
 }
 
+namespace {
+
+template <class T>
+KeySpec& auto_default(KeySpec& s, const std::vector<T>& def) {
+  if (def.empty()) {
+    s.default_value.insert("v", "auto");
+  } else if (def.size() == 1) {
+    s.default_value.insert("v", def[0]);
+  } else {
+    toml::array a;
+    for (const T& d : def) a.push_back(d);
+    s.default_value.insert("v", std::move(a));
+  }
+  return s;
+}
+
+}  // namespace
+
+KeySpec& Section::auto_per_channel(std::string key, std::vector<double> def, std::string count_key, std::string doc) {
+  auto& s = add(std::move(key), KeyType::AutoOrNumbers, std::move(doc));
+  s.count_key = std::move(count_key);
+  return auto_default(s, def);
+}
+
+KeySpec& Section::auto_per_channel_integers(std::string key, std::vector<std::int64_t> def, std::string count_key,
+                                            std::string doc) {
+  auto& s = add(std::move(key), KeyType::AutoOrIntegers, std::move(doc));
+  s.count_key = std::move(count_key);
+  return auto_default(s, def);
+}
+
 KeySpec& Section::computed(std::string key, KeyType type, std::string what, std::string doc) {
   auto& s = add(std::move(key), type, std::move(doc));
   s.computed_default = std::move(what);
@@ -333,6 +374,82 @@ bool Section::is_table_array(std::string_view sub) const {
 
 // ---- reading one key ----------------------------------------------------------------------
 
+namespace {
+
+// An AutoOr* key present in cfg: checked and recorded; std::nullopt for "auto".
+std::optional<std::vector<double>> read_auto(Config& cfg, const KeySpec& s, const std::string& key) {
+  const bool integers = s.type == KeyType::AutoOrIntegers;
+  const toml::node* n = cfg.table().at_path(key).node();
+  if (!n) throw std::logic_error("schema: " + key + " is not present");
+  if (n->is_string()) {
+    const std::string v = cfg.get(key, std::string());
+    if (v != "auto") bad(key, "expected " + key_type_name(s.type) + ", got " + quoted(v));
+    return std::nullopt;
+  }
+  std::vector<double> v;
+  if (n->is_array()) {
+    if (integers) {
+      for (auto i : cfg.get_integers(key, {})) v.push_back(static_cast<double>(i));
+    } else {
+      v = cfg.get(key, std::vector<double>{});
+    }
+    if (v.empty()) bad(key, "the list is empty");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const std::string ki = key + "[" + std::to_string(i) + "]";
+      check_real(s, ki, v[i]);
+      if (integers && std::abs(v[i]) > std::numeric_limits<int>::max()) bad(ki, "the integer is too large");
+    }
+    return v;
+  }
+  if (integers ? !n->is_integer() : !n->is_number())
+    throw InputError(key + ": expected " + key_type_name(s.type) + ", got " + toml_type_name(*n));
+  v = {integers ? static_cast<double>(cfg.get_integer(key, 0)) : cfg.get(key, 0.0)};
+  check_real(s, key, v[0]);
+  if (integers && std::abs(v[0]) > std::numeric_limits<int>::max()) bad(key, "the integer is too large");
+  return v;
+}
+
+// The value of an AutoOr* key (def for an absent key, recorded; std::nullopt: "auto") as n
+// values: one value is repeated n times.
+std::optional<std::vector<double>> auto_channels(Config& cfg, const KeySpec& s, const std::string& key, std::size_t n,
+                                                 const std::optional<std::vector<double>>& def) {
+  std::optional<std::vector<double>> v;
+  if (cfg.has(key)) {
+    v = read_auto(cfg, s, key);
+  } else {
+    v = def;
+    const bool integers = s.type == KeyType::AutoOrIntegers;
+    if (!v) {
+      cfg.get(key, std::string("auto"));
+    } else if (v->size() == 1) {
+      if (integers) cfg.get_integer(key, static_cast<std::int64_t>(v->front()));
+      else cfg.get(key, v->front());
+    } else if (integers) {
+      cfg.get_integers(key, std::vector<std::int64_t>(v->begin(), v->end()));
+    } else {
+      cfg.get(key, *v);
+    }
+  }
+  if (!v) return std::nullopt;
+  if (v->size() == 1) return std::vector<double>(n, v->front());
+  if (v->size() != n)
+    bad(key, std::string("expected \"auto\", one ") + (s.type == KeyType::AutoOrIntegers ? "integer" : "number") +
+                 " or " + std::to_string(n) + " (one per channel" +
+                 (s.count_key.empty() ? std::string() : ": " + s.count_key + " = " + std::to_string(n)) + "), got " +
+                 std::to_string(v->size()) + " entries");
+  return v;
+}
+
+// The declared default of an AutoOr* key; std::nullopt for "auto".
+std::optional<std::vector<double>> auto_default_values(const KeySpec& s, const std::string& key) {
+  const toml::node& d = declared_default(s, key);
+  if (d.is_string()) return std::nullopt;
+  if (d.is_array()) return list_of<double>(&d);
+  return std::vector<double>{*d.value<double>()};
+}
+
+}  // namespace
+
 void read_checked(Config& cfg, const KeySpec& s, const std::string& key) {
   switch (s.type) {
     case KeyType::Number: check_real(s, key, cfg.get(key, 0.0)); break;
@@ -371,6 +488,8 @@ void read_checked(Config& cfg, const KeySpec& s, const std::string& key) {
       for (std::size_t i = 0; i < v.size(); ++i) check_real(s, key + "[" + std::to_string(i) + "]", v[i]);
       break;
     }
+    case KeyType::AutoOrNumbers:
+    case KeyType::AutoOrIntegers: read_auto(cfg, s, key); break;
   }
 }
 
@@ -500,6 +619,29 @@ std::vector<double> SectionReader::per_channel(std::string_view key, std::size_t
                (s.count_key.empty() ? std::string() : ": " + s.count_key + " = " + std::to_string(n)) + "), got " +
                std::to_string(v.size()) + " entries");
   return v;
+}
+
+std::optional<std::vector<double>> SectionReader::auto_per_channel(std::string_view key, std::size_t n) {
+  const auto& s = spec(key, {KeyType::AutoOrNumbers});
+  const std::string k = full_key(key);
+  return auto_channels(cfg_, s, k, n, auto_default_values(s, k));
+}
+
+std::optional<std::vector<int>> SectionReader::auto_per_channel_integers(std::string_view key, std::size_t n) {
+  const auto& s = spec(key, {KeyType::AutoOrIntegers});
+  const auto d = auto_default_values(s, full_key(key));
+  if (!d) return auto_per_channel_integers(key, n, std::nullopt);
+  return auto_per_channel_integers(key, n, std::vector<int>(d->begin(), d->end()));
+}
+
+std::optional<std::vector<int>> SectionReader::auto_per_channel_integers(
+    std::string_view key, std::size_t n, const std::optional<std::vector<int>>& computed_default) {
+  const auto& s = spec(key, {KeyType::AutoOrIntegers});
+  std::optional<std::vector<double>> def;
+  if (computed_default) def = std::vector<double>(computed_default->begin(), computed_default->end());
+  const auto v = auto_channels(cfg_, s, full_key(key), n, def);
+  if (!v) return std::nullopt;
+  return std::vector<int>(v->begin(), v->end());
 }
 
 int SectionReader::count(std::string_view table_array) {

@@ -14,8 +14,11 @@
 // Types (KeyType)
 //   Number, Integer, Boolean, String (optionally one of a list of choices), Length (a number
 //   that may be written with pi: 0.5, "pi/50", "100pi", "2.3*pi", "-80pi"), NumberList,
-//   IntegerList, StringList, and NumberOrList ("one number for every channel, or a vector of
-//   one entry per channel": read with SectionReader::per_channel(key, n)). Arrays of tables
+//   IntegerList, StringList, NumberOrList ("one number for every channel, or a vector of
+//   one entry per channel": read with SectionReader::per_channel(key, n)), and AutoOrNumbers /
+//   AutoOrIntegers (the same, or the string "auto": the reader chooses; declared with
+//   Section::auto_per_channel(_integers), read with SectionReader::auto_per_channel(_integers),
+//   std::nullopt for "auto"). Arrays of tables
 //   ([[channel.panel]]) are declared with Section::table_array; their keys "panel.x0" apply
 //   to every entry and are read as "panel[i].x0".
 //   Ranges (above/at_least/below/at_most) apply to numbers, lengths and to every entry of a
@@ -54,7 +57,19 @@
 
 namespace hinflow::io {
 
-enum class KeyType { Number, Integer, Boolean, String, Length, NumberList, IntegerList, StringList, NumberOrList };
+enum class KeyType {
+  Number,
+  Integer,
+  Boolean,
+  String,
+  Length,
+  NumberList,
+  IntegerList,
+  StringList,
+  NumberOrList,
+  AutoOrNumbers,   ///< "auto", one number for every channel, or one per channel
+  AutoOrIntegers,  ///< "auto", one integer for every channel, or one per channel
+};
 
 /// "a number", "an integer", ... as used in messages and --help.
 std::string key_type_name(KeyType t);
@@ -76,7 +91,7 @@ struct KeySpec {
   std::optional<Bound> lo, hi;
   std::vector<std::string> choices;  ///< String: allowed values (empty: any)
   std::size_t min_entries = 0;       ///< lists
-  std::string count_key;             ///< NumberOrList: the key that gives the number of channels (doc)
+  std::string count_key;             ///< NumberOrList, AutoOr*: the key that gives the number of channels (doc)
 
   bool has_default() const { return !default_value.empty(); }
   KeySpec& above(double v) { lo = Bound{v, true}; return *this; }
@@ -111,6 +126,12 @@ class Section {
   /// One number for every channel or a vector with one entry per channel; count_key names the
   /// key that sets the number of channels (e.g. "design.pairs"). def: one value or a vector.
   KeySpec& per_channel(std::string key, std::vector<double> def, std::string count_key, std::string doc);
+  /// "auto" (the reader chooses), one number for every channel or one per channel. def: empty
+  /// for the default "auto", else one value or a vector.
+  KeySpec& auto_per_channel(std::string key, std::vector<double> def, std::string count_key, std::string doc);
+  /// The same with integer entries (e.g. orders).
+  KeySpec& auto_per_channel_integers(std::string key, std::vector<std::int64_t> def, std::string count_key,
+                                     std::string doc);
   /// A key whose default the reader computes from other values (no fixed default): what says
   /// what it is, e.g. computed("omega", KeyType::NumberList, "the paper's 320 frequencies", doc).
   /// The reader passes the default: SectionReader::numbers("omega", paper_frequencies()).
@@ -193,6 +214,13 @@ class SectionReader {
   std::vector<std::string> strings(std::string_view key);
   /// NumberOrList: exactly n values (one number is repeated n times).
   std::vector<double> per_channel(std::string_view key, std::size_t n);
+  /// AutoOrNumbers: std::nullopt for "auto", else exactly n values (one number is repeated).
+  std::optional<std::vector<double>> auto_per_channel(std::string_view key, std::size_t n);
+  /// AutoOrIntegers: as auto_per_channel; computed_default, when given, replaces the declared
+  /// default for an absent key (std::nullopt: "auto").
+  std::optional<std::vector<int>> auto_per_channel_integers(std::string_view key, std::size_t n);
+  std::optional<std::vector<int>> auto_per_channel_integers(std::string_view key, std::size_t n,
+                                                            const std::optional<std::vector<int>>& computed_default);
   /// Entries of an array of tables (0 when absent).
   int count(std::string_view table_array);
   bool has(std::string_view key) const;
