@@ -15,11 +15,21 @@ foreach(stage IN LISTS HINFLOW_TEST_STAGES)
     target_link_libraries(${target} PRIVATE ${lib} GTest::gtest_main)
     target_compile_definitions(${target} PRIVATE HINFLOW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                HINFLOW_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    if(target STREQUAL "design_test_pipeline")
+      target_link_libraries(${target} PRIVATE hinflow::cfd)  # the designed controllers in the nonlinear loop
+    endif()
     if(target STREQUAL "control_test_hinf_cli")
       add_dependencies(${target} hinflow)  # runs the CLI: a missing executable is a failure, not a skip
     endif()
-    gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60
-                         PROPERTIES LABELS ${stage} TIMEOUT 1800 ENVIRONMENT "HINFLOW_QUIET=1")
+    if(target STREQUAL "design_test_pipeline")
+      # One process for the whole file: every test reads the same paper design (about a minute),
+      # computed once instead of once per test.
+      add_test(NAME design.DesignPipeline COMMAND ${target})
+      set_tests_properties(design.DesignPipeline PROPERTIES LABELS ${stage} TIMEOUT 1800 ENVIRONMENT "HINFLOW_QUIET=1")
+    else()
+      gtest_discover_tests(${target} TEST_PREFIX "${stage}." DISCOVERY_TIMEOUT 60
+                           PROPERTIES LABELS ${stage} TIMEOUT 1800 ENVIRONMENT "HINFLOW_QUIET=1")
+    endif()
   endforeach()
 endforeach()
 # End-to-end CLI tests (bad input, outputs, --json) run the built executable.

@@ -220,7 +220,8 @@ PY
 # ---- failing points: an invalid configuration and a design that throws; the others kept --------
 "$HF" study "$EX" --out "$T/f" --json --no-figures --set study.check.enabled=false \
   --set 'study.grid.channel.re=[10000.0, -1.0]' \
-  --set 'study.grid.pairs=[{"design.first_sensor" = "2.3pi"}, {"design.first_sensor" = "2.33pi"}]' > "$T/f.json"
+  --set 'study.grid.design.pairs=[4]' \
+  --set 'study.grid.layout=[{"design.first_sensor" = "2.3pi"}, {"design.first_sensor" = "2.33pi"}]' > "$T/f.json"
 $PY - "$T" <<'PY'
 import json, math, sys
 T = sys.argv[1]

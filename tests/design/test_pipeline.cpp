@@ -16,11 +16,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <vector>
 
 #include <unistd.h>
 
+#include "hinflow/cfd/simulate.hpp"
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
 #include "hinflow/design/design.hpp"
@@ -47,6 +49,11 @@ const Paper& paper() {
     x->p.check_paper_weights = false;  // tested on its own below
     x->r = design::run_design(x->chan, x->p, channel::paper_frequencies(), false);
     x->dir = fs::temp_directory_path() / ("hinflow_design_test_" + std::to_string(::getpid()));
+    static const fs::path dir = x->dir;  // removed when the test program ends
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    });
     design::write_design(x->dir.string(), x->r, "[design]\n");
     std::printf("%s\n", x->r.report.dump(1).c_str());
     return x;
@@ -245,4 +252,51 @@ TEST(DesignPipeline, DisturbanceModelPredictsTheShearInTime) {
   const double rel = std::sqrt(err2 / ref2);
   std::printf("time-domain prediction 2 pi downstream: relative rms error %.3e\n", rel);
   EXPECT_LT(rel, 0.01);  // reached: 1.3e-3 (the 4th-order fit's error on the band, 1.6e-3)
+}
+
+// Issue 9 item 3: the controllers this pipeline designs, in a coarse but real nonlinear loop.
+// examples/cfd_controller.toml (single inlet mode alpha_r = 1, Re = 1e4, sensors [5, 1..4],
+// four actuator pairs) at 384 x 33 to t = 300 (the paper: 1536 x 65 to t = 2000, in the main job):
+// rms shear at the most downstream sensor over the last quarter, uncontrolled against the
+// full-order controller and the smallest closed-loop-reduced one with gamma < 1.
+TEST(DesignPipeline, ControllersReduceTheShearInTheNonlinearLoop) {
+  const auto& P = paper();
+  auto sensor4_rms = [&](const std::string& type, const fs::path& file, const std::string& name) {
+    io::Config cfg = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/cfd_controller.toml");
+    cfg.set("cfd.grid.nx=384");
+    cfg.set("cfd.grid.ny=33");
+    cfg.set("cfd.t_end=300.0");
+    cfg.set("cfd.threads=1");
+    cfg.set("cfd.output.wall_times=[300.0]");
+    cfg.set("cfd.output.field_times=[]");
+    cfg.set("cfd.output.checkpoint_every=0.0");
+    cfg.set("cfd.control.type=\"" + type + "\"");
+    cfg.set("cfd.control.file=\"" + file.string() + "\"");
+    const auto sim = cfd::read_simulation_config(cfg);
+    cfd::RunOptions opt;
+    opt.out_dir = (P.dir / name).string();
+    opt.progress = false;
+    const auto res = cfd::run_simulation(sim, opt, cfg.resolved_toml());
+    EXPECT_FALSE(res.diverged) << name << ": " << res.message;
+    return res.sensor_rms.back();
+  };
+  const double none = sensor4_rms("none", "", "loop_none");
+  const double full = sensor4_rms("statespace", P.dir / "controller.mat", "loop_full");
+  const design::ReducedController* smallest = nullptr;
+  for (const auto& red : P.r.reduced)
+    if (red.error.empty() && red.norms.stable && red.norms.total < 1 && red.method.rfind("closed_loop", 0) == 0 &&
+        (smallest == nullptr || red.order < smallest->order))
+      smallest = &red;
+  ASSERT_NE(smallest, nullptr) << "no reduced controller keeps gamma < 1";
+  // file names as design::write_design gives them
+  const std::string file = smallest->method == "closed_loop"
+                               ? "controller_" + std::to_string(smallest->order) + ".mat"
+                               : "controller_" + smallest->method + "_" + std::to_string(smallest->order) + ".mat";
+  const double reduced = sensor4_rms("statespace", P.dir / file, "loop_reduced");
+  std::printf("384 x 33, t = 300, sensor 4 rms: uncontrolled %.4e, full order (%d states) %.4e (%.1fx), "
+              "reduced (%d states, gamma %.4f) %.4e (%.1fx)\n",
+              none, P.r.controller.states(), full, none / full, smallest->order, smallest->norms.total, reduced,
+              none / reduced);
+  EXPECT_GT(none / full, 30.0);     // reached: see the printed line
+  EXPECT_GT(none / reduced, 30.0);  // reached: see the printed line
 }

@@ -272,7 +272,8 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   if (!p.robustness_re.empty()) {
     say("robustness to the Reynolds number (nu-gap certificate, downstream reduction)");
     J["reynolds_robustness"] =
-        reynolds_robustness(chan, p, perf.plant, perf.hinf.controller, nmeas, ncon, s, omega, false);
+        reynolds_robustness(chan, p, perf.plant, perf.hinf.controller, nmeas, ncon, s, omega, false, unc, w,
+                            perf.guaranteed);
   }
   if (p.check_paper_weights) {
     say("the printed weights in several readings of their units (Theorem 1)");

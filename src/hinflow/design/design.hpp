@@ -178,11 +178,15 @@ void write_design(const std::string& dir, const DesignResult& r, const std::stri
 
 /// [upstream; sensors] <- pairs from a channel's data, in design units (the measured plant P22).
 control::FrequencyResponse measured_data(const ChannelData& d, double shear_scale);
-/// The controller (design units) at other Reynolds numbers (p.robustness_re): nu-gap between the
-/// nominal measured model and the data there against b(P22, K), and the downstream reduction.
+/// The controller (design units) at other Reynolds numbers (p.robustness_re), two certificates of
+/// closed-loop stability there and the downstream reduction:
+///   - the model set (22) covers the data at Re (Theorem 1, worst ratio <= 1: unc and w as designed);
+///     with gamma < 1 the loop is then robustly stable there (the design's own guarantee);
+///   - the nu-gap between the nominal measured model and the data there below b(P22, K).
 io::Json reynolds_robustness(const channel::ModelParameters& channel, const DesignParameters& p,
                              const control::StateSpace& plant, const control::StateSpace& controller, int nmeas,
-                             int ncon, double shear_scale, const std::vector<double>& omega, bool progress);
+                             int ncon, double shear_scale, const std::vector<double>& omega, bool progress,
+                             const UncertaintyModel& unc, const Weights& w, bool guaranteed);
 
 /// The printed weights of Section III-A tested on the data in several readings of their units
 /// (shear as du/dy or as (1/Re) du/dy, w2 gain 2.8e4 as printed, 2.8 or 2.8e-4, input u or q):

@@ -28,7 +28,8 @@ control::FrequencyResponse measured_data(const ChannelData& d, double shear_scal
 
 io::Json reynolds_robustness(const channel::ModelParameters& chan, const DesignParameters& p,
                              const control::StateSpace& plant, const control::StateSpace& controller, int nmeas,
-                             int ncon, double shear_scale, const std::vector<double>& omega, bool progress) {
+                             int ncon, double shear_scale, const std::vector<double>& omega, bool progress,
+                             const UncertaintyModel& unc, const Weights& w, bool guaranteed) {
   // nominal measured plant P22 (design units): [upstream; sensors] <- pump inputs
   const control::StateSpace P22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas),
                                 plant.D.bottomRightCorner(nmeas, ncon));
@@ -43,8 +44,14 @@ io::Json reynolds_robustness(const channel::ModelParameters& chan, const DesignP
     c.re = re;
     const ChannelData d = channel_data(c, p, omega, progress);
     const auto gap = control::nu_gap(P22, measured_data(d, shear_scale));
-    const bool certified = gap.gap < b;
+    control::FrequencyResponse g = d.G;
+    for (auto& m : g.data) m /= shear_scale;
+    const double ratio = model_set_worst_ratio(g, unc, w);
+    const bool in_set = guaranteed && ratio <= 1.0;
+    const bool certified = in_set || gap.gap < b;
     io::Json row = {{"re", re},
+                    {"model_set_worst_ratio", ratio},
+                    {"in_model_set", ratio <= 1.0},
                     {"nu_gap", gap.gap},
                     {"chordal_max", gap.chordal_max},
                     {"chordal_peak_omega", gap.peak_omega},
@@ -81,7 +88,8 @@ io::Json reynolds_robustness(const channel::ModelParameters& chan, const DesignP
     cert_hi = cs[static_cast<std::size_t>(hi)].first;
   }
   return {{"stability_margin_b", b},
-          {"rule", "nu-gap(nominal model, data at Re) < b(P, K) certifies closed-loop stability at Re (on the data)"},
+          {"rule", "stable at Re (on the data) if the model set (22) covers the data at Re (Theorem 1 ratio <= 1, "
+                   "with gamma < 1) or nu-gap(nominal model, data at Re) < b(P, K)"},
           {"reynolds", rows},
           {"certified_interval", i0 >= 0 ? io::Json({cert_lo, cert_hi}) : io::Json(nullptr)},
           {"nominal_certified", nominal_inside}};

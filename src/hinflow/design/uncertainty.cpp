@@ -116,4 +116,8 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
   return r;
 }
 
+double model_set_worst_ratio(const control::FrequencyResponse& data, const UncertaintyModel& u, const Weights& w) {
+  return control::validate_consistency(evaluate({data}, u.lcf, u.q1, w.w2, u.q2, w.w3, u.q3), {1e-7}).worst_norm_ratio;
+}
+
 }  // namespace hinflow::design

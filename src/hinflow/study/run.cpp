@@ -209,7 +209,7 @@ io::Json run_check(const fs::path& dir, const fs::path& tmp, const PointPlan& p)
     sim.control_file = (tmp / file).string();
     if (!fs::exists(sim.control_file))
       throw InputError("study.check.controller_order: the design wrote no " + file +
-                       " (the order must be one of design.reduced_orders below the full order)");
+                       " (the order must be one of design.reduction.orders below the full order)");
     const auto res = simulate_silently(sim, (tmp / "check").string(), p.resolved_toml);
     const double ru = (*u)["sensor_rms_last_quarter"][static_cast<std::size_t>(k)].get<double>();
     c["rms_uncontrolled"] = ru;
