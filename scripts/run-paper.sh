@@ -22,7 +22,8 @@ echo "== 2. channel: frequency responses G_uz(jw, x - x0) (Figs. 3–5)"
 "$hf" freqresp "$cfg" --omega 0.22 --out "$out/freqresp_w022.h5"
 if "$hf" --help | grep -q ' design'; then
   echo "== 3. control: robust H-infinity design (Figs. 6–11)"
-  "$hf" design "$cfg" --out "$out/design"
+  # with the finished controller analysed at other Reynolds numbers (design.json "reynolds_robustness")
+  "$hf" design "$cfg" --out "$out/design" --set 'design.robustness.analyse_re=[8000.0, 9000.0, 11000.0, 12000.0]'
 fi
 if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ]; then
   echo "== 4. cfd: short nonlinear simulation"
@@ -107,9 +108,28 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
     shortened=$!
     cfd_wait
     wait $shortened
-    # ---- 4e. reserved for the lead: a few more short runs (controller reduction, off-design Reynolds
-    # numbers), about 4 minutes of the main job's 30. Intentionally empty.
-    echo "== 4e. cfd: (reserved)"
+    # ---- 4e. the reduced controllers and the off-design Reynolds numbers (shortened setting, 768 x 49,
+    # t = 0..600): the full-order controller, the smallest closed-loop reduction with gamma < 1 and the
+    # 32-state one against cfd_short768_uncontrolled; the full-order controller (designed at Re = 1e4) at
+    # Re = 8000 and 12000 against the uncontrolled flow at the same Re. Two at a time, one thread each.
+    echo "== 4e. cfd: reduced controllers; the controller of Re = 1e4 at Re = 8000 and 12000 (768 x 49, t = 0..600)"
+    smallest=$(ls "$out"/design/controller_closed_loop_smallest_*.mat 2>/dev/null | head -1 || true)
+    cfd_start cfd_short768_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}"
+    if [ -n "$smallest" ]; then
+      n=$(basename "$smallest" .mat); n=${n##*_}
+      cfd_start "cfd_short768_hinf_reduced$n" 0 "$here/examples/cfd_controller.toml" "${short[@]}" \
+        --set "cfd.control.file=\"$smallest\""
+    fi
+    cfd_wait
+    cfd_start cfd_short768_hinf_reduced32 0 "$here/examples/cfd_controller.toml" "${short[@]}" \
+      --set "cfd.control.file=\"$out/design/controller_32.mat\""
+    cfd_start cfd_re8000_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" --set cfd.re=8000.0
+    cfd_wait
+    cfd_start cfd_re8000_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}" --set cfd.re=8000.0
+    cfd_start cfd_re12000_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" --set cfd.re=12000.0
+    cfd_wait
+    cfd_start cfd_re12000_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}" --set cfd.re=12000.0
+    cfd_wait
   fi
 fi
 echo "== 5. report: figures and summary"

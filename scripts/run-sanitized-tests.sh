@@ -19,6 +19,11 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/tests/sanitizers/lsan.supp:print_suppressions=0}
 export HINFLOW_SANITIZED=1
 cd "$build"
-ctest --output-on-failure -j"$jobs" --timeout 1800 -LE fuzz
+# The tests that take more than 20 s in Release (ASan + UBSan cost 2-4x) are left out here: the
+# paper-size design pipeline, the CLI design/study/fault runs and the large-amplitude DNS; the
+# same code runs sanitized on smaller cases in the other tests (design unit tests, short DNS,
+# study specs and tables). Measured Release times: scripts/run-tests.sh output.
+slow='^(design\.DesignPipeline|cli\.test_study|cli\.test_design|cli\.test_simulate_faults|cli\.test_os|cli\.test_simulate|cfd\.LargeAmplitude\..*)$'
+ctest --output-on-failure -j"$jobs" --timeout 1800 -LE fuzz -E "$slow"
 # the fuzz targets one after the other (each already uses the machine fully)
 ctest --output-on-failure -L fuzz --timeout 600

@@ -57,6 +57,22 @@ grep -q "no robust-stability guarantee" "$tmp/ng.err" && grep -q "design.rho" "$
 [ "$(wc -l < "$tmp/ng.err")" -eq 1 ] || { echo "expected one line:"; cat "$tmp/ng.err"; exit 1; }
 /usr/bin/python3 -c "import json; d=json.load(open('$tmp/ng/design.json')); assert d['robust_stability_guaranteed'] is False"
 
+# faults: SIGTERM stops the design at its next safe point with exit 143 and one message; SIGINT
+# with 130; neither leaves a visible file behind (outputs are written complete, under hidden
+# temporary names renamed into place, only at the end); the first run above wrote everything.
+for sig in TERM INT; do
+  "$HINFLOW" -q design "$SRC/examples/paper.toml" --out "$tmp/sig$sig" --no-figures "${fast[@]}" > /dev/null 2> "$tmp/sig.err" &
+  pid=$!
+  sleep 4
+  kill -$sig $pid
+  set +e; wait $pid; rc=$?; set -e
+  want=$([ $sig = TERM ] && echo 143 || echo 130)
+  [ $rc -eq $want ] || { echo "SIG$sig: expected exit $want, got $rc"; cat "$tmp/sig.err"; exit 1; }
+  grep -q "stopped" "$tmp/sig.err" || { echo "SIG$sig: no stop message"; cat "$tmp/sig.err"; exit 1; }
+  left=$(find "$tmp/sig$sig" -type f ! -name '.*' 2>/dev/null | wc -l)
+  [ "$left" -eq 0 ] || { echo "SIG$sig: $left visible files left"; ls -la "$tmp/sig$sig"; exit 1; }
+done
+
 expect_error() {  # expect_error "<message part>" args...
   local want="$1"; shift
   set +e

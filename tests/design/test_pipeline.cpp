@@ -297,6 +297,6 @@ TEST(DesignPipeline, ControllersReduceTheShearInTheNonlinearLoop) {
               "reduced (%d states, gamma %.4f) %.4e (%.1fx)\n",
               none, P.r.controller.states(), full, none / full, smallest->order, smallest->norms.total, reduced,
               none / reduced);
-  EXPECT_GT(none / full, 30.0);     // reached: see the printed line
-  EXPECT_GT(none / reduced, 30.0);  // reached: see the printed line
+  EXPECT_GT(none / full, 100.0);     // reached: 256x
+  EXPECT_GT(none / reduced, 100.0);  // reached: 277x (39 states)
 }

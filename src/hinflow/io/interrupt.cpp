@@ -26,9 +26,9 @@ int stop_signal() { return g_signal.load(); }
 void request_stop(int sig) { g_signal.store(sig); }
 void clear_stop_request() { g_signal.store(0); }
 
-void throw_if_stop_requested(const std::string& where) {
+void throw_if_stop_requested(const std::string& where, const std::string& state) {
   if (const int s = g_signal.load(); s != 0)
-    throw Interrupted(s, where + ": interrupted by signal " + std::to_string(s) + ", outputs and checkpoint written");
+    throw Interrupted(s, where + ": stopped by signal " + std::to_string(s) + ", " + state);
 }
 
 }  // namespace hinflow::io

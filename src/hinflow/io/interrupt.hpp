@@ -39,7 +39,9 @@ class Interrupted : public std::runtime_error {
   int signal_;
 };
 
-/// Throws Interrupted(stop_signal(), where + ": interrupted by signal N") when a stop is requested.
-void throw_if_stop_requested(const std::string& where);
+/// Throws Interrupted(stop_signal(), where + ": stopped by signal N, " + state) when a stop is
+/// requested; state says what the stopped command left (default: nothing written).
+void throw_if_stop_requested(const std::string& where,
+                             const std::string& state = "nothing written (run the command again)");
 
 }  // namespace hinflow::io

@@ -6,6 +6,7 @@ Everything plotted is read from these files.
 """
 import json
 import sys
+import tomllib
 
 import h5py
 import matplotlib
@@ -120,6 +121,33 @@ def main(data_path, cl_path, json_path, out):
     r = rep["closed_loop_analysis"]["reduction_factor_at_0.22"]
     ax.set_title(rf"Fig. 11: shear at x - x0,1 = {xd / pi:.1f}$\pi$ (reduction {r:.1f}x at $\omega$=0.22)", fontsize=10)
     save(fig, f"{out}/fig11_downstream.png", rev)
+
+    # The controller at other Reynolds numbers (design.json "reynolds_robustness", if analysed):
+    # linear downstream reduction at omega = 0.22 and its minimum over that Re's growth band.
+    rr = rep.get("reynolds_robustness")
+    if rr and rr.get("reynolds"):
+        cla = rep["closed_loop_analysis"]
+        nominal_re = tomllib.loads(rep.get("configuration", "")).get("channel", {}).get("re", 1e4)
+        rows = [(nominal_re, cla["reduction_factor_at_0.22"], cla["reduction_factor_min_in_growth_band"], True)]
+        for e in rr["reynolds"]:
+            if "reduction_factor_at_0.22" in e:
+                rows.append((e["re"], e["reduction_factor_at_0.22"], e["reduction_factor_min_in_growth_band"],
+                             e["certified_stable"]))
+        rows.sort()
+        re_ = np.array([r[0] for r in rows])
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.semilogy(re_, [r[1] for r in rows], "o-", label=r"at $\omega$ = 0.22")
+        ax.semilogy(re_, [r[2] for r in rows], "s--", label="minimum over the growth band")
+        for r in rows:
+            if not r[3]:
+                ax.plot(r[0], r[1], "x", color="red", ms=10)
+        ax.axvline(nominal_re, color="gray", lw=0.8)
+        ax.set_xlabel("Reynolds number")
+        ax.set_ylabel("linear downstream reduction factor")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(title="red x: stability not certified")
+        ax.set_title(f"One controller (designed at Re = {nominal_re:g}) at other Reynolds numbers", fontsize=10)
+        save(fig, f"{out}/reynolds_reduction.png", rev)
 
 
 if __name__ == "__main__":
