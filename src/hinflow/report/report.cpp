@@ -153,6 +153,20 @@ ReportResult make_report(const std::string& dir_in) {
            << " |\n";
       }
       md << "\n";
+      if (j.contains("reynolds_robustness")) {
+        const auto& rr = j.at("reynolds_robustness");
+        md << "The controller at other Reynolds numbers (" << rr.at("rule").get<std::string>() << "; b(P, K) = "
+           << fmt::format("{:.3g}", rr.at("stability_margin_b").get<double>()) << "):\n\n"
+           << "| Re | Theorem-1 ratio of its data | nu-gap | stability certified | reduction at 0.22 | min over its growth band |\n"
+           << "|---|---|---|---|---|---|\n";
+        for (const auto& r : rr.at("reynolds")) {
+          auto f = [&](const char* k) { return r.contains(k) ? fmt::format("{:.3g}", r.at(k).get<double>()) : std::string("–"); };
+          md << "| " << r.at("re").get<double>() << " | " << f("model_set_worst_ratio") << " | " << f("nu_gap") << " | "
+             << (r.at("certified_stable").get<bool>() ? "yes" : "no") << " | " << f("reduction_factor_at_0.22") << " | "
+             << f("reduction_factor_min_in_growth_band") << " |\n";
+        }
+        md << "\n";
+      }
     } catch (const std::exception& e) {
       md << "(design.json lacks an expected entry: " << e.what() << ")\n\n";
     }
