@@ -14,6 +14,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Rebuilds (the main job and the test suite each build; the sanitized build again) reuse compiled
+# objects through ccache when it is installed (scripts/install-deps.sh installs it).
+find_program(HINFLOW_CCACHE ccache)
+if(HINFLOW_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HINFLOW_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${HINFLOW_CCACHE})
+endif()
 
 # ---- dependencies: Debian packages only, nothing downloaded ------------------
 find_package(PkgConfig REQUIRED)

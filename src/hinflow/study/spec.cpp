@@ -322,7 +322,8 @@ StudySpec read_study_spec(const std::string& path, const std::vector<std::string
   for (const auto& [k, text] : grid_sets) {
     const auto parsed = parse_value(text);
     GridAxis a = make_axis("--set", k, *parsed.get("v"));
-    auto it = std::find_if(placed.begin(), placed.end(), [&](const Placed& p) { return p.axis.name == k; });
+    const std::string& name = k;  // a structured binding cannot be captured (clang 14)
+    auto it = std::find_if(placed.begin(), placed.end(), [&](const Placed& p) { return p.axis.name == name; });
     if (it != placed.end()) it->axis = a;
     else placed.push_back({a, ~0ull, placed.size()});
   }
