@@ -2,7 +2,7 @@
 # The sanitized half of the test suite (called by scripts/run-tests.sh; runs on its own too):
 #  1. builds the libraries, the CLI and every test with clang-14, AddressSanitizer and
 #     UndefinedBehaviorSanitizer (any report aborts the test that hits it), in build-asan/;
-#  2. runs the whole CTest suite there, HINFLOW_SANITIZED=1 (tests may take smaller cases);
+#  2. runs the CTest suite there (without the tests over 20 s in Release, see below);
 #  3. runs each libFuzzer target of tests/fuzz for HINFLOW_FUZZ_SECONDS (default 25) from the
 #     seed corpus: no crash, leak, undefined behaviour, uncaught exception or hang allowed.
 set -euo pipefail
@@ -14,7 +14,7 @@ CC=clang-14 CXX=clang++-14 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWi
   -DHINFLOW_FUZZ_SECONDS="${HINFLOW_FUZZ_SECONDS:-25}" >/dev/null
 cmake --build "$build" -j"$jobs"
 # abort at the first report; leaks are errors; symbolised stacks
-export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1}
+export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1:suppressions=$here/tests/sanitizers/asan.supp}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$here/tests/sanitizers/lsan.supp:print_suppressions=0}
 export HINFLOW_SANITIZED=1

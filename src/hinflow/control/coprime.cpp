@@ -27,7 +27,10 @@ CoprimeFactors normalized_lcf(const StateSpace& g) {
 
   const Eigen::MatrixXd Ar = g.A - g.B * g.D.transpose() * Rinv * g.C;
   const Eigen::MatrixXd Gr = g.C.transpose() * Rinv * g.C;
-  const Eigen::MatrixXd Qr = g.B * S.llt().solve(g.B.transpose());
+  // (no solve with an empty right-hand side: Eigen binds a reference to its null data, UB that
+  // UBSan reports for a static gain)
+  const Eigen::MatrixXd Qr =
+      g.states() == 0 ? Eigen::MatrixXd(0, 0) : Eigen::MatrixXd(g.B * S.llt().solve(g.B.transpose()));
   CareResult care;
   try {
     care = solve_care(Ar.transpose(), Gr, Qr);

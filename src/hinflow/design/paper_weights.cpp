@@ -23,17 +23,6 @@ const std::vector<double> kQ1 = {2.2e-3, 3.1e-3, 3.2e-3, 2.4e-3};
 const std::vector<double> kQ2 = {2.4, 2.4, 2.0, 3.27};  // printed "2.4, 2, .4, 2, 3.27": five numbers for four
 const std::vector<double> kQ3 = {1.95, 2.5, 1.72, 1.44};
 
-std::vector<StateSpace> diag_weights(const StateSpace& w, const std::vector<double>& q) {
-  std::vector<StateSpace> v;
-  for (double x : q) {
-    StateSpace s = w;
-    s.C *= x;
-    s.D *= x;
-    v.push_back(s);
-  }
-  return v;
-}
-
 }  // namespace
 
 io::Json paper_weights_check(const ChannelData& data, const RowFits& fits, const DisturbanceModel& d,
@@ -63,8 +52,8 @@ io::Json paper_weights_check(const ChannelData& data, const RowFits& fits, const
       for (double w2gain : {2.8e4, 2.8, 2.8e-4}) {
         std::vector<StateSpace> w1;
         for (double q : kQ1) w1.push_back(StateSpace::gain(MatrixXd::Constant(1, 1, q)));
-        const auto ud = control::evaluate_uncertainty_data(gs, lcf, w1, diag_weights(weight_w2(w2gain), kQ2),
-                                                           diag_weights(weight_w3(), kQ3));
+        const auto ud = control::evaluate_uncertainty_data(gs, lcf, w1, diagonal_weight(weight_w2(w2gain), kQ2),
+                                                           diagonal_weight(weight_w3(), kQ3));
         const auto v = control::validate_consistency(ud);
         io::Json r = {{"input", input},
                       {"shear", shear},

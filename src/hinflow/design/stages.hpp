@@ -155,6 +155,8 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
                                    const control::StateSpace& model, const Weights& w,
                                    const std::vector<double>& q2, const std::vector<double>& q3,
                                    const DesignParameters& p);
+/// diag(q) w as one SISO weight per channel: w with its output scaled by q_i.
+std::vector<control::StateSpace> diagonal_weight(const control::StateSpace& w, const std::vector<double>& q);
 /// Theorem 1 for a further data set (design units) with a finished model set: the worst norm
 /// ratio over its frequencies (<= 1: the model set (22) covers these data).
 double model_set_worst_ratio(const control::FrequencyResponse& data, const UncertaintyModel& u, const Weights& w);

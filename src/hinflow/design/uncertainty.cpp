@@ -17,24 +17,13 @@ std::vector<StateSpace> gains(const std::vector<double>& q) {
   return v;
 }
 
-std::vector<StateSpace> scaled(const StateSpace& w, const std::vector<double>& q) {
-  std::vector<StateSpace> v;
-  for (double x : q) {
-    StateSpace s = w;
-    s.C *= x;
-    s.D *= x;
-    v.push_back(s);
-  }
-  return v;
-}
-
 // One UncertaintyData over all data sets: Theorem 1 is one constraint per (data set, frequency).
 control::UncertaintyData evaluate(const std::vector<control::FrequencyResponse>& data, const control::CoprimeFactors& f,
                                   const std::vector<double>& q1, const StateSpace& w2, const std::vector<double>& q2,
                                   const StateSpace& w3, const std::vector<double>& q3) {
   control::UncertaintyData all;
   for (const auto& d : data) {
-    auto u = control::evaluate_uncertainty_data(d, f, gains(q1), scaled(w2, q2), scaled(w3, q3));
+    auto u = control::evaluate_uncertainty_data(d, f, gains(q1), diagonal_weight(w2, q2), diagonal_weight(w3, q3));
     auto app = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
     app(all.omega, u.omega);
     app(all.G, u.G);
@@ -114,6 +103,17 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
                             {"final_worst_norm_ratio", r.validation.worst_norm_ratio},
                             {"riccati_residual", r.lcf.riccati_residual}};
   return r;
+}
+
+std::vector<StateSpace> diagonal_weight(const StateSpace& w, const std::vector<double>& q) {
+  std::vector<StateSpace> v;
+  for (double x : q) {
+    StateSpace s = w;
+    s.C *= x;
+    s.D *= x;
+    v.push_back(s);
+  }
+  return v;
 }
 
 double model_set_worst_ratio(const control::FrequencyResponse& data, const UncertaintyModel& u, const Weights& w) {
