@@ -31,7 +31,8 @@ MatrixXd randn(int r, int c, std::mt19937_64& rng) {
 StateSpace rss(int n, int p, int m, std::mt19937_64& rng) {
   MatrixXd A = randn(n, n, rng) / std::sqrt(double(std::max(n, 1)));
   A.diagonal().array() -= 1.5;
-  return StateSpace(A, randn(n, m, rng), randn(p, n, rng), randn(p, m, rng));
+  const MatrixXd D = randn(p, m, rng), C = randn(p, n, rng), B = randn(n, m, rng);  // fixed order (gcc's)
+  return StateSpace(A, B, C, D);
 }
 std::vector<cd> test_points(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> U(-3.0, 3.0);

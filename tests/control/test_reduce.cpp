@@ -96,7 +96,8 @@ TEST(Reduce, UnstablePartIsKept) {
   const StateSpace gs = rss_stable(10, 2, 2, rng);
   MatrixXd Au(2, 2);
   Au << 0.5, 1.0, -1.0, 0.5;  // unstable pair 0.5 +- j
-  const StateSpace gu(Au, randn(2, 2, rng), randn(2, 2, rng), MatrixXd::Zero(2, 2));
+  const MatrixXd Cu = randn(2, 2, rng), Bu = randn(2, 2, rng);  // drawn in a fixed order (C first, as gcc did)
+  const StateSpace gu(Au, Bu, Cu, MatrixXd::Zero(2, 2));
   const StateSpace g = parallel(gs, gu);
   for (int method = 0; method < 2; ++method) {
     const ReductionResult red = method == 0 ? hankel_reduction(g, 6) : balanced_truncation(g, 6);

@@ -68,7 +68,10 @@ TEST(Eig, SimilarityTransformOfAKnownComplexDiagonal) {
   for (int k = 0; k < n; ++k) want.emplace_back(-0.1 * k, 0.5 * k - 3.0);
   Eigen::MatrixXcd V(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) V(i, j) = cd(g(rng), g(rng));
+    for (int j = 0; j < n; ++j) {
+      const double im = g(rng), re = g(rng);  // fixed order (gcc's): the same matrix with any compiler
+      V(i, j) = cd(re, im);
+    }
   Eigen::VectorXcd lam(n);
   for (int k = 0; k < n; ++k) lam(k) = want[static_cast<std::size_t>(k)];
   const Eigen::MatrixXcd A = V * lam.asDiagonal() * V.inverse();

@@ -23,7 +23,13 @@ StateSpace rss(int n, int p, int m, std::mt19937_64& rng, const RssOptions& o) {
   }
   if (n % 2) J(n - 1, n - 1) = -(0.1 + U(rng));
   const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(randn(n, n, rng)).householderQ();
-  return StateSpace(Q * J * Q.transpose(), randn(n, m, rng), randn(p, n, rng), o.d_scale * randn(p, m, rng));
+  // Drawn one after the other: as function arguments the order of the draws was unspecified (gcc
+  // drew D, C, B; clang B, C, D), so a seed gave another model with another compiler. The order
+  // kept is gcc's, so that every seed printed by the tests keeps its model.
+  const Eigen::MatrixXd D = o.d_scale * randn(p, m, rng);
+  const Eigen::MatrixXd C = randn(p, n, rng);
+  const Eigen::MatrixXd B = randn(n, m, rng);
+  return StateSpace(Q * J * Q.transpose(), B, C, D);
 }
 
 }  // namespace hinflow::control
