@@ -3,6 +3,8 @@
 // resolved configuration. Deterministic.
 #include <gtest/gtest.h>
 
+#include "error_of.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,18 +13,6 @@
 
 using namespace hinflow;
 using io::Config;
-
-namespace {
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-}  // namespace
 
 TEST(Config, SyntaxErrorsNameFileLineAndColumn) {
   const std::string m = error_of([] { Config::from_string("[a]\nx = 1\ny = = 2\n", "f.toml"); });

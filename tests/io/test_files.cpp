@@ -3,6 +3,8 @@
 // visible, and an InputError naming the file for every kind of bad file. Deterministic.
 #include <gtest/gtest.h>
 
+#include "error_of.hpp"
+
 #include <complex>
 #include <cstdint>
 #include <filesystem>
@@ -39,16 +41,6 @@ struct TempDir {
     return out;
   }
 };
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 Eigen::MatrixXd sample_matrix(int r, int c) {
   Eigen::MatrixXd m(r, c);

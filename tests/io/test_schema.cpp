@@ -4,6 +4,8 @@
 // commented default file and --help text. Deterministic (no random input).
 #include <gtest/gtest.h>
 
+#include "error_of.hpp"
+
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -47,17 +49,6 @@ io::Schema schema_with(Section s) {
   io::Schema sc;
   sc.add(std::move(s));
   return sc;
-}
-
-// The message of the InputError that f throws ("" if none).
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace
