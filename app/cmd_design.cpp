@@ -40,6 +40,7 @@ Register reg("design", "robust H-infinity design from the channel's frequency da
     }
     if (a->json) print_json(r.report);
     const double gamma = r.report["synthesis"]["gamma"].get<double>();
+    for (const auto& w : r.warnings) std::fprintf(stderr, "hinflow: design: warning: %s\n", w.c_str());
     if (!r.guaranteed) {
       // the outputs are written (for diagnosis), but the design failed its purpose
       std::fprintf(stderr, "hinflow: design: %s (outputs in %s)\n", r.status.c_str(), a->out.c_str());

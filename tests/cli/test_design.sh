@@ -4,6 +4,7 @@
 #     package), closed with lft(P, K, ncon, nmeas) and normed there, give design.json's gamma to 1e-6;
 #   - the units are written into every model file;
 #   - a design without the robust-stability guarantee exits 5 with one message that says why;
+#   - a design that keeps the guarantee but amplifies the shear downstream warns, naming the cause;
 #   - bad input: one clear message naming the culprit, exit 2.
 # $1 = path of the hinflow executable, $2 = source dir.
 set -euo pipefail
@@ -13,8 +14,22 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fast=(--set design.paper_weights_check=false --set 'design.reduction.orders=[32]' --set design.reduction.smallest_order=false)
 
-"$HINFLOW" -q design "$SRC/examples/paper.toml" --out "$tmp/d" --no-figures "${fast[@]}" > "$tmp/out.txt"
+"$HINFLOW" -q design "$SRC/examples/paper.toml" --out "$tmp/d" --no-figures "${fast[@]}" > "$tmp/out.txt" 2> "$tmp/err.txt"
 grep -q "robust stability guaranteed" "$tmp/out.txt"
+# the paper design reduces the shear downstream everywhere in the growth band: no warning
+if grep -q "warning" "$tmp/err.txt"; then cat "$tmp/err.txt"; exit 1; fi
+/usr/bin/python3 -c "import json; w = json.load(open('$tmp/d/design.json'))['warnings']; assert w == [], w"
+
+# 6 pairs with 4 sensors: the guarantee holds (exit 0) but the last two pairs reach past the last
+# sensor and the downstream shear is amplified (0.13x in examples/study_configurations.toml):
+# one warning on stderr and in design.json, naming the cause
+"$HINFLOW" -q design "$SRC/examples/paper.toml" --out "$tmp/d6" --no-figures "${fast[@]}" --set design.pairs=6 \
+  > "$tmp/out6.txt" 2> "$tmp/err6.txt"
+cat "$tmp/err6.txt"
+grep -q "robust stability guaranteed" "$tmp/out6.txt"
+grep -q "hinflow: design: warning: the controller amplifies the shear downstream" "$tmp/err6.txt"
+grep -q "2 of the 6 pairs reach past the last sensor" "$tmp/err6.txt"
+/usr/bin/python3 -c "import json; w = json.load(open('$tmp/d6/design.json'))['warnings']; assert len(w) == 1, w"
 gamma=$(/usr/bin/python3 -c "import json; print(repr(json.load(open('$tmp/d/design.json'))['synthesis']['gamma']))")
 for f in plant controller controller_32; do
   /usr/bin/python3 - "$tmp/d/$f.h5" <<'PYEOF'

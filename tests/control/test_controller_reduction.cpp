@@ -129,7 +129,9 @@ TEST(ClosedLoopReduction, FullOrderReproducesTheControllerAndWeightedHsvMatchGra
   for (int r = 1; r <= nk; ++r) {
     const double g = closed_loop(P, red.reduce(r).controller, p, m);
     std::printf("order %d: closed-loop gamma %.5f (full %.5f)\n", r, g, h.gamma);
-    if (r == nk) EXPECT_NEAR(g / h.gamma, 1.0, 1e-6);
+    if (r == nk) {
+      EXPECT_NEAR(g / h.gamma, 1.0, 1e-6);
+    }
     prev = g;
   }
   EXPECT_TRUE(std::isfinite(prev));

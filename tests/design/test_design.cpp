@@ -179,3 +179,59 @@ TEST(DesignParameters, PerChannelValuesAndBadInput) {
   bad("[design]\ngamma_target = 1.2\n", "design.gamma_target");
   bad("[design.weights]\nq2 = -1.0\n", "design.weights.q2");
 }
+
+// downstream_warnings (issue 8): a design that keeps the guarantee but amplifies the shear
+// downstream says so, and names pairs reaching past the last sensor as the cause when there are any.
+TEST(DesignWarnings, AmplificationDownstreamIsReportedWithItsCause) {
+  design::DesignParameters p;  // the paper's geometry: sensors 2.3 pi .. 8.3 pi, pairs 0 .. 6 pi
+  auto g = design::design_geometry(p);
+  design::ClosedLoopAnalysis a;
+  a.downstream_x = g.sensors.back() + p.analysis_downstream;
+  a.reduction_022 = 46.4, a.reduction_min = 5.8;  // the paper design (design.json)
+  EXPECT_TRUE(design::downstream_warnings(a, g, p, M_PI).empty());
+
+  a.reduction_022 = 0.13;  // 6 pairs with 4 sensors (examples/study_configurations.toml)
+  p.pairs = 6;
+  g = design::design_geometry(p);
+  auto w = design::downstream_warnings(a, g, p, M_PI);
+  ASSERT_EQ(w.size(), 1u);
+  std::printf("warning: %s\n", w[0].c_str());
+  EXPECT_NE(w[0].find("7.69-fold at omega = 0.22"), std::string::npos) << w[0];  // 1 / 0.13
+  EXPECT_NE(w[0].find("2 of the 6 pairs reach past the last sensor"), std::string::npos) << w[0];  // x0 8 pi, 10 pi
+
+  a.reduction_022 = 2.1, a.reduction_min = 0.4;  // 3 sensors: reduced at 0.22, amplified in the band
+  p.pairs = 4, p.sensors = 3;
+  g = design::design_geometry(p);
+  w = design::downstream_warnings(a, g, p, M_PI);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("in part of the growth band (smallest reduction factor 0.4 < 1"), std::string::npos) << w[0];
+  // the last pair (x0 = 6 pi, panels to 7 pi) reaches past the last sensor (6.3 pi)
+  EXPECT_NE(w[0].find("1 of the 4 pairs reaches past the last sensor (x - x0 = 6.3 pi; a pair's panels end 1 pi after"),
+            std::string::npos) << w[0];
+  // the paper's geometry with a small reduction in the band: the general cause
+  p.sensors = 4;
+  g = design::design_geometry(p);
+  w = design::downstream_warnings(a, g, p, M_PI);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("the objective weighs the shear at the sensors only (Fig. 7)"), std::string::npos) << w[0];
+}
+
+// unconverged_fits (issue 8 item 5): an unconverged row fit is called harmless only when
+// Theorem 1 holds on the data.
+TEST(DesignFits, UnconvergedRowsAreHarmlessOnlyUnderTheorem1) {
+  const io::Json fit = {{"rows",
+                         {{{"row", 1}, {"converged", true}, {"relative_error_in_band", 0.03}},
+                          {{"row", 3}, {"converged", false}, {"relative_error_in_band", 0.12}}}}};
+  io::Json val = {{"final_consistent", true}, {"frequencies", 320}, {"final_worst_norm_ratio", 0.99999}};
+  auto j = design::unconverged_fits(fit, val);
+  std::printf("%s\n", j.dump().c_str());
+  EXPECT_EQ(j["unconverged_rows"], io::Json::array({3}));
+  EXPECT_TRUE(j["unconverged_covered_by_theorem_1"].get<bool>());
+  EXPECT_NE(j["unconverged_note"].get<std::string>().find("0.12) are harmless"), std::string::npos);
+  EXPECT_NE(j["unconverged_note"].get<std::string>().find("every one of the 320 validation frequencies"), std::string::npos);
+  val["final_consistent"] = false;
+  j = design::unconverged_fits(fit, val);
+  EXPECT_FALSE(j["unconverged_covered_by_theorem_1"].get<bool>());
+  EXPECT_NE(j["unconverged_note"].get<std::string>().find("not covered"), std::string::npos);
+  EXPECT_TRUE(design::unconverged_fits({{"rows", {{{"row", 1}, {"converged", true}}}}}, val).empty());
+}

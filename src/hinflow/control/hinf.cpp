@@ -16,11 +16,7 @@ namespace hinflow::control {
 namespace {
 using Eigen::MatrixXd;
 
-std::string fmt_g(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+std::string fmt_g(double v) { return number_text(v, 6); }
 
 double sv_min(const MatrixXd& m) {
   Eigen::JacobiSVD<MatrixXd> svd(m);

@@ -1,9 +1,11 @@
 // run_design: the stages of stages.hpp in order, and design.json. See design.hpp.
 #include "hinflow/design/design.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <limits>
 #include <map>
 
@@ -34,6 +36,59 @@ io::Json loop_json(const LoopNorms& n) {
 }
 
 }  // namespace
+
+std::vector<std::string> downstream_warnings(const ClosedLoopAnalysis& a, const Geometry& g, const DesignParameters& p,
+                                             double reach) {
+  std::vector<std::string> out;
+  const auto fmt = [](double x) { return number_text(x, 3); };
+  const auto pi = [](double x) { return number_text(x / M_PI, 3) + " pi"; };
+  const double last_sensor = g.sensors.back();
+  // The cause named in the message: the objective (Fig. 7) weighs the shear at the sensors only,
+  // so a pair whose panels reach past the last sensor acts where nothing in the objective sees
+  // its effect.
+  int past = 0;
+  for (double x0 : g.pairs) past += x0 + reach > last_sensor ? 1 : 0;
+  const std::string why =
+      past > 0 ? std::to_string(past) + " of the " + std::to_string(g.pairs.size()) + " pairs reach" +
+                     (past == 1 ? "es" : "") + " past the last sensor (x - x0 = " + pi(last_sensor) +
+                     "; a pair's panels end " + pi(reach) +
+                     " after its x0), where the objective, which weighs the shear at the sensors only, does not see "
+                     "what they do downstream: add sensors past the last pair (design.sensors, design.sensor_spacing) "
+                     "or use fewer pairs"
+               : "the objective weighs the shear at the sensors only (Fig. 7): more sensors, a smaller "
+                 "design.sensor_spacing or a sensor nearer the last pair bring the downstream shear into it";
+  if (a.reduction_022 < 1.0)
+    out.push_back("the controller amplifies the shear downstream (x - x0 = " + pi(a.downstream_x) + ", " +
+                  pi(p.analysis_downstream) + " past the last sensor) " + fmt(1.0 / a.reduction_022) +
+                  "-fold at omega = 0.22 (reduction factor " + fmt(a.reduction_022) + " < 1); " + why);
+  else if (a.reduction_min < 1.0)
+    out.push_back("the controller amplifies the shear downstream (x - x0 = " + pi(a.downstream_x) +
+                  ") in part of the growth band (smallest reduction factor " + fmt(a.reduction_min) +
+                  " < 1, at omega = 0.22 " + fmt(a.reduction_022) + "); " + why);
+  return out;
+}
+
+io::Json unconverged_fits(const io::Json& fit, const io::Json& validation) {
+  io::Json rows = io::Json::array();
+  double worst = 0;
+  for (const auto& r : fit.value("rows", io::Json::array()))
+    if (!r.value("converged", true)) {
+      rows.push_back(r.value("row", 0));
+      worst = std::max(worst, r.value("relative_error_in_band", 0.0));
+    }
+  if (rows.empty()) return io::Json::object();
+  const bool covered = validation.value("final_consistent", false);
+  const std::string which = "the unconverged rows (largest relative error in the band " + number_text(worst, 3) + ")";
+  return {{"unconverged_rows", rows},
+          {"unconverged_covered_by_theorem_1", covered},
+          {"unconverged_note",
+           covered ? which + " are harmless for the guarantee: Theorem 1 holds on the data at every one of the " +
+                         std::to_string(validation.value("frequencies", 0)) + " validation frequencies (worst norm ratio " +
+                         number_text(validation.value("final_worst_norm_ratio", NAN), 4) +
+                         " <= 1), so the data lie in the model set (22) whatever the fit error; its cost is a larger "
+                         "uncertainty weight W1, i.e. less performance"
+                   : which + " are not covered: Theorem 1 fails on the data"}};
+}
 
 std::vector<double> per_channel(const std::vector<double>& v, int n, const char* what) {
   if (v.size() == 1) return std::vector<double>(static_cast<std::size_t>(n), v.front());
@@ -200,6 +255,22 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   const RowFits fits = fit_rows(sets.front(), p);
   J["fit"] = fits.report;
 
+  // The printed-weights diagnostic needs only the data, the fits and the disturbance model and
+  // takes about as long as the stages below on one core (its 12 readings and up to 12 syntheses):
+  // it runs beside them on a second thread, whose result is joined at the end (it reads the
+  // objects above, which are not changed after this point; SLICOT, LAPACK and the fits keep no
+  // state between calls). The report is the same as run in turn (DesignPipeline tests it).
+  std::future<io::Json> printed;
+  if (p.check_paper_weights) {
+    if (progress) std::fprintf(stderr, "design: the printed weights in several readings of their units (Theorem 1), beside the stages below\n");
+    printed = std::async(std::launch::async, [&data, &fits, &dist, &p, re = chan.re] {
+      const auto t0 = clock::now();
+      io::Json j = paper_weights_check(data, fits, dist, p, re, true);
+      j["seconds"] = std::chrono::duration<double>(clock::now() - t0).count();
+      return j;
+    });
+  }
+
   say("4/9 weights");
   const double shift = p.band_shift ? dist.band_centre / p.band_reference : 1.0;
   const Weights w = design_weights(shift, dist.band_centre);
@@ -212,6 +283,7 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   J["scalings"] = unc.report["scalings"];
   J["validation"] = unc.report["validation"];
   J["validation"]["cover_re"] = p.cover_re;
+  J["fit"].update(unconverged_fits(J["fit"], J["validation"]));
   J["weights"] = {{"q1", unc.q1},
                   {"q2", unc.q2},
                   {"q3", unc.q3},
@@ -251,6 +323,9 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   const PairResponse pa = analysis_response(chan, data.geometry, p, progress);
   res.analysis = closed_loop_analysis(pa, data.geometry, p, res.controller, dist.band());
   J["closed_loop_analysis"] = res.analysis.report;
+  res.warnings = downstream_warnings(res.analysis, data.geometry, p,
+                                     chan.actuator == "pair" ? chan.panel_gap + chan.panel_length : 0.0);
+  J["warnings"] = res.warnings;
   io::Json jred = io::Json::array();
   for (const auto& r : res.reduced) {
     io::Json e = {{"order", r.order}, {"method", r.method}};
@@ -275,9 +350,9 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
         reynolds_robustness(chan, p, perf.plant, perf.hinf.controller, nmeas, ncon, s, omega, false, unc, w,
                             perf.guaranteed);
   }
-  if (p.check_paper_weights) {
-    say("the printed weights in several readings of their units (Theorem 1)");
-    J["paper_weights"] = paper_weights_check(data, fits, dist, p, chan.re, true);
+  if (printed.valid()) {
+    say("the printed weights (waiting for the check beside the stages)");
+    J["paper_weights"] = printed.get();
   }
   J["status"] = res.status;
   J["robust_stability_guaranteed"] = res.guaranteed;

@@ -167,7 +167,22 @@ struct DesignResult {
   Weights weights;
   ClosedLoopAnalysis analysis;
   std::vector<double> sensors, panel_centres;  ///< x relative to x0 of pair 1 ([upstream, 1..k])
+  std::vector<std::string> warnings;    ///< design.json "warnings": see downstream_warnings
 };
+
+/// design.json "fit" entries for row fits that stopped before converging (none: an empty object):
+/// the rows, and whether the remaining mismatch is harmless for the guarantee, which it is when
+/// Theorem 1 holds on the data at every validation frequency (validation "final_consistent").
+io::Json unconverged_fits(const io::Json& fit_report, const io::Json& validation_report);
+
+/// Warnings about a design that keeps its guarantee but fails its purpose downstream: the
+/// closed-loop analysis (stage 9) finds the controller amplifying the shear past the last sensor
+/// at omega = 0.22 (reduction factor < 1) or somewhere in the growth band. Each message gives
+/// the factor, where, and the likely cause (pairs whose panels reach past the last sensor, where
+/// the objective cannot see them; reach: how far a pair's panels extend downstream of its x0)
+/// with what to change. Empty when the downstream shear is reduced everywhere.
+std::vector<std::string> downstream_warnings(const ClosedLoopAnalysis& analysis, const Geometry& g,
+                                             const DesignParameters& p, double reach);
 
 /// Runs the stages; writes nothing. progress: print stage names to stderr.
 DesignResult run_design(const channel::ModelParameters& channel, const DesignParameters& p,

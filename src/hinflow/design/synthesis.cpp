@@ -17,12 +17,7 @@ StateSpace columns(const StateSpace& g, int first, int count) {
   return {g.A, g.B.middleCols(first, count), g.C, g.D.middleCols(first, count)};
 }
 
-std::string fmt(double x) {
-  std::ostringstream s;
-  s.precision(4);
-  s << x;
-  return s.str();
-}
+std::string fmt(double x) { return number_text(x, 4); }
 
 }  // namespace
 

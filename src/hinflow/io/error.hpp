@@ -4,6 +4,7 @@
 // InputError is what a user can fix: a bad key, a bad value, a missing file, a
 // plant that breaks an assumption. The CLI prints its message (one line, naming
 // the culprit) and exits with status 2. Anything else is a bug and exits with 3.
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -17,6 +18,13 @@ class InputError : public std::runtime_error {
 /// Throws InputError(message) unless cond holds.
 inline void require(bool cond, const std::string& message) {
   if (!cond) throw InputError(message);
+}
+
+/// A number in a message: printf's %g with `digits` significant digits ("0.9500", "1e-08").
+inline std::string number_text(double x, int digits = 4) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
 }
 
 }  // namespace hinflow

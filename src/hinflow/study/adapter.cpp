@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "hinflow/io/error.hpp"
 #include "hinflow/study/study.hpp"
 
 namespace hinflow::study {
@@ -23,12 +24,7 @@ double number(const io::Json& j, std::initializer_list<const char*> pointers) {
   return NAN;
 }
 
-std::string short_number(double x) {
-  std::ostringstream os;
-  os.precision(6);
-  os << x;
-  return os.str();
-}
+std::string short_number(double x) { return number_text(x, 6); }
 
 }  // namespace
 
@@ -64,6 +60,9 @@ DesignNumbers design_numbers(const io::Json& j) {
       n.reduced_gamma += g == nullptr ? "error" : g->is_number() ? short_number(g->get<double>()) : g->get<std::string>();
     }
   }
+  if (const auto* w = at(j, "/warnings"); w && w->is_array())
+    for (const auto& e : *w)
+      if (e.is_string()) n.warnings += (n.warnings.empty() ? "" : "; ") + e.get<std::string>();
   // Status: the design's own verdict when it gives one, else gamma < 1 with a stable loop
   // (Theorem 1: robust stability for the model set (22)).
   bool guaranteed = n.closed_loop_stable && n.gamma < 1.0;

@@ -136,7 +136,8 @@ io::Json design_json(const DesignNumbers& n) {
           {"reduced_orders", n.reduced_orders},
           {"reduced_gamma", n.reduced_gamma},
           {"seconds", n.seconds},
-          {"note", n.note}};
+          {"note", n.note},
+          {"warnings", n.warnings}};
 }
 
 // The stored record of a finished point, or nothing (absent, other configuration, retry).
@@ -293,6 +294,8 @@ std::string describe(const io::Json& rec) {
     s += " (nonlinear check " + rec["check"].value("status", std::string()) + ")";
   }
   if (rec["status"] != "ok" && !rec.value("error", std::string()).empty()) s += " — " + rec["error"].get<std::string>();
+  if (rec.contains("design") && !rec["design"].value("warnings", std::string()).empty())
+    s += " — warning: " + rec["design"]["warnings"].get<std::string>();
   if (rec.contains("warm_start") && rec["warm_start"].value("used", false))
     s += ", warm start from " + rec["warm_start"]["from"].get<std::string>();
   std::snprintf(buf, sizeof buf, ", %.1f s", rec.value("seconds", 0.0));

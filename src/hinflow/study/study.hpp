@@ -156,6 +156,7 @@ std::vector<int> deal_chains(const std::vector<int>& work, int ranks);
 struct DesignNumbers {
   std::string status;  ///< "ok" or "no_guarantee"
   std::string note;    ///< why no guarantee
+  std::string warnings;  ///< design.json "warnings" joined by "; " (guarantee kept, downstream amplified)
   double gamma = NAN, rho = NAN, rs_norm = NAN, closed_loop_abscissa = NAN, theorem1_ratio = NAN;
   double reduction_022 = NAN, reduction_band_min = NAN, reduction_band_max = NAN, peak_control = NAN;
   double model_order = NAN, plant_order = NAN, controller_order = NAN, fits_converged = NAN, seconds = NAN;

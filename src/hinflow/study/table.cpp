@@ -40,6 +40,7 @@ const std::vector<Column>& result_columns() {
       {"reduced_orders", "/design/reduced_orders", true},
       {"reduced_gamma", "/design/reduced_gamma", true},
       {"fits_converged", "/design/fits_converged", false},
+      {"warnings", "/design/warnings", true},
       {"warm_started", "/warm_start/used", false},
       {"warm_start_from", "/warm_start/from", true},
       {"check_status", "/check/status", true},
