@@ -127,7 +127,11 @@ ReportResult make_report(const std::string& dir_in) {
       md << "- robust-stability channel alone: " << s.at("robust_stability_norm").get<double>()
          << " (margin " << s.at("robust_stability_margin").get<double>() << ")\n";
       if (j.contains("control_penalty_search"))
-        md << "- control penalty c = " << j.at("control_penalty_search").at("c").dump() << " ("
+        md << "- control penalty c = "
+           << (j.at("control_penalty_search").at("c").is_number()
+                   ? fmt::format("{:.3g}", j.at("control_penalty_search").at("c").get<double>())
+                   : j.at("control_penalty_search").at("c").dump())
+           << " ("
            << j.at("control_penalty_search").at("rule").get<std::string>() << ")\n";
       md << "- plant order " << j.at("plant").at("order").get<int>() << " (paper: 142), controller order "
          << s.at("controller_order").get<int>() << "\n- row fits (orders";
@@ -140,6 +144,12 @@ ReportResult make_report(const std::string& dir_in) {
       md << "- downstream shear reduction at omega = 0.22: " << a.at("reduction_factor_at_0.22").get<double>()
          << "x (full controller), peak control effort |v_w| / |tau_upstream| = " << a.at("peak_control_effort").get<double>()
          << "\n";
+      if (j.contains("warnings")) {
+        md << "- warnings: " << (j.at("warnings").empty() ? "none" : "") << "\n";
+        for (const auto& w : j.at("warnings")) md << "  - " << w.get<std::string>() << "\n";
+      }
+      if (j.contains("seconds_total"))
+        md << "- wall time of the design: " << fmt::format("{:.1f}", j.at("seconds_total").get<double>()) << " s\n";
       md << "\n| reduced controller | states | closed-loop gamma | guarantee (gamma < 1) | reduction at 0.22 |\n|---|---|---|---|---|\n";
       for (const auto& r : j.at("reduction")) {
         md << "| " << r.at("method").get<std::string>() << " | " << r.at("order").get<int>() << " | ";
@@ -147,7 +157,9 @@ ReportResult make_report(const std::string& dir_in) {
           md << "failed: " << r.at("error").get<std::string>() << " | | |\n";
           continue;
         }
-        md << r.at("gamma").dump() << " | " << (r.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no") << " | "
+        const auto& g = r.at("gamma");  // a number, or "inf" for a loop the controller does not stabilise
+        md << (g.is_number() ? fmt::format("{:.4g}", g.get<double>()) : "∞ (closed loop unstable)") << " | "
+           << (r.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no") << " | "
            << (r.contains("reduction_factor_at_0.22") ? fmt::format("{:.3g}", r.at("reduction_factor_at_0.22").get<double>())
                                                       : std::string("–"))
            << " |\n";
