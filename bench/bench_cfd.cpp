@@ -13,7 +13,8 @@
 //     (cfd.implicit_solve = "sparse_lu"), 2 threads.
 // Prints ms per step (wall; CPU time of the process beside it), the projected wall time of
 // t = 0..2000 (80 000 steps), the speed-ups fast / reference, the thread efficiency
-// t(1 thread) / (2 t(2 threads)), the throughput of two 1-thread runs against one 2-thread run,
+// t(1 thread) / (2 t(2 threads)) (also from paired timings, 1 and 2 threads alternating in
+// chunks of 20 steps), the throughput of two 1-thread runs against one 2-thread run,
 // and the largest difference of the fast and reference solutions after 100 steps from the same
 // start (relative to max |psi_hat|).
 // Run: build/bench/bench_cfd [steps=200] [repeats=3] [sparse_lu_steps=0]
@@ -22,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <memory>
 #include <numbers>
 #include <string>
 #include <tuple>
@@ -151,6 +153,41 @@ int main(int argc, char** argv) {
   std::printf("two 1-thread runs side by side: %.3f ms per step of the pair / 2 = %.3f ms per step, against %.3f ms for "
               "one 2-thread run (median): side by side is %.2fx the throughput\n",
               pair.median(), pair.median() / 2, fast2.median(), fast2.median() / (pair.median() / 2));
+
+  // Thread efficiency from paired timings: a 1-thread and a 2-thread fast solver, both built
+  // first, advance in alternating chunks of 20 steps, so that both see the same state of the
+  // shared machine (the separate series above drift with it: their 1-thread times vary by 40 %
+  // from repeat to repeat). Efficiency of the means and median over the rounds.
+  {
+    std::unique_ptr<cfd::ChannelDns> d[2];
+    for (int th : {1, 2}) {
+      cfd::DnsOptions op = ofast;
+      op.threads = th;
+      d[th - 1] = std::make_unique<cfd::ChannelDns>(op);
+      std::vector<cfd::InflowMode> modes{cfd::inflow_mode(mode, d[th - 1]->y(), 1e-4)};
+      d[th - 1]->set_inflow(modes);
+      d[th - 1]->set_state(cfd::mode_field(*d[th - 1], modes, 0.0), 0.0);
+      d[th - 1]->step();
+    }
+    const int chunk = 20, rounds = std::max(10, steps / 10);
+    double total[2] = {0, 0};
+    std::vector<double> eff;
+    for (int r = 0; r < rounds; ++r) {
+      double t[2];
+      for (int k = 0; k < 2; ++k) {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int n = 0; n < chunk; ++n) d[k]->step();
+        t[k] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / chunk;
+        total[k] += t[k];
+      }
+      eff.push_back(t[0] / (2 * t[1]));
+    }
+    std::sort(eff.begin(), eff.end());
+    std::printf("paired (%d rounds of %d steps, 1 and 2 threads alternating): %.3f and %.3f ms per step; thread "
+                "efficiency %.0f %% (of the means), %.0f %% (median round), %.0f-%.0f %% (range)\n",
+                rounds, chunk, total[0] / rounds, total[1] / rounds, 100 * total[0] / (2 * total[1]),
+                100 * eff[eff.size() / 2], 100 * eff.front(), 100 * eff.back());
+  }
 
   // Same answers: 100 steps from the same start.
   const Timing a = run(oref, mode, 101, 2), b = run(ofast, mode, 101, 2);

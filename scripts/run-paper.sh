@@ -30,7 +30,8 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
   "$hf" simulate "$here/examples/cfd_short.toml" --out "$out/cfd_short"
   if [ -f "$out/design/controller.mat" ]; then
     # Two simulations at a time, one OpenMP thread each: on this 2-core machine two 1-thread runs side
-    # by side give more throughput than one 2-thread run after the other (bench/bench_cfd prints both).
+    # by side give about the throughput of one 2-thread run after the other (0.9x since the step's
+    # blocks are dealt statically; bench/bench_cfd prints both), and pair the runs to be compared.
     # cfd_start NAME EXPECTED_STATUS CONFIG ARGS... starts a run in the background; cfd_wait checks
     # each run's exit status against the expected one (4 = diverged, for a gain above the threshold).
     cfd_pids=(); cfd_names=(); cfd_want=()

@@ -17,9 +17,15 @@
 //     the line's physical data (6 x Nx doubles) stays in cache instead of six Nx x Ny arrays
 //     going through memory.
 //   * Per-mode solves by BLAS zgemv on the parity blocks; the SBDF2 history is updated in place.
-//   * One OpenMP region per step with three phases (blocks of modes, grid lines, modes),
-//     dynamically scheduled over a FIXED partition: every block, line and mode is computed by the
-//     same calls whatever the number of threads, so the answer does not depend on it (tested).
+//   * One OpenMP region per step with three phases (blocks of modes, grid lines, modes) over a
+//     FIXED partition: every block, line and mode is computed by the same calls whatever the
+//     number of threads, so the answer does not depend on it (tested). The blocks are dealt
+//     statically, so a thread works on the same contiguous range of modes in phases A and C and
+//     of lines in phase B in every step: the data it writes in one step's phase C are in its own
+//     cache when its phase A reads them in the next, instead of in the other core's. Measured
+//     (paired runs, 1536 x 65, 2 threads): 1.75 ms per step against 2.2 ms with the blocks dealt
+//     dynamically, which moved each block to whichever thread was free and spent the difference
+//     on cache-to-cache transfers; phases A and B then ran only 1.2x faster on 2 threads than on 1.
 // Threads: BLAS is made single-threaded (numerics::blas_single_threaded), the OpenMP threads are
 // the only ones.
 #include <algorithm>
@@ -183,7 +189,7 @@ void ChannelDns::FastKernel::step(ChannelDns& d, bool bdf2) {
 #endif
     // Phase A (blocks of 16 modes): psi_y, psi_yy by one GEMM with [D1^T D2^T]; zeta = psi_yy - k^2 psi,
     // v = -i k psi, zeta_x = i k zeta; zeta_y by a second GEMM.
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(static)
     for (int b = 0; b < nblocks_; ++b) {
       const int r0 = b * kRowBlock, rows = std::min(kRowBlock, K - r0);
       const int m2 = 2 * rows, n2 = 2 * ny, lda = 2 * nk, ldc = 2 * ldk;
@@ -210,7 +216,7 @@ void ChannelDns::FastKernel::step(ChannelDns& d, bool bdf2) {
     // Phase B (grid lines y_j): five inverse transforms, products, fringe forcing, forward transform.
     double* lu = lines_[std::size_t(tid)];
     double *lv = lu + ldx_, *lz = lv + ldx_, *lzx = lz + ldx_, *lzy = lzx + ldx_, *ln = lzy + ldx_;
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(static)
     for (int j = 0; j < ny; ++j) {
       const std::size_t cb = std::size_t(j) * ldk;
       const std::pair<cdouble*, double*> io[5] = {{bu_, lu}, {bv_, lv}, {bz_, lz}, {bzx_, lzx}, {bzy_, lzy}};
@@ -239,7 +245,7 @@ void ChannelDns::FastKernel::step(ChannelDns& d, bool bdf2) {
     const int h = ny / 2, c = ny % 2, he = h + c, inc = 1;
     const cdouble one(1.0), zero(0.0);
     const double r2dt = 1.0 / (2.0 * dt), rdt = 1.0 / dt;
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(static)
     for (int mb = 0; mb < nmblocks_; ++mb) {
       const int m0 = mb * kModeBlock, mm = std::min(kModeBlock, K - m0);
       for (int j = 0; j < ny; ++j) {
