@@ -258,8 +258,10 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   // The printed-weights diagnostic needs only the data, the fits and the disturbance model and
   // takes about as long as the stages below on one core (its 12 readings and up to 12 syntheses):
   // it runs beside them on a second thread, whose result is joined at the end (it reads the
-  // objects above, which are not changed after this point; SLICOT, LAPACK and the fits keep no
-  // state between calls). The report is the same as run in turn (DesignPipeline tests it).
+  // objects above, which are not changed after this point; the fits, SLICOT and LAPACK keep no
+  // state between calls, and the check never calls DSDP, whose globals (options, event counters)
+  // would make the LMI of stage 5 unsafe to run beside it). The report is the same as run in turn
+  // (compared by hand on the paper configuration: identical JSON).
   std::future<io::Json> printed;
   if (p.check_paper_weights) {
     if (progress) std::fprintf(stderr, "design: the printed weights in several readings of their units (Theorem 1), beside the stages below\n");
