@@ -46,7 +46,7 @@ struct Paper {
 const Paper& paper() {
   static const Paper* run = [] {
     auto* x = new Paper;
-    x->p.check_paper_weights = false;  // tested on its own below
+    // the printed-weights check runs beside the stages (a second thread): PrintedWeightsInEveryReading
     x->r = design::run_design(x->chan, x->p, channel::paper_frequencies(), false);
     x->dir = fs::temp_directory_path() / ("hinflow_design_test_" + std::to_string(::getpid()));
     static const fs::path dir = x->dir;  // removed when the test program ends
@@ -118,6 +118,39 @@ TEST(DesignPipeline, GrowthBandAgreesWithOrrSommerfeld) {
   EXPECT_NEAR(J["peak_growth_omega"].get<double>(), 0.22, 0.005);
   EXPECT_EQ(J["order_F"].get<int>(), 20);
   EXPECT_LT(J["fit_relative_error"].get<double>(), 1e-2);  // reached: 1.6e-3
+}
+
+// The printed weights of Section III-A in the 12 readings of their units (design.json
+// "paper_weights", computed on a second thread beside stages 4-9): the same report as a direct
+// call on this thread from the same stages, and the README's findings: with w2's gain 2.8e4 as
+// printed every reading passes Theorem 1 but none gives a usable gamma (> 1e5, or no controller),
+// with 2.8e-4 none passes, and no reading at all gives a gamma below 1e4.
+TEST(DesignPipeline, PrintedWeightsInEveryReading) {
+  const auto& P = paper();
+  const io::Json& J = P.r.report["paper_weights"];
+  ASSERT_EQ(J["readings"].size(), 12u) << J.dump();
+  const double s = P.p.shear_scale_for(P.chan.re);
+  const auto data = design::channel_data(P.chan, P.p, channel::paper_frequencies(), false);
+  control::FrequencyResponse g = data.G;
+  for (auto& m : g.data) m /= s;
+  const auto fits = design::fit_rows(g, P.p);
+  const auto dist = design::disturbance_model(data.pair, P.p, channel::paper_frequencies());
+  io::Json direct = design::paper_weights_check(data, fits, dist, P.p, P.chan.re, true);
+  io::Json threaded = J;
+  threaded.erase("seconds");
+  EXPECT_EQ(threaded, direct) << "second thread:\n" << threaded.dump(1) << "\nthis thread:\n" << direct.dump(1);
+  for (const auto& r : J["readings"]) {
+    const double w2 = r["w2_gain"].get<double>();
+    std::printf("printed weights, input %s, shear %s, w2 gain %g: Theorem 1 ratio %.4g, gamma %s\n",
+                r["input"].get<std::string>().c_str(), r["shear"].get<std::string>().c_str(), w2,
+                r["worst_norm_ratio"].get<double>(), r.contains("gamma") ? r["gamma"].dump().c_str() : "-");
+    if (w2 > 1e3) {
+      EXPECT_TRUE(r["passes_theorem_1"].get<bool>()) << r.dump();
+      EXPECT_TRUE(!r.contains("gamma") || r["gamma"].get<double>() > 1e5) << r.dump();  // reached: 3.1e8 at best
+    }
+    if (w2 < 1e-3) EXPECT_FALSE(r["passes_theorem_1"].get<bool>()) << r.dump();
+    if (r.contains("gamma")) EXPECT_GT(r["gamma"].get<double>(), 1e4) << r.dump();  // no usable gamma; reached: 3.3e4 at best
+  }
 }
 
 TEST(DesignPipeline, FitsConvergeInTheBand) {
