@@ -148,8 +148,12 @@ TEST(DesignPipeline, PrintedWeightsInEveryReading) {
       EXPECT_TRUE(r["passes_theorem_1"].get<bool>()) << r.dump();
       EXPECT_TRUE(!r.contains("gamma") || r["gamma"].get<double>() > 1e5) << r.dump();  // reached: 3.1e8 at best
     }
-    if (w2 < 1e-3) EXPECT_FALSE(r["passes_theorem_1"].get<bool>()) << r.dump();
-    if (r.contains("gamma")) EXPECT_GT(r["gamma"].get<double>(), 1e4) << r.dump();  // no usable gamma; reached: 3.3e4 at best
+    if (w2 < 1e-3) {
+      EXPECT_FALSE(r["passes_theorem_1"].get<bool>()) << r.dump();
+    }
+    if (r.contains("gamma")) {
+      EXPECT_GT(r["gamma"].get<double>(), 1e4) << r.dump();  // no usable gamma; reached: 3.3e4 at best
+    }
   }
 }
 
