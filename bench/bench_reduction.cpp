@@ -1,0 +1,96 @@
+// bench_reduction — how far the paper design's controller reduces while it keeps the closed-loop
+// H-infinity level (issue 9, item 1: targets gamma_32 <= 1.02 gamma_full and gamma_24 < 1).
+//
+// On a design's generalised plant and controller (hinflow design writes both; physical units, the
+// closed loop is unit-invariant), each closed-loop gamma verified with AB13DD after a pole check:
+//   * the weighted Hankel singular values of ClosedLoopReduction (the first-order error of
+//     truncating state i is of the order of sigma_i against gamma);
+//   * closed-loop weighted balanced truncation to 48 ... 24 states;
+//   * repeated reduction, the weights recomputed for every intermediate controller
+//     (142 -> 80 -> 60 -> 48 -> 42 -> 36 -> 32);
+//   * suboptimal central controllers (gamma = 0.96, 1.0, 1.05 on the same plant) reduced to 32, as
+//     the ratio gamma_32 / gamma_full (near-optimal controllers are said to reduce badly);
+//   * fixed-order refinement (refine_controller) of the 32-state truncation with the design's
+//     default effort (4 rounds x 150 iterations) and, with a third argument "long", 10 x 400.
+// Run: build/bench/bench_reduction results/design/plant.mat results/design/controller.mat [long]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "hinflow/control/controller_reduction.hpp"
+#include "hinflow/control/hinf.hpp"
+#include "hinflow/control/interconnect.hpp"
+#include "hinflow/control/norms.hpp"
+#include "hinflow/io/matfile.hpp"
+
+using namespace hinflow;
+using control::StateSpace;
+
+namespace {
+
+double closed_loop_gamma(const StateSpace& p, const StateSpace& k, int nmeas, int ncon) {
+  const auto cl = control::lft(p, k, nmeas, ncon);
+  return control::is_stable(cl, 1e-9) ? control::hinf_norm(cl).norm : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: %s PLANT.mat CONTROLLER.mat [long]\n", argv[0]);
+    return 2;
+  }
+  const StateSpace P = control::read_statespace(argv[1]), K = control::read_statespace(argv[2]);
+  const io::MatReader pr(argv[1]);
+  const int nmeas = static_cast<int>(pr.scalar("nmeas")), ncon = static_cast<int>(pr.scalar("ncon"));
+  const bool long_refine = argc > 3 && std::strcmp(argv[3], "long") == 0;
+  const double g_full = closed_loop_gamma(P, K, nmeas, ncon);
+  std::printf("plant order %d, controller order %d, closed-loop gamma %.5f\n", P.states(), K.states(), g_full);
+
+  const control::ClosedLoopReduction cl(P, nmeas, ncon, K);
+  const auto& hsv = cl.weighted_hsv();
+  std::printf("weighted Hankel singular values: sigma_1 %.3g, sigma_25 %.3g, sigma_33 %.3g, sigma_41 %.3g\n", hsv(0),
+              hsv(24), hsv(32), hsv(40));
+  std::printf("closed-loop weighted balanced truncation:");
+  for (int r : {48, 40, 36, 32, 28, 24}) std::printf("  %d: %.4f", r, closed_loop_gamma(P, cl.reduce(r).controller, nmeas, ncon));
+  std::printf("\n");
+
+  std::printf("repeated reduction (weights recomputed each time):");
+  StateSpace k = K;
+  for (int r : {80, 60, 48, 42, 36, 32}) {
+    const double g = closed_loop_gamma(P, k, nmeas, ncon);
+    if (!std::isfinite(g)) break;
+    k = control::ClosedLoopReduction(P, nmeas, ncon, k).reduce(r).controller;
+    std::printf("  %d: %.4f", r, closed_loop_gamma(P, k, nmeas, ncon));
+  }
+  std::printf("\n");
+
+  std::printf("suboptimal central controllers reduced to 32 (gamma_32 / gamma_full):");
+  for (double g : {0.96, 1.0, 1.05}) {
+    const auto a = control::hinf_controller(P, nmeas, ncon, g);
+    if (!a.feasible) {
+      std::printf("  gamma %.2f: infeasible", g);
+      continue;
+    }
+    const double g32 = closed_loop_gamma(P, control::ClosedLoopReduction(P, nmeas, ncon, a.controller).reduce(32).controller,
+                                         nmeas, ncon);
+    std::printf("  gamma %.2f: %.4f / %.4f = %.3f", g, g32, a.closed_loop_norm, g32 / a.closed_loop_norm);
+  }
+  std::printf("\n");
+
+  for (auto [rounds, iterations] : {std::pair{4, 150}, std::pair{10, 400}}) {
+    if (rounds == 10 && !long_refine) break;
+    control::RefineOptions o;
+    o.rounds = rounds;
+    o.iterations = iterations;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto res = control::refine_controller(P, nmeas, ncon, cl.reduce(32).controller, o);
+    std::printf("refinement of the 32-state truncation, %d x %d iterations: %.4f -> %.4f (%.1f s); target 1.02 gamma_full = %.4f\n",
+                rounds, iterations, res.gamma_start, res.gamma,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.02 * g_full);
+  }
+  return 0;
+}
