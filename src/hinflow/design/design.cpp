@@ -261,7 +261,7 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   // objects above, which are not changed after this point; the fits, SLICOT and LAPACK keep no
   // state between calls, and the check never calls DSDP, whose globals (options, event counters)
   // would make the LMI of stage 5 unsafe to run beside it). The report is the same as run in turn
-  // (compared by hand on the paper configuration: identical JSON).
+  // (DesignPipeline.PrintedWeightsInEveryReading compares it with a direct call).
   std::future<io::Json> printed;
   if (p.check_paper_weights) {
     if (progress) std::fprintf(stderr, "design: the printed weights in several readings of their units (Theorem 1), beside the stages below\n");
