@@ -32,10 +32,6 @@ struct Args {
   int order = -1;
   bool json = false;
 };
-double closed_loop_gamma(const control::StateSpace& p, const control::StateSpace& k, int nmeas, int ncon) {
-  const auto cl = control::lft(p, k, nmeas, ncon);
-  return control::is_stable(cl) ? control::hinf_norm(cl).norm : std::numeric_limits<double>::infinity();
-}
 Register reg("reduce", "reduce a model (.mat), or a controller in the closed loop of its plant (--plant)",
              [](CLI::App& sub) {
   auto a = std::make_shared<Args>();
@@ -87,8 +83,8 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
     }
     double gamma_full = 0, gamma_reduced = 0;
     if (!a->plant.empty()) {
-      gamma_full = closed_loop_gamma(plant, g, nmeas, ncon);
-      gamma_reduced = closed_loop_gamma(plant, r.model, nmeas, ncon);
+      gamma_full = control::closed_loop_hinf_norm(plant, g, nmeas, ncon);
+      gamma_reduced = control::closed_loop_hinf_norm(plant, r.model, nmeas, ncon);
     }
     io::Config cfg = load_config("", {});
     cfg.get("reduce.model", a->model);

@@ -52,15 +52,23 @@ struct Timing {
   bool finite = true;
 };
 
-Timing run(cfd::DnsOptions o, const stability::OsMode& mode, int steps, int threads) {
+// A solver at o with `threads` threads, the single inlet TS mode (amplitude 1e-4) as inflow and
+// initial field, after its SBDF1 start-up step (not timed).
+std::unique_ptr<cfd::ChannelDns> started_solver(cfd::DnsOptions o, const stability::OsMode& mode, int threads) {
   o.threads = threads;
+  auto dns = std::make_unique<cfd::ChannelDns>(o);
+  std::vector<cfd::InflowMode> modes{cfd::inflow_mode(mode, dns->y(), 1e-4)};
+  dns->set_inflow(modes);
+  dns->set_state(cfd::mode_field(*dns, modes, 0.0), 0.0);
+  dns->step();
+  return dns;
+}
+
+Timing run(const cfd::DnsOptions& o, const stability::OsMode& mode, int steps, int threads) {
   Timing r;
   const auto t0 = std::chrono::steady_clock::now();
-  cfd::ChannelDns dns(o);
-  std::vector<cfd::InflowMode> modes{cfd::inflow_mode(mode, dns.y(), 1e-4)};
-  dns.set_inflow(modes);
-  dns.set_state(cfd::mode_field(dns, modes, 0.0), 0.0);
-  dns.step();  // SBDF1 start-up step, not timed
+  const auto solver = started_solver(o, mode, threads);
+  cfd::ChannelDns& dns = *solver;
   const auto t1 = std::chrono::steady_clock::now();
   // the side-by-side runs: the CPU time of this thread; otherwise of the process (all threads)
   const clockid_t clock = omp_in_parallel() ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID;
@@ -159,16 +167,7 @@ int main(int argc, char** argv) {
   // shared machine (the separate series above drift with it: their 1-thread times vary by 40 %
   // from repeat to repeat). Efficiency of the means and median over the rounds.
   {
-    std::unique_ptr<cfd::ChannelDns> d[2];
-    for (int th : {1, 2}) {
-      cfd::DnsOptions op = ofast;
-      op.threads = th;
-      d[th - 1] = std::make_unique<cfd::ChannelDns>(op);
-      std::vector<cfd::InflowMode> modes{cfd::inflow_mode(mode, d[th - 1]->y(), 1e-4)};
-      d[th - 1]->set_inflow(modes);
-      d[th - 1]->set_state(cfd::mode_field(*d[th - 1], modes, 0.0), 0.0);
-      d[th - 1]->step();
-    }
+    const std::unique_ptr<cfd::ChannelDns> d[2] = {started_solver(ofast, mode, 1), started_solver(ofast, mode, 2)};
     const int chunk = 20, rounds = std::max(10, steps / 10);
     double total[2] = {0, 0};
     std::vector<double> eff;

@@ -17,7 +17,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <limits>
 #include <string>
 
 #include "hinflow/control/controller_reduction.hpp"
@@ -32,8 +31,7 @@ using control::StateSpace;
 namespace {
 
 double closed_loop_gamma(const StateSpace& p, const StateSpace& k, int nmeas, int ncon) {
-  const auto cl = control::lft(p, k, nmeas, ncon);
-  return control::is_stable(cl, 1e-9) ? control::hinf_norm(cl).norm : std::numeric_limits<double>::infinity();
+  return control::closed_loop_hinf_norm(p, k, nmeas, ncon, 1e-9);
 }
 
 }  // namespace

@@ -240,21 +240,13 @@ double softmax_and_gradient(const PlantGrid& g, const StateSpace& k, double beta
   return f;
 }
 
-double verified_norm(const StateSpace& p, const StateSpace& k, int nmeas, int ncon, double* peak_w) {
-  const StateSpace cl = lft(p, k, nmeas, ncon);
-  if (!is_stable(cl, 1e-9)) return std::numeric_limits<double>::infinity();
-  const auto n = hinf_norm(cl);
-  if (peak_w) *peak_w = n.peak_frequency;
-  return n.norm;
-}
-
 }  // namespace
 
 RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const StateSpace& k0, const RefineOptions& o) {
   require(k0.inputs() == nmeas && k0.outputs() == ncon, "refine_controller: controller size does not match the plant");
   RefineResult res;
   double wpk = -1;
-  res.gamma_start = verified_norm(p, k0, nmeas, ncon, &wpk);
+  res.gamma_start = closed_loop_hinf_norm(p, k0, nmeas, ncon, 1e-9, &wpk);
   require(std::isfinite(res.gamma_start), "refine_controller: the starting controller does not stabilise the plant");
   res.controller = k0;
   res.gamma = res.gamma_start;
@@ -315,7 +307,7 @@ RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const S
       if (df < 1e-9 * std::abs(f)) break;
     }
     k = par.unpack(x);
-    const double gv = verified_norm(p, k, nmeas, ncon, &wpk);
+    const double gv = closed_loop_hinf_norm(p, k, nmeas, ncon, 1e-9, &wpk);
     if (gv < res.gamma) {
       res.gamma = gv;
       res.controller = k;

@@ -138,4 +138,13 @@ double h2_norm(const StateSpace& g) {
   return std::sqrt(std::max(0.0, (g.C * P * g.C.transpose()).trace()));
 }
 
+double closed_loop_hinf_norm(const StateSpace& p, const StateSpace& k, int nmeas, int ncon, double margin,
+                        double* peak_frequency) {
+  const StateSpace cl = lft(p, k, nmeas, ncon);
+  if (!is_stable(cl, margin)) return std::numeric_limits<double>::infinity();
+  const auto n = hinf_norm(cl);
+  if (peak_frequency) *peak_frequency = n.peak_frequency;
+  return n.norm;
+}
+
 }  // namespace hinflow::control

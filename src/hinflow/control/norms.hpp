@@ -51,6 +51,11 @@ struct BisectionNormResult {
 };
 BisectionNormResult linf_norm_bisection(const StateSpace& g, double rel_tol = 1e-8);
 
+/// ||F_l(P, K)||_inf (hinf_norm of lft(P, K, nmeas, ncon)) when every closed-loop pole has
+/// Re < -margin, +inf otherwise; peak_frequency (if given) receives where the gain peaks.
+double closed_loop_hinf_norm(const StateSpace& p, const StateSpace& k, int nmeas, int ncon, double margin = 0.0,
+                        double* peak_frequency = nullptr);
+
 /// Largest singular value of G(j w).
 double sigma_max(const StateSpace& g, double omega);
 

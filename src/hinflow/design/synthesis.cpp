@@ -2,7 +2,6 @@
 // gamma-optimal synthesis at that level. See stages.hpp.
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"

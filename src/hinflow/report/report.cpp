@@ -126,13 +126,11 @@ ReportResult make_report(const std::string& dir_in) {
          << s.at("rho").get<double>() << " (" << s.at("rho_rule").get<std::string>() << ")\n";
       md << "- robust-stability channel alone: " << s.at("robust_stability_norm").get<double>()
          << " (margin " << s.at("robust_stability_margin").get<double>() << ")\n";
-      if (j.contains("control_penalty_search"))
-        md << "- control penalty c = "
-           << (j.at("control_penalty_search").at("c").is_number()
-                   ? fmt::format("{:.3g}", j.at("control_penalty_search").at("c").get<double>())
-                   : j.at("control_penalty_search").at("c").dump())
-           << " ("
+      if (j.contains("control_penalty_search")) {
+        const auto& c = j.at("control_penalty_search").at("c");  // one number, or one per pair
+        md << "- control penalty c = " << (c.is_number() ? fmt::format("{:.3g}", c.get<double>()) : c.dump()) << " ("
            << j.at("control_penalty_search").at("rule").get<std::string>() << ")\n";
+      }
       md << "- plant order " << j.at("plant").at("order").get<int>() << " (paper: 142), controller order "
          << s.at("controller_order").get<int>() << "\n- row fits (orders";
       for (const auto& r : j.at("fit").at("rows")) md << " " << r.at("order").get<int>();

@@ -5,7 +5,6 @@
 // the first that holds a number wins, none gives NaN (so a renamed entry shows up as an empty
 // column, never as a wrong number or a crash).
 #include <cmath>
-#include <sstream>
 
 #include "hinflow/io/error.hpp"
 #include "hinflow/study/study.hpp"
