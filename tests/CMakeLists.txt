@@ -18,6 +18,9 @@ foreach(stage IN LISTS HINFLOW_TEST_STAGES)
     if(target STREQUAL "design_test_pipeline")
       target_link_libraries(${target} PRIVATE hinflow::cfd)  # the designed controllers in the nonlinear loop
     endif()
+    if(target STREQUAL "io_test_files")
+      target_link_libraries(${target} PRIVATE ZLIB::ZLIB)  # writes compressed .mat variables itself
+    endif()
     if(target STREQUAL "control_test_hinf_cli")
       add_dependencies(${target} hinflow)  # runs the CLI: a missing executable is a failure, not a skip
     endif()

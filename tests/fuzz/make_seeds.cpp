@@ -1,6 +1,6 @@
 // Writes the binary seeds of the .mat fuzz target: fuzz_make_seeds DIR (DIR/mat/*.mat).
 // Models of several shapes as hinflow writes them (a controller, a static gain, a plant with
-// nmeas/ncon, an empty model). Run once; the files are committed under tests/fuzz/corpus/mat.
+// nmeas/ncon, an empty model, an empty model with 2e9 inputs). Run once; the files are committed under tests/fuzz/corpus/mat.
 #include <cstdio>
 #include <string>
 
@@ -28,6 +28,15 @@ int main(int argc, char** argv) {
   w.write("C", Eigen::MatrixXd(0, 0));
   w.write("D", Eigen::MatrixXd(0, 0));
   w.commit();
-  std::printf("wrote %s{controller,gain,plant,empty}.mat\n", dir.c_str());
+  // No states, no outputs and 2e9 inputs: no data at all, yet Eigen's allFinite walked the
+  // 2e9 empty columns one by one (42 s under the sanitizers; the fuzzer's first hang, CI of
+  // ceb272a). Kept as a seed so that the 10 s hang limit catches it again.
+  io::MatWriter wide(dir + "wide_empty.mat");
+  wide.write("A", Eigen::MatrixXd(0, 0));
+  wide.write("B", Eigen::MatrixXd(0, 2000000000));
+  wide.write("C", Eigen::MatrixXd(0, 0));
+  wide.write("D", Eigen::MatrixXd(0, 2000000000));
+  wide.commit();
+  std::printf("wrote %s{controller,gain,plant,empty,wide_empty}.mat\n", dir.c_str());
   return 0;
 }

@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 
@@ -204,6 +205,59 @@ TEST(Mat, DamagedHeadersAreRefusedBeforeMatioAllocates) {
   EXPECT_NE(patched(160, 0x80000000u).find("negative dimension"), std::string::npos);
   EXPECT_NE(patched(124, 0x4d490300).find("unknown MAT 5 version 768"), std::string::npos);
   EXPECT_EQ(patched(0, 0x58585858), "");  // the header text is free
+}
+
+// The same file with every variable deflated (as MATLAB's default -v7 writes it; each element
+// compressed on its own with zlib here, a second writer beside matio's) reads back identical.
+// A 300 x 200 matrix inflates to 480 kB, several of the reader's 64 kB steps.
+TEST(Mat, CompressedVariablesReadAsTheUncompressedOnes) {
+  TempDir d;
+  const std::string plain = d.file("plain.mat"), packed = d.file("packed.mat");
+  const Eigen::MatrixXd big = sample_matrix(300, 200), one = sample_matrix(1, 1);
+  {
+    io::MatWriter w(plain);
+    w.write("A", big);
+    w.write("n", one);
+    w.commit();
+  }
+  std::ifstream in(plain, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string out = bytes.substr(0, 128);
+  auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= std::uint32_t(static_cast<unsigned char>(bytes[at + std::size_t(i)])) << (8 * i);
+    return v;
+  };
+  auto put32 = [&](std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) out.push_back(char((v >> (8 * i)) & 0xff));
+  };
+  int variables = 0;
+  for (std::size_t p = 128; p + 8 <= bytes.size(); ++variables) {
+    const std::size_t n = 8 + u32(p + 4);  // the whole element, tag included
+    uLongf zn = compressBound(uLong(n));
+    std::string z(zn, '\0');
+    ASSERT_EQ(compress(reinterpret_cast<Bytef*>(z.data()), &zn, reinterpret_cast<const Bytef*>(bytes.data() + p), uLong(n)), Z_OK);
+    put32(15);  // miCOMPRESSED
+    put32(std::uint32_t(zn));
+    out.append(z.data(), zn);
+    p += n;
+  }
+  ASSERT_EQ(variables, 2);  // A and n (MatWriter adds the provenance strings only when asked)
+  std::ofstream(packed, std::ios::binary) << out;
+  ASSERT_LT(fs::file_size(packed), fs::file_size(plain));
+  io::MatReader r(packed);
+  EXPECT_EQ(r.matrix("A"), big);
+  EXPECT_EQ(r.scalar("n"), one(0, 0));
+  // a scalar asked for by the name of a large matrix: refused from its header
+  EXPECT_EQ(error_of([&] { (void)r.scalar("A"); }), packed + ": variable 'A' must be a scalar");
+}
+
+// No data at all and 2e9 columns: read as such, at once (Eigen's allFinite used to walk the
+// empty columns one by one: 42 s under the sanitizers, the fuzzer's first hang).
+TEST(Mat, EmptyMatrixWithBillionsOfColumns) {
+  io::MatReader r(std::string(HINFLOW_SOURCE_DIR) + "/tests/fuzz/corpus/mat/wide_empty.mat");
+  EXPECT_EQ(r.matrix("D").rows(), 0);
+  EXPECT_EQ(r.matrix("D").cols(), 2000000000);
 }
 
 TEST(Atomic, TextAndJsonAppearWholeOrNotAtAll) {

@@ -1,5 +1,6 @@
 #include "hinflow/control/statespace.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "hinflow/io/error.hpp"
@@ -60,8 +61,11 @@ StateSpace checked(StateSpace g, const std::string& path) {
   } catch (const std::invalid_argument& e) {
     throw InputError(path + ": " + e.what());
   }
+  // x * 0 is 0 for a finite x and NaN otherwise, so the sum is finite exactly when every entry
+  // is: one branch-free pass (allFinite compares every entry twice, which the fuzzer's coverage
+  // instrumentation made the slowest part of reading a 3000-state model).
   for (auto [name, m] : {std::pair{"A", &g.A}, {"B", &g.B}, {"C", &g.C}, {"D", &g.D}})
-    if (!m->allFinite()) throw InputError(path + ": " + std::string(name) + " has entries that are not finite numbers");
+    if (!std::isfinite((m->array() * 0.0).sum())) throw InputError(path + ": " + std::string(name) + " has entries that are not finite numbers");
   return g;
 }
 

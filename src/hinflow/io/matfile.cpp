@@ -3,7 +3,9 @@
 #include <matio.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -146,19 +148,28 @@ class MatScan {
     if (inflateInit(&z) != Z_OK) bad("zlib failed");
     z.next_in = reinterpret_cast<Bytef*>(b_.data() + t.data);
     z.avail_in = static_cast<uInt>(t.nbytes);
-    char buf[65536];
+    // Inflated straight into `out`, which grows to what the variable's own tag (its first 8
+    // bytes) announces: one allocation instead of a copy per doubling, which mattered for a
+    // 70 MB variable under the sanitizers (the fuzzer's hang limit).
+    std::size_t have = 0;
     int rc = Z_OK;
     while (rc == Z_OK) {
-      z.next_out = reinterpret_cast<Bytef*>(buf);
-      z.avail_out = sizeof buf;
+      if (out.size() - have < 65536) {
+        std::size_t want = std::max<std::size_t>(2 * out.size(), have + 65536);
+        if (have >= 8) want = std::max(want, std::min<std::size_t>(cap + 1, 8 + std::size_t(u32(out, 4))));
+        out.resize(std::min(want, cap + 65536));
+      }
+      z.next_out = reinterpret_cast<Bytef*>(out.data() + have);
+      z.avail_out = static_cast<uInt>(out.size() - have);
       rc = inflate(&z, Z_NO_FLUSH);
-      out.append(buf, sizeof buf - z.avail_out);
-      if (out.size() > cap) {
+      have = out.size() - z.avail_out;
+      if (have > cap) {
         inflateEnd(&z);
         bad("a compressed variable expands beyond " + std::to_string(cap) + " bytes");
       }
       if (rc == Z_BUF_ERROR && z.avail_in == 0) break;  // truncated stream: check what there is
     }
+    out.resize(have);
     inflateEnd(&z);
     if (rc != Z_STREAM_END && rc != Z_BUF_ERROR) bad("a compressed variable is damaged (zlib error " + std::to_string(rc) + ")");
     const Tag m = tag(out, 0, out.size());
@@ -306,13 +317,19 @@ Eigen::MatrixXd MatReader::matrix(const std::string& name) const {
     throw InputError(path_ + ": variable '" + name + "' is damaged (its data do not match its size)");
   }
   Eigen::MatrixXd m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
-  const double* d = static_cast<const double*>(v->data);
-  for (Eigen::Index k = 0; k < m.size(); ++k) m.data()[k] = d[k];
+  if (m.size() > 0) std::memcpy(m.data(), v->data, sizeof(double) * std::size_t(m.size()));
   Mat_VarFree(v);
   return m;
 }
 
 double MatReader::scalar(const std::string& name) const {
+  // The size from the header first: a scalar's name on a large matrix is refused without reading it.
+  if (matvar_t* info = Mat_VarReadInfo(static_cast<mat_t*>(mat_), name.c_str())) {
+    std::size_t numel = 1;
+    for (int k = 0; k < info->rank; ++k) numel *= info->dims[k];
+    Mat_VarFree(info);
+    if (numel != 1) throw InputError(path_ + ": variable '" + name + "' must be a scalar");
+  }
   auto m = matrix(name);
   if (m.size() != 1) throw InputError(path_ + ": variable '" + name + "' must be a scalar");
   return m(0, 0);
