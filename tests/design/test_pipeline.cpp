@@ -252,6 +252,36 @@ TEST(DesignPipeline, ReducedControllersKeepTheGuaranteeAtSomeOrder) {
   EXPECT_TRUE(found);
 }
 
+// The paper's configuration at a lower performance level (design.gamma_target = 0.6, the same
+// rules otherwise): its 32-state closed-loop reduction keeps the guarantee (README, "The
+// performance level decides what a reduced controller keeps"; examples/study_gamma_target.toml),
+// which the default level (0.95) does not (gamma_32 = 1.096), and the full-order design loses
+// nothing downstream. gamma_32 recomputed by direct evaluation on the physical pair.
+TEST(DesignPipeline, LowerPerformanceLevelKeepsTheGuaranteeWith32States) {
+  channel::ModelParameters chan;
+  design::DesignParameters p;
+  p.gamma_target = 0.6;
+  p.reduced_orders = {32};
+  p.reduction_methods = {"closed_loop"};
+  p.smallest_order = false;
+  p.check_paper_weights = false;
+  const auto r = design::run_design(chan, p, channel::paper_frequencies(), false);
+  ASSERT_TRUE(r.guaranteed);
+  const double gamma = r.report["synthesis"]["gamma"].get<double>();
+  const double reduction = r.report["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>();
+  ASSERT_EQ(r.reduced.size(), 1u);
+  const auto& red = r.reduced[0];
+  ASSERT_TRUE(red.error.empty()) << red.error;
+  const double g32 = closed_loop_norm(r.plant, design::to_physical_controller(red.controller, r.shear_scale), r.nmeas, r.ncon);
+  std::printf("gamma_target 0.6: rho %.5g, gamma %.6f, gamma_32 %.6f (direct %.6f), reduction at 0.22 %.2f\n",
+              r.report["synthesis"]["rho"].get<double>(), gamma, red.norms.total, g32, reduction);
+  EXPECT_LE(gamma, 0.6 * (1 + 1e-6));
+  EXPECT_NEAR(g32 / red.norms.total, 1.0, 1e-6);  // reached: < 1e-7 (as ExportedFilesCloseTheLoopAtGamma)
+  EXPECT_LT(red.norms.total, 1.0);                // 0.682 measured
+  EXPECT_GT(red.norms.total, gamma);              // reduction costs: gamma_32 / gamma = 1.14
+  EXPECT_GE(reduction, 40.0);                     // 49.7 measured; the default level gives 46.4
+}
+
 TEST(DesignPipeline, DisturbanceModelPredictsTheShearInTime) {
   // F_2pi predicts the shear 2 pi downstream, in the time domain. Input: a sum of sinusoids in
   // [0.17, 0.27]; the exact downstream signal from the channel data.

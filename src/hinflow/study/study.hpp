@@ -161,7 +161,9 @@ struct DesignNumbers {
   double reduction_022 = NAN, reduction_band_min = NAN, reduction_band_max = NAN, peak_control = NAN;
   double model_order = NAN, plant_order = NAN, controller_order = NAN, fits_converged = NAN, seconds = NAN;
   bool closed_loop_stable = false;
-  std::string reduced_orders, reduced_gamma;  ///< "32 24" and the closed-loop gamma of each (Hankel)
+  /// "32 32:hankel 24 39:closed_loop_smallest" (order, and the method where it is not the
+  /// closed-loop reduction) and the closed-loop gamma of each, in the same order
+  std::string reduced_orders, reduced_gamma;
 };
 /// THE adapter between design.json and the study table: every number a study reports about a
 /// design is read here (keep in sync with design::run_design's report). Missing entries give NaN.

@@ -3,7 +3,10 @@
 
 usage: plot_study.py STUDY.h5 OUTDIR
 Writes study_gamma.png (gamma against the grid parameters: one panel per grid key, one line per
-combination of the other keys; gamma = 1 marked) and study_reduction.png (the design's downstream
+combination of the other keys; gamma = 1 marked; the closed-loop gamma of the reduced controllers
+of the closed-loop method beside it: triangles, one dashed line per order, and the smallest order
+with gamma < 1 as a labelled star; Hankel/balanced reductions, whose gamma is far larger, are left
+out) and study_reduction.png (the design's downstream
 reduction at omega = 0.22 and, where the nonlinear check ran, the nonlinear reduction).
 Filled markers: status ok (gamma < 1, robust stability guaranteed); open: no_guarantee; failed and
 pending points are listed in the title. Everything plotted is read from the file; each PNG carries
@@ -13,6 +16,7 @@ import json
 import os
 import re
 import sys
+import textwrap
 
 import h5py
 import matplotlib
@@ -53,6 +57,43 @@ def save(fig, path, meta):
     plt.close(fig)
 
 
+def reduced_entries(t, i):
+    """(order, method, gamma) of point i from the text columns ("32 32:hankel 39:closed_loop_smallest")."""
+    orders = text([t["reduced_orders"][()][i]])[0].split()
+    gammas = text([t["reduced_gamma"][()][i]])[0].split()
+    out = []
+    for o, g in zip(orders, gammas):
+        order, _, method = o.partition(":")
+        try:
+            out.append((int(order), method or "closed_loop", float(g)))
+        except ValueError:  # "error"
+            continue
+    return out
+
+
+def reduced_series(ax, t, x, idx, color, group_label):
+    fixed = {}
+    for i in idx:
+        for order, method, g in reduced_entries(t, i):
+            if method == "closed_loop":
+                fixed.setdefault(order, []).append((x[i], g))
+            elif method == "closed_loop_smallest" and np.isfinite(g):
+                ax.plot(x[i], g, "*", color=color, ms=9)
+                ax.annotate(f"{order}", (x[i], g), textcoords="offset points", xytext=(5, -10), fontsize=7, color=color)
+    markers = "v^<>dph"
+    for k, (order, pts) in enumerate(sorted(fixed.items(), reverse=True)):
+        xs = np.array([p[0] for p in pts])
+        gs = np.array([p[1] for p in pts])
+        ok = np.isfinite(gs)
+        missing = len(gs) - int(ok.sum())
+        label = f"{order} states" + (f" ({missing} unstable, not shown)" if missing else "")
+        if group_label:
+            label = f"{group_label}: {label}"
+        ax.plot(xs[ok], gs[ok], markers[k % len(markers)] + "--", color=color, mfc="none", lw=0.8, label=label)
+    if any(m == "closed_loop_smallest" for i in idx for _, m, _ in reduced_entries(t, i)):
+        ax.plot([], [], "*", color=color, ms=9, label=(f"{group_label}: " if group_label else "") + "smallest order with gamma < 1")
+
+
 def panels(t, keys, quantity, ylabel, title, path, meta, logy=False, extra=None):
     n = len(keys)
     fig, axs = plt.subplots(1, n, figsize=(5.2 * n, 4.2), squeeze=False)
@@ -74,6 +115,8 @@ def panels(t, keys, quantity, ylabel, title, path, meta, logy=False, extra=None)
             for i in idx:
                 if status[i] in ("ok", "no_guarantee") and np.isfinite(y[i]):
                     ax.plot(x[i], y[i], "o", color=line.get_color(), mfc=line.get_color() if status[i] == "ok" else "none")
+            if quantity == "gamma" and "reduced_orders" in t and "reduced_gamma" in t:
+                reduced_series(ax, t, x, idx, line.get_color(), lab)
             if extra is not None:
                 ye = t[extra][()]
                 if np.isfinite(ye[idx]).any():
@@ -88,10 +131,11 @@ def panels(t, keys, quantity, ylabel, title, path, meta, logy=False, extra=None)
         ax.set_xlabel(key)
         ax.set_ylabel(ylabel)
         ax.grid(True, which="both", alpha=0.3)
-        if len(groups) > 1:
+        if len(groups) > 1 or ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
     bad = [f"{n} {s}" for n, s in zip(text(t["name"][()]), status) if s in ("failed", "pending")]
-    fig.suptitle(title + (f"\nnot shown: {', '.join(bad)}" if bad else ""), fontsize=9)
+    wrap = int(70 * n)  # characters that fit the figure's width at this font size
+    fig.suptitle(textwrap.fill(title, wrap) + (f"\nnot shown: {', '.join(bad)}" if bad else ""), fontsize=9)
     save(fig, path, meta)
 
 
@@ -109,12 +153,18 @@ def main(path, out):
     ver = ver.decode() if isinstance(ver, bytes) else ver
     cfg = f.attrs.get("configuration", b"")
     cfg = cfg.decode() if isinstance(cfg, bytes) else cfg
+    check_order = 0
+    m = re.search(r"^\s*controller_order\s*=\s*(\d+)", cfg, re.M)  # [study.check] of the resolved configuration
+    if m:
+        check_order = int(m.group(1))
     meta = {"Software": f"hinflow {ver} (git {rev})", "Description": cfg, "Source": os.path.abspath(path)}
     panels(t, keys, "gamma", r"$\gamma$ (verified)",
-           f"Design study: gamma against the parameters (filled: ok, open: no guarantee; hinflow git {rev})",
+           f"Design study: gamma against the parameters (circles: full order, filled: ok, open: no guarantee; "
+           f"triangles and stars: reduced controllers; hinflow git {rev})",
            os.path.join(out, "study_gamma.png"), meta)
     panels(t, keys, "reduction_022", "reduction factor",
-           "Downstream shear reduction: design analysis at omega = 0.22 (circles), nonlinear check (squares, dashed)",
+           "Downstream shear reduction: linear analysis of the full-order design at omega = 0.22 (circles), nonlinear check (squares, dashed"
+           + (f", the {check_order}-state controller)" if check_order else ")"),
            os.path.join(out, "study_reduction.png"), meta, logy=True, extra="reduction_nonlinear")
 
 
