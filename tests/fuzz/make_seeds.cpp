@@ -22,21 +22,20 @@ int main(int argc, char** argv) {
   control::write_statespace_mat(dir + "controller.mat", control::StateSpace(a, b, c, d), "[cfd]\nre = 1e4\n");
   control::write_statespace_mat(dir + "gain.mat", control::StateSpace::gain(d), "");
   control::write_statespace_mat(dir + "plant.mat", control::StateSpace(a, b, c, d), "", {{"nmeas", 1.0}, {"ncon", 1.0}});
-  io::MatWriter w(dir + "empty.mat");
-  w.write("A", Eigen::MatrixXd(0, 0));
-  w.write("B", Eigen::MatrixXd(0, 0));
-  w.write("C", Eigen::MatrixXd(0, 0));
-  w.write("D", Eigen::MatrixXd(0, 0));
-  w.commit();
+  // A, B, C, D only, no provenance: what a user's tool might write
+  auto bare = [&](const std::string& name, Eigen::Index inputs) {
+    io::MatWriter w(dir + name);
+    w.write("A", Eigen::MatrixXd(0, 0));
+    w.write("B", Eigen::MatrixXd(0, inputs));
+    w.write("C", Eigen::MatrixXd(0, 0));
+    w.write("D", Eigen::MatrixXd(0, inputs));
+    w.commit();
+  };
+  bare("empty.mat", 0);
   // No states, no outputs and 2e9 inputs: no data at all, yet Eigen's allFinite walked the
   // 2e9 empty columns one by one (42 s under the sanitizers; the fuzzer's first hang, CI of
   // ceb272a). Kept as a seed so that the 10 s hang limit catches it again.
-  io::MatWriter wide(dir + "wide_empty.mat");
-  wide.write("A", Eigen::MatrixXd(0, 0));
-  wide.write("B", Eigen::MatrixXd(0, 2000000000));
-  wide.write("C", Eigen::MatrixXd(0, 0));
-  wide.write("D", Eigen::MatrixXd(0, 2000000000));
-  wide.commit();
+  bare("wide_empty.mat", 2000000000);
   std::printf("wrote %s{controller,gain,plant,empty,wide_empty}.mat\n", dir.c_str());
   return 0;
 }
