@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # CLI test of `hinflow design` on the paper configuration:
 #   - the exported plant.mat and controller.mat, loaded in a second tool (Octave with the control
-#     package), closed with lft(P, K, ncon, nmeas) and normed there, give design.json's gamma to 1e-6;
+#     package), closed with lft(P, K, ncon, nmeas) and normed there, give design.json's gamma to 1e-6,
+#     and so does the 32-state reduced controller (controller_32.mat) its gamma_32;
 #   - the units are written into every model file;
 #   - a design without the robust-stability guarantee exits 5 with one message that says why;
 #   - a design that keeps the guarantee but amplifies the shear downstream warns, naming the cause;
@@ -30,7 +31,6 @@ grep -q "robust stability guaranteed" "$tmp/out6.txt"
 grep -q "hinflow: design: warning: the controller amplifies the shear downstream" "$tmp/err6.txt"
 grep -q "2 of the 6 pairs reach past the last sensor" "$tmp/err6.txt"
 /usr/bin/python3 -c "import json; w = json.load(open('$tmp/d6/design.json'))['warnings']; assert len(w) == 1, w"
-gamma=$(/usr/bin/python3 -c "import json; print(repr(json.load(open('$tmp/d/design.json'))['synthesis']['gamma']))")
 for f in plant controller controller_32; do
   /usr/bin/python3 - "$tmp/d/$f.h5" <<'PYEOF'
 import sys, h5py
@@ -50,15 +50,25 @@ assert(~isempty(strfind(p.units, 'du/dy')));
 P = ss(p.A, p.B, p.C, p.D); K = ss(k.A, k.B, k.C, k.D);
 CL = lft(P, K, p.ncon, p.nmeas);
 assert(isstable(CL));
-g = norm(CL, inf);
-printf('%.12g\n', g);
+% tolerance 1e-10: at its default (1e-2) norm() may stop on a lower one of two near-equal peaks
+% (0.4 % low on the 32-state controller of design.gamma_target = 0.6)
+g = norm(CL, inf, 1e-10);
+k32 = load('$tmp/d/controller_32.mat');
+CL32 = lft(P, ss(k32.A, k32.B, k32.C, k32.D), p.ncon, p.nmeas);
+assert(isstable(CL32));
+printf('%.12g %.12g\n', g, norm(CL32, inf, 1e-10));
 EOF2
 og=$(octave --no-gui --quiet --eval "run('$tmp/check.m')" 2>/dev/null | tail -n 1)
-/usr/bin/python3 - "$og" "$gamma" <<'PYEOF'
-import sys
-og, g = float(sys.argv[1]), float(sys.argv[2])
+/usr/bin/python3 - "$og" "$tmp/d/design.json" <<'PYEOF'
+import json, sys
+og, og32 = (float(v) for v in sys.argv[1].split())
+d = json.load(open(sys.argv[2]))
+g = d["synthesis"]["gamma"]
+g32 = [r["gamma"] for r in d["reduction"] if r["order"] == 32 and r["method"] == "closed_loop"][0]
 print(f"Octave lft(plant, controller): {og:.10f}, design.json gamma {g:.10f}, rel. difference {abs(og/g-1):.2e}")
+print(f"Octave lft(plant, controller_32): {og32:.10f}, design.json gamma_32 {g32:.10f}, rel. difference {abs(og32/g32-1):.2e}")
 assert abs(og / g - 1) < 1e-6, (og, g)
+assert abs(og32 / g32 - 1) < 1e-6, (og32, g32)
 PYEOF
 
 # no guarantee: a performance weighting far too large, given by hand -> exit 5, one message
