@@ -8,7 +8,9 @@ of the closed-loop method beside it: triangles, one dashed line per order, and t
 with gamma < 1 as a labelled star; Hankel/balanced reductions, whose gamma is far larger, are left
 out) and study_reduction.png (the design's downstream
 reduction at omega = 0.22 and, where the nonlinear check ran, the nonlinear reduction).
-Filled markers: status ok (gamma < 1, robust stability guaranteed); open: no_guarantee; failed and
+A linked grid axis (several keys set together) is one category per setting, its points and
+groups named by every key of it that changes. Filled markers: status ok (gamma < 1, robust
+stability guaranteed); open: no_guarantee; failed and
 pending points are listed in the title. Everything plotted is read from the file; each PNG carries
 the version, git revision and the study's configuration in its metadata.
 """
@@ -57,12 +59,10 @@ def save(fig, path, meta):
     plt.close(fig)
 
 
-def reduced_entries(t, i):
-    """(order, method, gamma) of point i from the text columns ("32 32:hankel 39:closed_loop_smallest")."""
-    orders = text([t["reduced_orders"][()][i]])[0].split()
-    gammas = text([t["reduced_gamma"][()][i]])[0].split()
+def reduced_entries(orders_text, gammas_text):
+    """(order, method, gamma) of one point from its text columns ("32 32:hankel 39:closed_loop_smallest")."""
     out = []
-    for o, g in zip(orders, gammas):
+    for o, g in zip(orders_text.split(), gammas_text.split()):
         order, _, method = o.partition(":")
         try:
             out.append((int(order), method or "closed_loop", float(g)))
@@ -72,45 +72,60 @@ def reduced_entries(t, i):
 
 
 def reduced_series(ax, t, x, idx, color, group_label):
+    orders, gammas = text(t["reduced_orders"][()]), text(t["reduced_gamma"][()])
     fixed = {}
+    smallest = False
     for i in idx:
-        for order, method, g in reduced_entries(t, i):
+        for order, method, g in reduced_entries(orders[i], gammas[i]):
             if method == "closed_loop":
                 fixed.setdefault(order, []).append((x[i], g))
             elif method == "closed_loop_smallest" and np.isfinite(g):
+                smallest = True
                 ax.plot(x[i], g, "*", color=color, ms=9)
                 ax.annotate(f"{order}", (x[i], g), textcoords="offset points", xytext=(5, -10), fontsize=7, color=color)
+    prefix = f"{group_label}: " if group_label else ""
     markers = "v^<>dph"
     for k, (order, pts) in enumerate(sorted(fixed.items(), reverse=True)):
         xs = np.array([p[0] for p in pts])
         gs = np.array([p[1] for p in pts])
         ok = np.isfinite(gs)
         missing = len(gs) - int(ok.sum())
-        label = f"{order} states" + (f" ({missing} unstable, not shown)" if missing else "")
-        if group_label:
-            label = f"{group_label}: {label}"
+        label = prefix + f"{order} states" + (f" ({missing} unstable, not shown)" if missing else "")
         ax.plot(xs[ok], gs[ok], markers[k % len(markers)] + "--", color=color, mfc="none", lw=0.8, label=label)
-    if any(m == "closed_loop_smallest" for i in idx for _, m, _ in reduced_entries(t, i)):
-        ax.plot([], [], "*", color=color, ms=9, label=(f"{group_label}: " if group_label else "") + "smallest order with gamma < 1")
+    if smallest:
+        ax.plot([], [], "*", color=color, ms=9, label=prefix + "smallest order with gamma < 1")
 
 
-def panels(t, keys, quantity, ylabel, title, path, meta, logy=False, extra=None):
+def value_text(t, k):
+    col = t[k][()]
+    return text(col) if col.dtype.kind not in "fiu" else [f"{v:g}" for v in col]
+
+
+def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, extra=None):
+    """One panel per grid axis, x = keys[a]; varying[a]: the keys of axis a that change over the
+    table (a linked axis sets several: its points and groups are named by all of them)."""
     n = len(keys)
     fig, axs = plt.subplots(1, n, figsize=(5.2 * n, 4.2), squeeze=False)
     status = text(t["status"][()])
     y = t[quantity][()]
-    for ax, key in zip(axs[0], keys):
-        x, labels = axis_values(t[key][()])
-        others = [k for k in keys if k != key]
+    names = [[", ".join(f"{k.split('.')[-1]}={value_text(t, k)[i]}" for k in ks) for i in range(len(status))]
+             for ks in varying]
+    for a, (ax, key) in enumerate(zip(axs[0], keys)):
+        if len(varying[a]) > 1:  # a linked axis: one category per setting, named by all its keys
+            cats = list(dict.fromkeys(names[a]))
+            x, labels = np.array([float(cats.index(v)) for v in names[a]]), cats
+        else:
+            x, labels = axis_values(t[key][()])
+        others = [b for b in range(n) if b != a]
         groups = {}
         for i in range(len(status)):
-            g = tuple(text([t[k][()][i]])[0] if t[k][()].dtype.kind not in "fiu" else f"{t[k][()][i]:g}" for k in others)
-            groups.setdefault(g, []).append(i)
-        def order(item):  # numerically where the labels are numbers
-            return tuple((0, float(v), "") if re.fullmatch(r"[-+0-9.eE]+", v) else (1, 0.0, v) for v in item[0])
+            groups.setdefault(tuple(names[b][i] for b in others), []).append(i)
+        def order(item):  # numerically where the values are numbers
+            return tuple((0, float(v.split("=")[-1]), "") if re.fullmatch(r"[-+0-9.eE]+", v.split("=")[-1]) else (1, 0.0, v)
+                         for v in item[0])
         for g, idx in sorted(groups.items(), key=order):
             idx = sorted(idx, key=lambda i: x[i])
-            lab = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in zip(others, g)) or None
+            lab = "; ".join(v for v in g if v) or None
             line, = ax.plot(x[idx], y[idx], "-", lw=1, label=lab)
             for i in idx:
                 if status[i] in ("ok", "no_guarantee") and np.isfinite(y[i]):
@@ -126,9 +141,9 @@ def panels(t, keys, quantity, ylabel, title, path, meta, logy=False, extra=None)
         if logy:
             ax.set_yscale("log")
         if labels is not None:
-            ax.set_xticks(x)
-            ax.set_xticklabels(labels, rotation=30, fontsize=7)
-        ax.set_xlabel(key)
+            ax.set_xticks(np.arange(len(labels)) if len(varying[a]) > 1 else x)
+            ax.set_xticklabels(labels, rotation=0 if len(varying[a]) > 1 and len(labels) <= 3 else 30, ha="center" if len(varying[a]) > 1 and len(labels) <= 3 else "right", fontsize=7)
+        ax.set_xlabel(" / ".join(varying[a]) if len(varying[a]) > 1 else key)
         ax.set_ylabel(ylabel)
         ax.grid(True, which="both", alpha=0.3)
         if len(groups) > 1 or ax.get_legend_handles_labels()[0]:
@@ -143,10 +158,12 @@ def main(path, out):
     f = h5py.File(path, "r")
     t = f["table"]
     # one key per grid axis (a linked axis sets several keys: take its first numeric one)
-    keys = []
+    keys, varying = [], []
     for ax in json.loads(t.attrs["axes"]):
         numeric = [k for k in ax if axis_values(t[k][()])[1] is None]
         keys.append(numeric[0] if numeric else ax[0])
+        changes = [k for k in ax if len(set(value_text(t, k))) > 1]
+        varying.append(changes or [keys[-1]])
     rev = f.attrs.get("git_revision", b"?")
     rev = rev.decode() if isinstance(rev, bytes) else rev
     ver = f.attrs.get("hinflow_version", b"?")
@@ -158,11 +175,11 @@ def main(path, out):
     if m:
         check_order = int(m.group(1))
     meta = {"Software": f"hinflow {ver} (git {rev})", "Description": cfg, "Source": os.path.abspath(path)}
-    panels(t, keys, "gamma", r"$\gamma$ (verified)",
+    panels(t, keys, varying, "gamma", r"$\gamma$ (verified)",
            f"Design study: gamma against the parameters (circles: full order, filled: ok, open: no guarantee; "
            f"triangles and stars: reduced controllers; hinflow git {rev})",
            os.path.join(out, "study_gamma.png"), meta)
-    panels(t, keys, "reduction_022", "reduction factor",
+    panels(t, keys, varying, "reduction_022", "reduction factor",
            "Downstream shear reduction: linear analysis of the full-order design at omega = 0.22 (circles), nonlinear check (squares, dashed"
            + (f", the {check_order}-state controller)" if check_order else ")"),
            os.path.join(out, "study_reduction.png"), meta, logy=True, extra="reduction_nonlinear")
