@@ -1,5 +1,6 @@
 // hinflow reduce --model G.mat --order r --method hankel|balanced --out Gr.mat [--json]
-// hinflow reduce --model K.mat --plant P.mat --order r --method closed_loop|sb16ad|hankel|balanced --out Kr.mat
+// hinflow reduce --model K.mat --plant P.mat --order r --method performance|closed_loop|sb16ad|hankel|balanced
+//                [--gamma-p G | --levels L1,L2,...] --out Kr.mat
 // Model reduction (control::hankel_reduction / balanced_truncation) or closed-loop-aware
 // controller reduction (control/controller_reduction.hpp); writes Kr.mat and Kr.h5 with the
 // reduced model and provenance. With --plant (a generalised plant with scalars nmeas, ncon, as
@@ -30,6 +31,8 @@ std::string h5_sibling(const std::string& path) {
 struct Args {
   std::string model, plant, out, method = "hankel";
   int order = -1;
+  double gamma_p = 0;
+  std::vector<double> levels{1.005, 1.01, 1.02, 1.05, 1.1};  // as design.reduction.performance_levels
   bool json = false;
 };
 Register reg("reduce", "reduce a model (.mat), or a controller in the closed loop of its plant (--plant)",
@@ -41,15 +44,24 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
                  "methods and verification");
   sub.add_option("--order", a->order, "order of the reduced model")->required();
   sub.add_option("--method", a->method,
-                 "hankel | balanced (the model alone); closed_loop (weighted by the closed loop of --plant, keeps "
-                 "its H-infinity performance) | sb16ad (SLICOT SB16AD, stability/performance weights from P22)")
+                 "hankel | balanced (the model alone); performance (reduces the central controller of the "
+                 "parametrisation of --plant's controllers with gamma < gamma_p, weighted so that the loop stays "
+                 "below gamma_p) | closed_loop (weighted by the closed loop of --plant, first order) | sb16ad "
+                 "(SLICOT SB16AD, stability/performance weights from P22)")
+      ->capture_default_str();
+  sub.add_option("--gamma-p", a->gamma_p,
+                 "method performance: the level gamma_p of the parametrisation (default: the best verified of "
+                 "--levels x the closed-loop gamma of --model)");
+  sub.add_option("--levels", a->levels, "method performance without --gamma-p: the levels gamma_p / gamma tried, each > 1")
+      ->delimiter(',')
       ->capture_default_str();
   sub.add_option("--out", a->out, "reduced model .mat (an .h5 copy is written next to it)")->required();
   sub.add_flag("--json", a->json, "machine-readable output");
   return [a]() {
-    const bool closed = a->method == "closed_loop" || a->method == "sb16ad";
+    const bool closed = a->method == "closed_loop" || a->method == "sb16ad" || a->method == "performance";
     require(a->method == "hankel" || a->method == "balanced" || closed,
-            "--method: expected 'hankel', 'balanced', 'closed_loop' or 'sb16ad', got '" + a->method + "'");
+            "--method: expected 'hankel', 'balanced', 'performance', 'closed_loop' or 'sb16ad', got '" + a->method + "'");
+    require(a->gamma_p == 0 || (a->gamma_p > 0 && std::isfinite(a->gamma_p)), "--gamma-p: expected a positive number");
     require(!closed || !a->plant.empty(), "--method " + a->method + " needs --plant P.mat (the loop K sits in)");
     const control::StateSpace g = control::read_statespace(a->model);
     control::StateSpace plant;
@@ -67,8 +79,24 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
               a->model + ": the controller is " + std::to_string(g.outputs()) + " x " + std::to_string(g.inputs()) +
                   ", the plant needs " + std::to_string(ncon) + " x " + std::to_string(nmeas));
     }
+    const double gamma_full = a->plant.empty() ? 0.0 : control::closed_loop_hinf_norm(plant, g, nmeas, ncon);
     control::ReductionResult r;
-    if (a->method == "hankel") {
+    double gamma_p = 0;
+    if (a->method == "performance") {
+      if (a->gamma_p > 0) {
+        const control::PerformanceReduction pr(plant, nmeas, ncon, a->gamma_p);
+        const auto c = pr.reduce(a->order);
+        r.model = c.controller;
+        r.hankel_singular_values = c.weighted_hsv;
+        r.unstable_order = c.unstable_order;
+        gamma_p = a->gamma_p;
+      } else {
+        require(std::isfinite(gamma_full), a->model + ": the controller does not stabilise " + a->plant);
+        const auto c = control::PerformanceLadder(plant, nmeas, ncon, gamma_full, a->levels).best(a->order);
+        r.model = c.controller;
+        gamma_p = c.gamma_p;
+      }
+    } else if (a->method == "hankel") {
       r = control::hankel_reduction(g, a->order);
     } else if (a->method == "balanced") {
       r = control::balanced_truncation(g, a->order);
@@ -81,20 +109,18 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
       r.hankel_singular_values = c.weighted_hsv;
       r.unstable_order = c.unstable_order;
     }
-    double gamma_full = 0, gamma_reduced = 0;
-    if (!a->plant.empty()) {
-      gamma_full = control::closed_loop_hinf_norm(plant, g, nmeas, ncon);
-      gamma_reduced = control::closed_loop_hinf_norm(plant, r.model, nmeas, ncon);
-    }
+    const double gamma_reduced = a->plant.empty() ? 0.0 : control::closed_loop_hinf_norm(plant, r.model, nmeas, ncon);
     io::Config cfg = load_config("", {});
     cfg.get("reduce.model", a->model);
     cfg.get("reduce.order", a->order);
     cfg.get("reduce.method", a->method);
     if (!a->plant.empty()) cfg.get("reduce.plant", a->plant);
+    if (gamma_p > 0) cfg.get("reduce.gamma_p", gamma_p);
     const std::string toml = cfg.resolved_toml();
     std::vector<std::pair<std::string, double>> extra{{"unstable_order", double(r.unstable_order)}};
     if (!closed) extra.insert(extra.end(), {{"error_bound", r.error_bound}, {"error_lower_bound", r.error_lower_bound}});
     if (!a->plant.empty()) extra.push_back({"closed_loop_gamma", gamma_reduced});
+    if (gamma_p > 0) extra.push_back({"gamma_p", gamma_p});
     control::write_statespace_mat(a->out, r.model, toml, extra);
     control::write_statespace_h5(h5_sibling(a->out), r.model, toml, extra);
     if (a->json) {
@@ -111,6 +137,7 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
         j["closed_loop_gamma_full"] = num(gamma_full);
         j["closed_loop_gamma"] = num(gamma_reduced);
       }
+      if (gamma_p > 0) j["gamma_p"] = gamma_p;
       j["unstable_order"] = r.unstable_order;
       j["hankel_singular_values"] =
           std::vector<double>(r.hankel_singular_values.data(),
@@ -120,8 +147,10 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
       io::add_provenance(j, toml);
       print_json(j);
     } else if (!a->plant.empty()) {
-      std::printf("reduced %d -> %d states (%s): closed-loop gamma %.6g (full order %.6g) -> %s\n", g.states(),
-                  r.model.states(), a->method.c_str(), gamma_reduced, gamma_full, a->out.c_str());
+      std::printf("reduced %d -> %d states (%s%s): closed-loop gamma %.6g (full order %.6g) -> %s\n", g.states(),
+                  r.model.states(), a->method.c_str(),
+                  gamma_p > 0 ? (", gamma_p " + std::to_string(gamma_p)).c_str() : "", gamma_reduced, gamma_full,
+                  a->out.c_str());
     } else {
       std::printf("reduced %d -> %d states (%s), error bound %.6g (lower %.6g) -> %s\n", g.states(),
                   r.model.states(), a->method.c_str(), r.error_bound, r.error_lower_bound, a->out.c_str());

@@ -10,6 +10,8 @@
 //     (142 -> 80 -> 60 -> 48 -> 42 -> 36 -> 32);
 //   * suboptimal central controllers (gamma = 0.96, 1.0, 1.05 on the same plant) reduced to 32, as
 //     the ratio gamma_32 / gamma_full (near-optimal controllers are said to reduce badly);
+//   * the performance-preserving reduction (PerformanceLadder, the design's primary method) at
+//     every level of its ladder, orders 40 ... 24, and the refinement of its 24-state controller;
 //   * fixed-order refinement (refine_controller) of the 32-state truncation with the design's
 //     default effort (4 rounds x 150 iterations) and, with a third argument "long", 10 x 400.
 // Run: build/bench/bench_reduction results/design/plant.mat results/design/controller.mat [long]
@@ -78,6 +80,29 @@ int main(int argc, char** argv) {
     std::printf("  gamma %.2f: %.4f / %.4f = %.3f", g, g32, a.closed_loop_norm, g32 / a.closed_loop_norm);
   }
   std::printf("\n");
+
+  // the performance-preserving method (the design's primary one): every level of the ladder at
+  // each order, and the refinement of its 24-state controller
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    const control::PerformanceLadder ladder(P, nmeas, ncon, g_full, {1.005, 1.01, 1.02, 1.05, 1.1});
+    std::printf("performance-preserving reduction (gamma_p = 1.005 / 1.01 / 1.02 / 1.05 / 1.1 gamma_full), set-up %.1f s:\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    control::StateSpace k24;
+    for (int r : {40, 36, 33, 32, 31, 30, 28, 26, 24}) {
+      const auto c = ladder.best(r);
+      std::printf("  %d:", r);
+      for (const auto& [gp, g] : c.levels) std::printf(" %.4f", g);
+      std::printf("  -> best %.4f = %.4f gamma_full\n", c.gamma, c.gamma / g_full);
+      if (r == 24) k24 = c.controller;
+    }
+    if (std::isfinite(closed_loop_gamma(P, k24, nmeas, ncon))) {
+      const auto t1 = std::chrono::steady_clock::now();
+      const auto res = control::refine_controller(P, nmeas, ncon, k24, {});
+      std::printf("  refinement of its 24-state controller, 4 x 150 iterations: %.4f -> %.4f (%.1f s)\n", res.gamma_start,
+                  res.gamma, std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+    }
+  }
 
   for (auto [rounds, iterations] : {std::pair{4, 150}, std::pair{10, 400}}) {
     if (rounds == 10 && !long_refine) break;

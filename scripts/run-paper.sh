@@ -110,20 +110,24 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
     cfd_wait
     wait $shortened
     # ---- 4e. the reduced controllers and the off-design Reynolds numbers (shortened setting, 768 x 49,
-    # t = 0..600): the full-order controller, the smallest closed-loop reduction with gamma < 1 and the
-    # 32-state one against cfd_short768_uncontrolled; the full-order controller (designed at Re = 1e4) at
-    # Re = 8000 and 12000 against the uncontrolled flow at the same Re. Two at a time, one thread each.
+    # t = 0..600): the full-order controller, the 32- and 24-state reductions of the primary method
+    # and the smallest order with gamma < 1 (when it is neither) against cfd_short768_uncontrolled;
+    # the full-order controller (designed at Re = 1e4) at Re = 8000 and 12000 against the
+    # uncontrolled flow at the same Re. Two at a time, one thread each.
     echo "== 4e. cfd: reduced controllers; the controller of Re = 1e4 at Re = 8000 and 12000 (768 x 49, t = 0..600)"
-    smallest=$(ls "$out"/design/controller_closed_loop_smallest_*.mat 2>/dev/null | head -1 || true)
     cfd_start cfd_short768_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}"
-    if [ -n "$smallest" ]; then
-      n=$(basename "$smallest" .mat); n=${n##*_}
-      cfd_start "cfd_short768_hinf_reduced$n" 0 "$here/examples/cfd_controller.toml" "${short[@]}" \
-        --set "cfd.control.file=\"$smallest\""
-    fi
+    cfd_start cfd_short768_hinf_reduced24 0 "$here/examples/cfd_controller.toml" "${short[@]}" \
+      --set "cfd.control.file=\"$out/design/controller_24.mat\""
     cfd_wait
+    smallest=$(ls "$out"/design/controller_*_smallest_*.mat 2>/dev/null | head -1 || true)
+    n=$(basename "${smallest:-x_0}" .mat); n=${n##*_}
     cfd_start cfd_short768_hinf_reduced32 0 "$here/examples/cfd_controller.toml" "${short[@]}" \
       --set "cfd.control.file=\"$out/design/controller_32.mat\""
+    if [ -n "$smallest" ] && [ "$n" != 32 ] && [ "$n" != 24 ]; then
+      cfd_start "cfd_short768_hinf_reduced$n" 0 "$here/examples/cfd_controller.toml" "${short[@]}" \
+        --set "cfd.control.file=\"$smallest\""
+      cfd_wait
+    fi
     cfd_start cfd_re8000_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" --set cfd.re=8000.0
     cfd_wait
     cfd_start cfd_re8000_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}" --set cfd.re=8000.0

@@ -64,7 +64,7 @@ import json, sys
 og, og32 = (float(v) for v in sys.argv[1].split())
 d = json.load(open(sys.argv[2]))
 g = d["synthesis"]["gamma"]
-g32 = [r["gamma"] for r in d["reduction"] if r["order"] == 32 and r["method"] == "closed_loop"][0]
+g32 = [r["gamma"] for r in d["reduction"] if r["order"] == 32 and r["method"] == "performance"][0]
 print(f"Octave lft(plant, controller): {og:.10f}, design.json gamma {g:.10f}, rel. difference {abs(og/g-1):.2e}")
 print(f"Octave lft(plant, controller_32): {og32:.10f}, design.json gamma_32 {g32:.10f}, rel. difference {abs(og32/g32-1):.2e}")
 assert abs(og / g - 1) < 1e-6, (og, g)

@@ -19,9 +19,13 @@
 #include "hinflow/control/norms.hpp"
 #include "hinflow/control/random.hpp"
 #include "hinflow/control/robustness.hpp"
+#include "hinflow/control/slicot.hpp"
 #include "hinflow/io/error.hpp"
+#include "plants.hpp"
 
 using namespace hinflow::control;
+using hinflow::control::test::general_plant;
+using hinflow::control::test::random_plant;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
 
@@ -41,20 +45,6 @@ MatrixXd lyap_kron(const MatrixXd& A, const MatrixXd& Q) {  // A X + X A' + Q = 
   const MatrixXd I = MatrixXd::Identity(n, n);
   const Eigen::VectorXd x = (kron(I, A) + kron(A, I)).partialPivLu().solve(-Eigen::Map<const Eigen::VectorXd>(Q.data(), n * n));
   return Eigen::Map<const MatrixXd>(x.data(), n, n);
-}
-
-// A random H-infinity problem: x' = A x + Bd d + Bu u, y = C x; performance outputs [y; 0.1 u],
-// measurements y + 0.1 v. Inputs [d (p); v (p); u (m)].
-StateSpace random_plant(int n, int p, int m, std::mt19937_64& rng) {
-  RssOptions o;
-  o.d_scale = 0.0;
-  const StateSpace g = rss(n, p, m + p, rng, o);
-  MatrixXd B(n, 2 * p + m), C(2 * p + m, n), D = MatrixXd::Zero(2 * p + m, 2 * p + m);
-  B << g.B.rightCols(p), MatrixXd::Zero(n, p), g.B.leftCols(m);
-  C << g.C, MatrixXd::Zero(m, n), g.C;
-  D.block(p, 2 * p, m, m) = 0.1 * MatrixXd::Identity(m, m);
-  D.block(p + m, p, p, p) = 0.1 * MatrixXd::Identity(p, p);
-  return {g.A, B, C, D};
 }
 
 double closed_loop(const StateSpace& P, const StateSpace& K, int nmeas, int ncon) {
@@ -147,6 +137,105 @@ TEST(ClosedLoopReduction, Sb16adRunsAndKeepsFullOrder) {
   EXPECT_NEAR(closed_loop(P, r.controller, 2, 2) / h.gamma, 1.0, 1e-6);
   const auto r2 = sb16ad_reduction(P22, h.controller, 3);
   EXPECT_LE(r2.controller.states(), 3);
+}
+
+namespace {
+
+double max_relative_difference(const StateSpace& a, const StateSpace& b) {
+  double e = 0;
+  for (double w : {0.0, 0.01, 0.3, 2.0, 30.0}) {
+    const Eigen::MatrixXcd x = a.eval({0.0, w}), y = b.eval({0.0, w});
+    e = std::max(e, (x - y).norm() / x.norm());
+  }
+  return e;
+}
+}  // namespace
+
+TEST(HinfParametrisation, CentralIsSb10fdsAndEveryAdmissibleQKeepsTheLevel) {
+  // Independent references: SB10FD's central controller at the same gamma (SLICOT's own
+  // normalisation and formulas), and the defining property of the parametrisation: every stable
+  // Q with ||Q|| < gamma gives a closed loop below gamma.
+  std::mt19937_64 rng(404);
+  std::printf("[seed] 404\n");
+  const int n = 6, p = 2, m = 2;
+  const StateSpace P = general_plant(n, p, m, rng);
+  const auto h = hinf_synthesis(P, p, m);
+  const double gamma = 1.2 * h.gamma;
+  const HinfParametrisation par = hinf_parametrisation(P, p, m, gamma);
+  const auto ref = slicot::sb10fd(P, p, m, gamma, 0.0);
+  ASSERT_EQ(ref.info, 0);
+  const double dk = max_relative_difference(ref.controller, par.central);
+  const double g0 = closed_loop(P, par.central, p, m);
+  std::printf("optimum %.6f, gamma %.6f: central controller against SB10FD's %.2e, its closed loop %.6f, rho(XY)/g^2 %.4f\n",
+              h.gamma, gamma, dk, g0, par.rho_xy);
+  EXPECT_LT(dk, 1e-12);  // reached 1.2e-13
+  EXPECT_LT(g0, gamma);
+  EXPECT_NEAR(closed_loop(P, ref.controller, p, m), g0, 1e-9 * g0);
+  double worst = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    RssOptions o;
+    o.d_scale = 1.0;
+    StateSpace Q = rss(1 + trial % 4, m, p, rng, o);
+    const double scale = (0.3 + 0.69 * (trial % 5) / 4.0) * gamma / hinf_norm(Q).norm;  // ||Q|| up to 0.99 gamma
+    Q.C *= scale;
+    Q.D *= scale;
+    const double g = closed_loop(P, lft(par.M, Q, p, m), p, m);
+    worst = std::max(worst, g / gamma);
+  }
+  std::printf("20 random Q with ||Q|| in [0.3, 0.99] gamma: largest closed loop %.6f gamma\n", worst);
+  EXPECT_LT(worst, 1.0);
+  EXPECT_THROW(hinf_parametrisation(P, p, m, 0.9 * h.gamma), hinflow::InputError);
+}
+
+TEST(PerformanceReduction, FullOrderIsTheCentralControllerAndTheQOfEveryOrderIsAsDocumented) {
+  // What the method rests on, checked frequency by frequency for every order: the Q that a
+  // reduced K_r corresponds to is Q = D (I + M22 D)^{-1}, D = M12^{-1} (K_r - K0) M21^{-1}
+  // (F_l(M, Q) gives K_r back), and wherever sigma(Q(jw)) < gamma_p the closed loop's
+  // sigma(T(jw)) < gamma_p too (the parametrisation maps the ball into the ball on the axis).
+  std::mt19937_64 rng(505);
+  std::printf("[seed] 505\n");
+  const int n = 8, p = 2, m = 2;
+  const StateSpace P = general_plant(n, p, m, rng);
+  const auto h = hinf_synthesis(P, p, m);
+  const double gamma_p = 1.1 * h.gamma;
+  const PerformanceReduction red(P, p, m, gamma_p);
+  const StateSpace& K0 = red.parametrisation().central;
+  const StateSpace full = red.reduce(K0.states()).controller;
+  const double dk = max_relative_difference(K0, full);
+  std::printf("full-order reduction against the central controller: %.2e\n", dk);
+  EXPECT_LT(dk, 5e-13);  // reached 3.6e-14
+  const StateSpace& M = red.parametrisation().M;
+  const int nw = P.inputs() - m, nz = P.outputs() - p;
+  double recon = 0, excess = -1;
+  int inside = 0;
+  for (int r = 1; r < K0.states(); ++r) {
+    const StateSpace Kr = red.reduce(r).controller;
+    for (int i = 0; i <= 200; ++i) {
+      const cd s(0.0, std::pow(10.0, -3 + 6.0 * i / 200));
+      const Eigen::MatrixXcd Ms = M.eval(s), Ps = P.eval(s), K = Kr.eval(s);
+      const Eigen::MatrixXcd M11 = Ms.topLeftCorner(m, p), M12 = Ms.topRightCorner(m, m),
+                             M21 = Ms.bottomLeftCorner(p, p), M22 = Ms.bottomRightCorner(p, m);
+      const Eigen::MatrixXcd D = M12.inverse() * (K - M11) * M21.inverse();
+      const Eigen::MatrixXcd Q = D * (Eigen::MatrixXcd::Identity(m, m) + M22 * D).inverse();
+      const Eigen::MatrixXcd Kq = M11 + M12 * Q * (Eigen::MatrixXcd::Identity(p, p) - M22 * Q).inverse() * M21;
+      recon = std::max(recon, (Kq - K).norm() / K.norm());
+      const double q = Eigen::JacobiSVD<Eigen::MatrixXcd>(Q).singularValues()(0);
+      if (q < gamma_p) {
+        const Eigen::MatrixXcd S = (Eigen::MatrixXcd::Identity(p, p) - Ps.bottomRightCorner(p, m) * K).inverse();
+        const Eigen::MatrixXcd T =
+            Ps.topLeftCorner(nz, nw) + Ps.topRightCorner(nz, m) * K * S * Ps.bottomLeftCorner(p, nw);
+        excess = std::max(excess, Eigen::JacobiSVD<Eigen::MatrixXcd>(T).singularValues()(0) / gamma_p - 1);
+        ++inside;
+      }
+    }
+  }
+  std::printf("F_l(M, Q) against K_r: %.2e; %d points with sigma(Q) < gamma_p, largest sigma(T)/gamma_p - 1 there %.3e\n",
+              recon, inside, excess);
+  EXPECT_LT(recon, 5e-12);  // reached 4.7e-13
+  EXPECT_GT(inside, 100);
+  EXPECT_LT(excess, 0.0);
+  EXPECT_LT(closed_loop(P, red.reduce(K0.states() - 1).controller, p, m), gamma_p);
+  EXPECT_THROW(PerformanceReduction(P, p, m, 0.9 * h.gamma), hinflow::InputError);
 }
 
 TEST(RefineController, NeverWorseAndNeverBelowTheOptimum) {

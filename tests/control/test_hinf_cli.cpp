@@ -22,6 +22,7 @@
 #include "hinflow/io/h5.hpp"
 #include "hinflow/io/json.hpp"
 #include "hinflow/io/matfile.hpp"
+#include "plants.hpp"
 
 using namespace hinflow;
 using namespace hinflow::control;
@@ -153,6 +154,58 @@ TEST(Cli, HinfnormAndReduce) {
     const double err = linf_norm_bisection(parallel(g, neg), 1e-9).norm;
     EXPECT_LE(err, j["error_bound"].get<double>() * (1 + 1e-7)) << method;
     EXPECT_GE(err, j["error_lower_bound"].get<double>() * (1 - 1e-7)) << method;
+  }
+  fs::remove_all(d);
+}
+
+TEST(Cli, ReduceControllerInItsLoop) {
+  // hinflow reduce --plant: the closed-loop gamma it reports is that of the file it writes
+  // (recomputed here by the Hamiltonian bisection), for the performance method with the level
+  // rule (gamma_p = one of --levels x the full-order gamma) and with --gamma-p, and closed_loop.
+  // The plant: control::test::general_plant (D12' C1, D22 != 0; D11 = 0).
+  ASSERT_TRUE(fs::exists(kExe)) << kExe << " not built: these tests run the CLI (the test target depends on it)";
+  const fs::path d = workdir("reduce");
+  std::mt19937_64 rng(606);
+  std::printf("[seed] 606\n");
+  const StateSpace p = control::test::general_plant(6, 2, 2, rng);
+  write_model(d / "P.mat", p, 2, 2);
+  CliRun r = run("synth --plant " + (d / "P.mat").string() + " --gamma-max 10 --out " + (d / "K.mat").string(), d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const double gamma_full = linf_norm_bisection(lft(p, read_statespace_mat((d / "K.mat").string()), 2, 2), 1e-10).norm;
+  for (const std::string extra : {"--method performance --levels 1.01,1.05", "--method performance --gamma-p 0.5",
+                                  "--method closed_loop"}) {
+    r = run("reduce --model " + (d / "K.mat").string() + " --plant " + (d / "P.mat").string() + " --order 5 " + extra +
+                " --out " + (d / "Kr.mat").string() + " --json",
+            d);
+    ASSERT_EQ(r.status, 0) << extra << ": " << r.err;
+    const auto j = io::Json::parse(r.out);
+    const StateSpace kr = read_statespace_mat((d / "Kr.mat").string());
+    EXPECT_EQ(kr.states(), 5);
+    const double g = linf_norm_bisection(lft(p, kr, 2, 2), 1e-10).norm;
+    std::printf("%s: closed-loop gamma %.6f (reported %.6f), full order %.6f%s\n", extra.c_str(), g,
+                j["closed_loop_gamma"].get<double>(), gamma_full,
+                j.contains("gamma_p") ? (", gamma_p " + std::to_string(j["gamma_p"].get<double>())).c_str() : "");
+    EXPECT_NEAR(g / j["closed_loop_gamma"].get<double>(), 1.0, 1e-6) << extra;
+    EXPECT_NEAR(j["closed_loop_gamma_full"].get<double>() / gamma_full, 1.0, 1e-6) << extra;
+    if (extra.find("--levels") != std::string::npos) {
+      const double level = j["gamma_p"].get<double>() / gamma_full;
+      EXPECT_TRUE(std::abs(level - 1.01) < 1e-6 || std::abs(level - 1.05) < 1e-6) << level;
+    }
+    if (extra.find("--gamma-p") != std::string::npos) {
+      EXPECT_EQ(j["gamma_p"].get<double>(), 0.5);
+    }
+  }
+  // a level at or below 1, a gamma_p below the optimum, no plant: one line each, exit 2
+  for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
+           {"--plant " + (d / "P.mat").string() + " --levels 0.9", "level"},
+           {"--plant " + (d / "P.mat").string() + " --gamma-p 0.3", "below the optimum"},
+           {"", "needs --plant"}}) {
+    r = run("reduce --model " + (d / "K.mat").string() + " --order 5 --method performance " + args + " --out " +
+                (d / "R.mat").string(),
+            d);
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
   fs::remove_all(d);
 }

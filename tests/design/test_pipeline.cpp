@@ -239,24 +239,38 @@ TEST(DesignPipeline, ExportedFilesCloseTheLoopAtGamma) {
   }
 }
 
-TEST(DesignPipeline, ReducedControllersKeepTheGuaranteeAtSomeOrder) {
+// Issue 9 item 1 on the paper configuration: the 32-state controller of the primary method
+// (performance: the parametrisation's weights, gamma_p by the documented ladder rule) keeps
+// gamma_32 <= 1.02 gamma_full and < 1; the smallest order with gamma < 1 is at most 32. Every
+// level tried is reported, and the one kept is the best of them. (gamma_32 from the exported
+// files: ExportedFilesCloseTheLoopAtGamma.) The 24-state target gamma_24 < 1 is NOT met (1.91
+// measured; README).
+TEST(DesignPipeline, ReducedControllersKeepTheGuarantee) {
   const auto& P = paper();
-  bool found = false;
-  for (const auto& red : P.r.reduced)
-    if (red.method == "closed_loop_smallest") {
-      found = true;
-      std::printf("smallest order with gamma < 1: %d (gamma %.4f)\n", red.order, red.norms.total);
-      EXPECT_LT(red.norms.total, 1.0);
-      EXPECT_LT(red.order, 142);
-    }
-  EXPECT_TRUE(found);
+  const double gamma = P.r.report["synthesis"]["gamma"].get<double>();
+  const design::ReducedController *r32 = nullptr, *smallest = nullptr;
+  for (const auto& red : P.r.reduced) {
+    std::printf("%-22s %3d states: gamma %.5f (%.4f gamma_full)%s\n", red.method.c_str(), red.order, red.norms.total,
+                red.norms.total / gamma, red.gamma_p > 0 ? (", gamma_p " + std::to_string(red.gamma_p)).c_str() : "");
+    if (red.method == "performance" && red.order == 32) r32 = &red;
+    if (red.method == "performance_smallest") smallest = &red;
+  }
+  ASSERT_NE(r32, nullptr);
+  ASSERT_TRUE(r32->error.empty()) << r32->error;
+  EXPECT_LE(r32->norms.total, 1.02 * gamma);  // 1.0109 gamma_full measured
+  EXPECT_LT(r32->norms.total, 1.0);
+  EXPECT_EQ(r32->levels.size(), P.p.performance_levels.size());
+  for (const auto& [gp, g] : r32->levels) EXPECT_LE(r32->norms.total, g * (1 + 1e-9)) << gp;
+  ASSERT_NE(smallest, nullptr);
+  EXPECT_LT(smallest->norms.total, 1.0);
+  EXPECT_LE(smallest->order, 32);  // 32 measured (39 with the closed-loop method)
 }
 
 // The paper's configuration at a lower performance level (design.gamma_target = 0.6, the same
-// rules otherwise): its 32-state closed-loop reduction keeps the guarantee (README, "The
-// performance level decides what a reduced controller keeps"; examples/study_gamma_target.toml),
-// which the default level (0.95) does not (gamma_32 = 1.096), and the full-order design loses
-// nothing downstream. gamma_32 recomputed by direct evaluation on the physical pair.
+// rules otherwise): its 32-state closed-loop reduction (method closed_loop) keeps the guarantee
+// (README, "The performance level decides what a reduced controller keeps";
+// examples/study_gamma_target.toml), which at the default level (0.95) it does not (gamma_32 =
+// 1.096; the performance method does), and the full-order design loses nothing downstream. gamma_32 recomputed by direct evaluation on the physical pair.
 TEST(DesignPipeline, LowerPerformanceLevelKeepsTheGuaranteeWith32States) {
   channel::ModelParameters chan;
   design::DesignParameters p;
@@ -325,7 +339,7 @@ TEST(DesignPipeline, DisturbanceModelPredictsTheShearInTime) {
 // examples/cfd_controller.toml (single inlet mode alpha_r = 1, Re = 1e4, sensors [5, 1..4],
 // four actuator pairs) at 384 x 33 to t = 300 (the paper: 1536 x 65 to t = 2000, in the main job):
 // rms shear at the most downstream sensor over the last quarter, uncontrolled against the
-// full-order controller and the smallest closed-loop-reduced one with gamma < 1.
+// full-order controller and the smallest reduced one with gamma < 1 (primary method).
 TEST(DesignPipeline, ControllersReduceTheShearInTheNonlinearLoop) {
   const auto& P = paper();
   auto sensor4_rms = [&](const std::string& type, const fs::path& file, const std::string& name) {
@@ -351,19 +365,17 @@ TEST(DesignPipeline, ControllersReduceTheShearInTheNonlinearLoop) {
   const double full = sensor4_rms("statespace", P.dir / "controller.mat", "loop_full");
   const design::ReducedController* smallest = nullptr;
   for (const auto& red : P.r.reduced)
-    if (red.error.empty() && red.norms.stable && red.norms.total < 1 && red.method.rfind("closed_loop", 0) == 0 &&
+    if (red.error.empty() && red.norms.stable && red.norms.total < 1 && red.primary &&
         (smallest == nullptr || red.order < smallest->order))
       smallest = &red;
   ASSERT_NE(smallest, nullptr) << "no reduced controller keeps gamma < 1";
-  // file names as design::write_design gives them
-  const std::string file = smallest->method == "closed_loop"
-                               ? "controller_" + std::to_string(smallest->order) + ".mat"
-                               : "controller_" + smallest->method + "_" + std::to_string(smallest->order) + ".mat";
+  // the primary method's controller of that order, as design::write_design names it
+  const std::string file = "controller_" + std::to_string(smallest->order) + ".mat";
   const double reduced = sensor4_rms("statespace", P.dir / file, "loop_reduced");
   std::printf("384 x 33, t = 300, sensor 4 rms: uncontrolled %.4e, full order (%d states) %.4e (%.1fx), "
               "reduced (%d states, gamma %.4f) %.4e (%.1fx)\n",
               none, P.r.controller.states(), full, none / full, smallest->order, smallest->norms.total, reduced,
               none / reduced);
   EXPECT_GT(none / full, 100.0);     // reached: 256x
-  EXPECT_GT(none / reduced, 100.0);  // reached: 277x (39 states)
+  EXPECT_GT(none / reduced, 100.0);  // reached: 277x (39 states, closed_loop method); 32 states, performance: see the log
 }

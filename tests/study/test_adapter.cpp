@@ -19,8 +19,11 @@ io::Json report_today(double gamma, bool stable) {
     "synthesis": {"gamma": )" + std::to_string(gamma) + R"(, "rho": 0.021, "closed_loop_stable": )" + (stable ? "true" : "false") +
                          R"(, "closed_loop_abscissa": -0.006, "controller_order": 142, "robust_stability_norm": 0.72},
     "robust_stability_guaranteed": )" + (gamma < 1 && stable ? "true" : "false") + R"(,
-    "reduction": [{"order": 32, "method": "closed_loop", "gamma": 0.95}, {"order": 32, "method": "hankel", "gamma": 56.8},
-                  {"order": 24, "method": "closed_loop", "gamma": "inf"}, {"order": 39, "method": "closed_loop_smallest", "gamma": 0.985}],
+    "reduction": [{"order": 32, "method": "performance", "primary": true, "gamma": 0.95},
+                  {"order": 32, "method": "closed_loop", "primary": false, "gamma": 1.096},
+                  {"order": 32, "method": "hankel", "primary": false, "gamma": 56.8},
+                  {"order": 24, "method": "performance", "primary": true, "gamma": "inf"},
+                  {"order": 32, "method": "performance_smallest", "primary": true, "gamma": 0.985}],
     "closed_loop_analysis": {"reduction_factor_at_0.22": 43.5, "reduction_factor_min_in_growth_band": 9.0,
                              "reduction_factor_max_in_growth_band": 80.0, "peak_control_effort": 0.0236},
     "seconds_total": 12.5})");
@@ -43,11 +46,21 @@ TEST(StudyAdapter, ReadsTodaysDesignJson) {
   EXPECT_EQ(n.plant_order, 142);
   EXPECT_EQ(n.controller_order, 142);
   EXPECT_EQ(n.fits_converged, 2);
-  EXPECT_EQ(n.reduced_orders, "32 32:hankel 24 39:closed_loop_smallest");
-  EXPECT_EQ(n.reduced_gamma, "0.95 56.8 inf 0.985");
+  EXPECT_EQ(n.reduced_orders, "32 32:closed_loop 32:hankel 24 32:performance_smallest");
+  EXPECT_EQ(n.reduced_gamma, "0.95 1.096 56.8 inf 0.985");
   EXPECT_EQ(n.seconds, 12.5);
   EXPECT_TRUE(n.closed_loop_stable);
   EXPECT_EQ(n.closed_loop_abscissa, -0.006);
+}
+
+TEST(StudyAdapter, ReadsDesignJsonWrittenBeforeThePrimaryFlag) {
+  // design.json of studies run before the performance method: closed_loop was the primary method
+  const auto j = io::Json::parse(R"({"synthesis": {"gamma": 0.95},
+    "reduction": [{"order": 32, "method": "closed_loop", "gamma": 1.096}, {"order": 32, "method": "hankel", "gamma": 56.8},
+                  {"order": 39, "method": "closed_loop_smallest", "gamma": 0.985}]})");
+  const auto n = study::design_numbers(j);
+  EXPECT_EQ(n.reduced_orders, "32 32:hankel 39:closed_loop_smallest");
+  EXPECT_EQ(n.reduced_gamma, "1.096 56.8 0.985");
 }
 
 TEST(StudyAdapter, NoGuaranteeWhenGammaAtLeastOneOrUnstable) {

@@ -318,7 +318,7 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   res.plant = to_physical_plant(perf.plant, nmeas, s);
   res.controller = to_physical_controller(perf.hinf.controller, s);
 
-  say("8/9 controller reduction (closed-loop weighted; Hankel for comparison), each verified");
+  say(("8/9 controller reduction (" + p.reduction_methods.front() + " first), each verified").c_str());
   res.reduced = reduce_controllers(perf.plant, perf.hinf.controller, k, nmeas, ncon, p);
 
   say("9/9 closed-loop frequency analysis (Figs. 9-11)");
@@ -330,7 +330,17 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   J["warnings"] = res.warnings;
   io::Json jred = io::Json::array();
   for (const auto& r : res.reduced) {
-    io::Json e = {{"order", r.order}, {"method", r.method}};
+    io::Json e = {{"order", r.order}, {"method", r.method}, {"primary", r.primary}};
+    if (r.gamma_p > 0) {
+      e["gamma_p"] = r.gamma_p;
+      io::Json lv = io::Json::array();
+      for (const auto& [gp, g] : r.levels)
+        lv.push_back({{"gamma_p", gp},
+                      {"gamma", std::isnan(g)      ? io::Json("no parametrisation")
+                                : std::isfinite(g) ? io::Json(g)
+                                                   : io::Json("inf")}});
+      e["levels"] = lv;
+    }
     if (!r.error.empty()) {
       e["error"] = r.error;
     } else {

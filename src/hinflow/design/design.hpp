@@ -112,7 +112,9 @@ struct DesignParameters {
   bool gamma_optimal = false;
   // ---- reduction (Section III-A, issue: closed-loop-aware reduction)
   std::vector<int> reduced_orders = {32, 24};
-  std::vector<std::string> reduction_methods = {"closed_loop", "hankel"};
+  std::vector<std::string> reduction_methods = {"performance", "closed_loop", "hankel"};  ///< the first is primary
+  /// Method "performance": gamma_p / gamma of the parametrisations tried (the best verified is kept).
+  std::vector<double> performance_levels = {1.005, 1.01, 1.02, 1.05, 1.1};
   bool smallest_order = true;            ///< also search the smallest order with gamma < 1
   /// Refine each closed-loop reduction by fixed-order H-infinity descent (refine_controller in
   /// control/controller_reduction.hpp); costly (tens of seconds per order), off by default.

@@ -74,8 +74,10 @@ void write_design(const std::string& dir, const DesignResult& r, const std::stri
     ModelFile f = kf;
     f.description = "reduced controller (" + red.method + ", " + std::to_string(red.order) + " states), u = K y";
     f.scalars = {{"gamma", red.norms.total}};
-    const std::string name = red.method == "closed_loop" ? "controller_" + std::to_string(red.order)
-                                                         : "controller_" + red.method + "_" + std::to_string(red.order);
+    // the primary method's controllers by order alone (the main job and the study read them so)
+    const bool bare = red.primary && red.method.find("_smallest") == std::string::npos;
+    const std::string name = bare ? "controller_" + std::to_string(red.order)
+                                  : "controller_" + red.method + "_" + std::to_string(red.order);
     write_model(d + name, to_physical_controller(red.controller, r.shear_scale), toml, f);
   }
   io::Json j = r.report;

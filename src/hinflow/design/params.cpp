@@ -50,7 +50,10 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.gamma_optimal = r.flag("gamma_optimal");
   p.gamma_tolerance = r.number("gamma_tolerance");
   p.reduced_orders = r.integers("reduction.orders");
-  p.reduction_methods = r.strings("reduction.methods");  // closed_loop, sb16ad, hankel, balanced
+  p.reduction_methods = r.strings("reduction.methods");  // performance, closed_loop, sb16ad, hankel, balanced
+  if (p.reduction_methods.empty()) r.invalid("reduction.methods", "name at least one method");
+  p.performance_levels = r.numbers("reduction.performance_levels");
+  if (p.performance_levels.empty()) r.invalid("reduction.performance_levels", "give at least one level > 1");
   p.smallest_order = r.flag("reduction.smallest_order");
   p.refine_reduced = r.flag("reduction.refine");
   p.refine_rounds = r.integer("reduction.refine_rounds");

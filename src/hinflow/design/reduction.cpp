@@ -1,9 +1,10 @@
 // Stage 8 of the design: reduced-order controllers, each verified in the closed loop of the
 // design plant. See stages.hpp and control/controller_reduction.hpp.
-#include <algorithm>
+#include <memory>
 
 #include "hinflow/control/controller_reduction.hpp"
 #include "hinflow/control/interconnect.hpp"
+#include "hinflow/control/norms.hpp"
 #include "hinflow/control/reduce.hpp"
 #include "hinflow/design/design.hpp"
 
@@ -12,32 +13,47 @@ namespace hinflow::design {
 std::vector<ReducedController> reduce_controllers(const control::StateSpace& plant, const control::StateSpace& K,
                                                   int k, int nmeas, int ncon, const DesignParameters& p) {
   std::vector<ReducedController> out;
+  const std::string& primary = p.reduction_methods.front();
+  // Built on first use, then shared by every order: the closed-loop weights and the
+  // parametrisations (their Gramians do not depend on the order).
   control::ClosedLoopReduction cl;
-  bool have_cl = false;
+  bool cl_built = false;
   std::string cl_error;
-  try {
-    cl.compute(plant, nmeas, ncon, K);
-    have_cl = true;
-  } catch (const std::exception& e) {
-    cl_error = e.what();
-  }
+  auto closed_loop = [&]() -> const control::ClosedLoopReduction& {
+    if (!cl_built) {
+      cl_built = true;
+      try {
+        cl.compute(plant, nmeas, ncon, K);
+      } catch (const std::exception& e) {
+        cl_error = e.what();
+      }
+    }
+    if (!cl_error.empty()) throw std::runtime_error(cl_error);
+    return cl;
+  };
+  std::unique_ptr<control::PerformanceLadder> ladder;
+  auto performance = [&]() -> const control::PerformanceLadder& {
+    if (!ladder)
+      ladder = std::make_unique<control::PerformanceLadder>(
+          plant, nmeas, ncon, control::closed_loop_hinf_norm(plant, K, nmeas, ncon, 1e-9), p.performance_levels);
+    return *ladder;
+  };
   const control::StateSpace P22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas),
                                 plant.D.bottomRightCorner(nmeas, ncon));
   auto one = [&](int order, const std::string& method, bool refine) {
     ReducedController r;
     r.order = order;
     r.method = method;
+    r.primary = method == primary;
     try {
       if (method == "closed_loop") {
-        if (!have_cl) throw std::runtime_error(cl_error);
-        r.controller = cl.reduce(order).controller;
-        if (refine && control::is_stable(control::lft(plant, r.controller, nmeas, ncon), 1e-9)) {
-          control::RefineOptions ro;
-          ro.rounds = p.refine_rounds;
-          ro.iterations = p.refine_iterations;
-          r.controller = control::refine_controller(plant, nmeas, ncon, r.controller, ro).controller;
-          r.method = "closed_loop_refined";
-        }
+        r.controller = closed_loop().reduce(order).controller;
+      } else if (method == "performance") {
+        // every level's reduction verified; the smallest closed-loop gamma is kept
+        auto c = performance().best(order);
+        r.controller = std::move(c.controller);
+        r.gamma_p = c.gamma_p;
+        r.levels = std::move(c.levels);
       } else if (method == "sb16ad") {
         r.controller = control::sb16ad_reduction(P22, K, order, 'P').controller;
       } else if (method == "hankel") {
@@ -46,6 +62,14 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
         r.controller = control::balanced_truncation(K, order).model;
       } else {
         throw std::runtime_error("unknown reduction method '" + method + "'");
+      }
+      if (refine && (method == "closed_loop" || method == "performance") &&
+          control::is_stable(control::lft(plant, r.controller, nmeas, ncon), 1e-9)) {
+        control::RefineOptions ro;
+        ro.rounds = p.refine_rounds;
+        ro.iterations = p.refine_iterations;
+        r.controller = control::refine_controller(plant, nmeas, ncon, r.controller, ro).controller;
+        r.method += "_refined";
       }
       r.order = r.controller.states();
       r.norms = loop_norms(plant, r.controller, k, nmeas, ncon);
@@ -58,11 +82,11 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
     if (order >= K.states()) continue;
     for (const auto& m : p.reduction_methods) out.push_back(one(order, m, p.refine_reduced));
   }
-  if (p.smallest_order && have_cl) {
-    // Smallest order with a verified gamma < 1 (closed-loop reduction): bisection on the order
+  if (p.smallest_order && (primary == "closed_loop" || primary == "performance")) {
+    // Smallest order with a verified gamma < 1 by the primary method: bisection on the order
     // between an order that fails and one that passes (the full order passes when gamma < 1).
     auto passes = [&](int order) {
-      auto r = one(order, "closed_loop", false);
+      auto r = one(order, primary, false);
       return r.error.empty() && r.norms.stable && r.norms.total < 1.0;
     };
     int hi = K.states(), lo = 0;  // passes(hi) assumed (the full controller), lo fails by convention
@@ -73,9 +97,9 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
       (passes(mid) ? hi : lo) = mid;
     }
     if (hi < K.states()) {
-      ReducedController r = one(hi, "closed_loop", false);
-      r.method = "closed_loop_smallest";
-      out.push_back(r);
+      ReducedController r = one(hi, primary, false);
+      r.method = primary + "_smallest";
+      out.push_back(std::move(r));
     }
   }
   return out;

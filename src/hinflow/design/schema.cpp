@@ -71,10 +71,17 @@ const io::Section& config_section() {
 
     s.table("reduction", "reduced controllers, each verified in the closed loop");
     s.integers("reduction.orders", {32, 24}, "orders of the reduced controllers").at_least(1);
-    s.strings("reduction.methods", {"closed_loop", "hankel"},
-              "closed_loop (weighted by the loop), sb16ad (SLICOT), hankel, balanced (unweighted)")
-        .choices = {"closed_loop", "sb16ad", "hankel", "balanced"};
-    s.boolean("reduction.smallest_order", true, "also find the smallest closed-loop-reduced order with gamma < 1");
+    s.strings("reduction.methods", {"performance", "closed_loop", "hankel"},
+              "performance (weighted by the parametrisation of the suboptimal controllers), closed_loop "
+              "(weighted by the loop, first order), sb16ad (SLICOT), hankel, balanced (unweighted); the first is "
+              "the primary method: its controllers are controller_<order>.mat, the others controller_<method>_<order>.mat")
+        .choices = {"performance", "closed_loop", "sb16ad", "hankel", "balanced"};
+    s.numbers("reduction.performance_levels", {1.005, 1.01, 1.02, 1.05, 1.1},
+              "method performance: the levels gamma_p / gamma of the parametrisation tried; at each order the "
+              "reduced controller with the smallest verified gamma is kept")
+        .above(1);
+    s.boolean("reduction.smallest_order", true,
+              "also find the smallest order with gamma < 1 by the primary method (performance or closed_loop)");
     s.boolean("reduction.refine", false,
               "refine each closed-loop reduction by fixed-order H-infinity descent (slow)");
     s.integer("reduction.refine_rounds", 4, "rounds of the refinement").at_least(1);

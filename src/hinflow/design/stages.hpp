@@ -249,13 +249,22 @@ PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyRespons
 struct ReducedController {
   int order = 0;
   std::string method;
+  bool primary = false;            ///< by the first of DesignParameters::reduction_methods
   control::StateSpace controller;  ///< design units
   LoopNorms norms;                 ///< on the design plant
   std::string error;               ///< non-empty when the method failed
+  /// method "performance": the level gamma_p of the parametrisation kept, and every level tried
+  /// with the verified gamma it gave at this order (+inf: unstable loop; NaN: no parametrisation)
+  double gamma_p = 0;
+  std::vector<std::pair<double, double>> levels;
 };
 /// Purpose  Stage 8: reduced controllers of the requested orders by each method, every one
 ///          verified in the closed loop of the design plant; and the smallest order whose
-///          closed-loop gamma < 1 (search by closed-loop balanced truncation).
+///          closed-loop gamma < 1, by the primary method (the first of reduction_methods, if it
+///          is performance or closed_loop), found by bisection on the order.
+/// Rule     Method performance reduces the central controller of the parametrisation at
+///          gamma_p = level x gamma (the full-order controller's verified gamma) for each level of
+///          performance_levels and keeps, at each order, the one with the smallest verified gamma.
 std::vector<ReducedController> reduce_controllers(const control::StateSpace& plant, const control::StateSpace& k,
                                                   int nz1, int nmeas, int ncon, const DesignParameters& p);
 

@@ -150,7 +150,9 @@ ReportResult make_report(const std::string& dir_in) {
         md << "- wall time of the design: " << fmt::format("{:.1f}", j.at("seconds_total").get<double>()) << " s\n";
       md << "\n| reduced controller | states | closed-loop gamma | guarantee (gamma < 1) | reduction at 0.22 |\n|---|---|---|---|---|\n";
       for (const auto& r : j.at("reduction")) {
-        md << "| " << r.at("method").get<std::string>() << " | " << r.at("order").get<int>() << " | ";
+        md << "| " << r.at("method").get<std::string>()
+           << (r.contains("gamma_p") ? fmt::format(" (gamma_p {:.4g})", r.at("gamma_p").get<double>()) : std::string())
+           << " | " << r.at("order").get<int>() << " | ";
         if (r.contains("error")) {
           md << "failed: " << r.at("error").get<std::string>() << " | | |\n";
           continue;

@@ -54,12 +54,17 @@ DesignNumbers design_numbers(const io::Json& j) {
     for (const auto& e : *red) {
       if (!e.contains("order")) continue;
       if (!n.reduced_orders.empty()) n.reduced_orders += " ", n.reduced_gamma += " ";
-      // "32" for the closed-loop weighted reduction (the default method), "32:hankel",
-      // "39:closed_loop_smallest" for the others: without the method the entries of two methods
-      // at one order could not be told apart.
+      // "32" for the primary method's reduction (design.reduction.methods[0]), "32:hankel",
+      // "32:performance_smallest" for the others: without the method the entries of two methods
+      // at one order could not be told apart. A design.json without "primary" (before the
+      // performance method) had closed_loop as its primary method.
       n.reduced_orders += std::to_string(e["order"].get<int>());
-      if (const auto* m = at(e, "/method"); m && m->is_string() && m->get<std::string>() != "closed_loop")
-        n.reduced_orders += ":" + m->get<std::string>();
+      if (const auto* m = at(e, "/method"); m && m->is_string()) {
+        const auto* pr = at(e, "/primary");
+        const bool primary = pr && pr->is_boolean() ? pr->get<bool>() && m->get<std::string>().find("_smallest") == std::string::npos
+                                                    : m->get<std::string>() == "closed_loop";
+        if (!primary) n.reduced_orders += ":" + m->get<std::string>();
+      }
       const auto* g = at(e, "/gamma");
       n.reduced_gamma += g == nullptr ? "error" : g->is_number() ? short_number(g->get<double>()) : g->get<std::string>();
     }

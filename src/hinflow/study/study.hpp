@@ -161,8 +161,8 @@ struct DesignNumbers {
   double reduction_022 = NAN, reduction_band_min = NAN, reduction_band_max = NAN, peak_control = NAN;
   double model_order = NAN, plant_order = NAN, controller_order = NAN, fits_converged = NAN, seconds = NAN;
   bool closed_loop_stable = false;
-  /// "32 32:hankel 24 39:closed_loop_smallest" (order, and the method where it is not the
-  /// closed-loop reduction) and the closed-loop gamma of each, in the same order
+  /// "32 32:hankel 24 32:performance_smallest" (order, and the method where it is not the
+  /// primary one, design.reduction.methods[0]) and the closed-loop gamma of each, in the same order
   std::string reduced_orders, reduced_gamma;
 };
 /// THE adapter between design.json and the study table: every number a study reports about a

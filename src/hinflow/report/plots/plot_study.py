@@ -4,9 +4,9 @@
 usage: plot_study.py STUDY.h5 OUTDIR
 Writes study_gamma.png (gamma against the grid parameters: one panel per grid key, one line per
 combination of the other keys; gamma = 1 marked; the closed-loop gamma of the reduced controllers
-of the closed-loop method beside it: triangles, one dashed line per order, and the smallest order
-with gamma < 1 as a labelled star; Hankel/balanced reductions, whose gamma is far larger, are left
-out) and study_reduction.png (the design's downstream
+of the primary method (design.reduction.methods[0], entries without ":method") beside it: triangles,
+one dashed line per order, and the smallest order with gamma < 1 as a labelled star; the other
+methods' reductions are left out) and study_reduction.png (the design's downstream
 reduction at omega = 0.22 and, where the nonlinear check ran, the nonlinear reduction).
 A linked grid axis (several keys set together) is one category per setting, its points and
 groups named by every key of it that changes. Filled markers: status ok (gamma < 1, robust
@@ -60,12 +60,13 @@ def save(fig, path, meta):
 
 
 def reduced_entries(orders_text, gammas_text):
-    """(order, method, gamma) of one point from its text columns ("32 32:hankel 39:closed_loop_smallest")."""
+    """(order, method, gamma) of one point from its text columns ("32 32:hankel 32:performance_smallest");
+    method "" for the primary method."""
     out = []
     for o, g in zip(orders_text.split(), gammas_text.split()):
         order, _, method = o.partition(":")
         try:
-            out.append((int(order), method or "closed_loop", float(g)))
+            out.append((int(order), method, float(g)))
         except ValueError:  # "error"
             continue
     return out
@@ -77,9 +78,9 @@ def reduced_series(ax, t, x, idx, color, group_label):
     smallest = False
     for i in idx:
         for order, method, g in reduced_entries(orders[i], gammas[i]):
-            if method == "closed_loop":
+            if method == "":
                 fixed.setdefault(order, []).append((x[i], g))
-            elif method == "closed_loop_smallest" and np.isfinite(g):
+            elif method.endswith("_smallest") and np.isfinite(g):
                 smallest = True
                 ax.plot(x[i], g, "*", color=color, ms=9)
                 ax.annotate(f"{order}", (x[i], g), textcoords="offset points", xytext=(5, -10), fontsize=7, color=color)
