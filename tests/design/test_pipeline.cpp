@@ -268,7 +268,7 @@ TEST(DesignPipeline, ReducedControllersKeepTheGuarantee) {
 
 // The paper's configuration at a lower performance level (design.gamma_target = 0.6, the same
 // rules otherwise): its 32-state closed-loop reduction (method closed_loop) keeps the guarantee
-// (README, "The performance level decides what a reduced controller keeps";
+// (README, "The performance level and the neighbours";
 // examples/study_gamma_target.toml), which at the default level (0.95) it does not (gamma_32 =
 // 1.096; the performance method does), and the full-order design loses nothing downstream. gamma_32 recomputed by direct evaluation on the physical pair.
 TEST(DesignPipeline, LowerPerformanceLevelKeepsTheGuaranteeWith32States) {
