@@ -377,5 +377,5 @@ TEST(DesignPipeline, ControllersReduceTheShearInTheNonlinearLoop) {
               none, P.r.controller.states(), full, none / full, smallest->order, smallest->norms.total, reduced,
               none / reduced);
   EXPECT_GT(none / full, 100.0);     // reached: 256x
-  EXPECT_GT(none / reduced, 100.0);  // reached: 277x (39 states, closed_loop method); 32 states, performance: see the log
+  EXPECT_GT(none / reduced, 100.0);  // reached: 135x (32 states, performance; 277x with the closed-loop method's 39)
 }

@@ -195,7 +195,7 @@ HinfParametrisation hinf_parametrisation(const StateSpace& p, int nmeas, int nco
   const Eigen::VectorXcd ev = (X * Y).eigenvalues();
   for (Eigen::Index i = 0; i < ev.size(); ++i) r.rho_xy = std::max(r.rho_xy, std::abs(ev(i)) / g2);
   if (!(r.rho_xy < 1.0))
-    throw InputError("hinf_parametrisation: rho(X Y) = " + std::to_string(r.rho_xy) + " gamma^2 >= gamma^2 at gamma = " +
+    throw InputError("hinf_parametrisation: rho(X Y) / gamma^2 = " + std::to_string(r.rho_xy) + " >= 1 at gamma = " +
                      std::to_string(gamma) + " (gamma at or below the optimum)");
   const MatrixXd F = -(D12.transpose() * C1 + B2.transpose() * X);
   const MatrixXd L = -(B1 * D21.transpose() + Y * C2.transpose());
