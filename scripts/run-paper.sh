@@ -10,6 +10,13 @@ bash "$here/scripts/install-deps.sh"
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DHINFLOW_BUILD_TESTS=OFF -DHINFLOW_BUILD_BENCH=OFF >/dev/null
 cmake --build "$build" -j"$(nproc)" --target hinflow
 hf="$build/hinflow"
+# A rerun starts from an empty folder, so that no file of an earlier run (another version, another
+# design's controllers) is read or tabled as this one's; the previous results are kept beside it.
+if [ -d "$out" ] && [ -n "$(ls -A "$out")" ]; then
+  rm -rf "$out.previous"
+  mv "$out" "$out.previous"
+  echo "hinflow: the previous results are in $out.previous"
+fi
 mkdir -p "$out"
 cfg="$here/examples/paper.toml"
 "$hf" --version
