@@ -149,25 +149,38 @@ double max_relative_difference(const StateSpace& a, const StateSpace& b) {
   }
   return e;
 }
+
+// The start of the parametrisation tests: a general_plant from a printed seed (rng keeps drawing
+// from it) and its optimal gamma.
+struct Problem {
+  StateSpace P;
+  double gamma_opt = 0;
+};
+Problem seeded_problem(std::mt19937_64& rng, unsigned seed, int n, int p, int m) {
+  rng.seed(seed);
+  std::printf("[seed] %u\n", seed);
+  Problem r;
+  r.P = general_plant(n, p, m, rng);
+  r.gamma_opt = hinf_synthesis(r.P, p, m).gamma;
+  return r;
+}
 }  // namespace
 
 TEST(HinfParametrisation, CentralIsSb10fdsAndEveryAdmissibleQKeepsTheLevel) {
   // Independent references: SB10FD's central controller at the same gamma (SLICOT's own
   // normalisation and formulas), and the defining property of the parametrisation: every stable
   // Q with ||Q|| < gamma gives a closed loop below gamma.
-  std::mt19937_64 rng(404);
-  std::printf("[seed] 404\n");
-  const int n = 6, p = 2, m = 2;
-  const StateSpace P = general_plant(n, p, m, rng);
-  const auto h = hinf_synthesis(P, p, m);
-  const double gamma = 1.2 * h.gamma;
+  const int p = 2, m = 2;
+  std::mt19937_64 rng;
+  const auto [P, gamma_opt] = seeded_problem(rng, 404, 6, p, m);
+  const double gamma = 1.2 * gamma_opt;
   const HinfParametrisation par = hinf_parametrisation(P, p, m, gamma);
   const auto ref = slicot::sb10fd(P, p, m, gamma, 0.0);
   ASSERT_EQ(ref.info, 0);
   const double dk = max_relative_difference(ref.controller, par.central);
   const double g0 = closed_loop(P, par.central, p, m);
   std::printf("optimum %.6f, gamma %.6f: central controller against SB10FD's %.2e, its closed loop %.6f, rho(XY)/g^2 %.4f\n",
-              h.gamma, gamma, dk, g0, par.rho_xy);
+              gamma_opt, gamma, dk, g0, par.rho_xy);
   EXPECT_LT(dk, 1e-12);  // reached 1.2e-13
   EXPECT_LT(g0, gamma);
   EXPECT_NEAR(closed_loop(P, ref.controller, p, m), g0, 1e-9 * g0);
@@ -184,7 +197,7 @@ TEST(HinfParametrisation, CentralIsSb10fdsAndEveryAdmissibleQKeepsTheLevel) {
   }
   std::printf("20 random Q with ||Q|| in [0.3, 0.99] gamma: largest closed loop %.6f gamma\n", worst);
   EXPECT_LT(worst, 1.0);
-  EXPECT_THROW(hinf_parametrisation(P, p, m, 0.9 * h.gamma), hinflow::InputError);
+  EXPECT_THROW(hinf_parametrisation(P, p, m, 0.9 * gamma_opt), hinflow::InputError);
 }
 
 TEST(PerformanceReduction, FullOrderIsTheCentralControllerAndTheQOfEveryOrderIsAsDocumented) {
@@ -192,12 +205,10 @@ TEST(PerformanceReduction, FullOrderIsTheCentralControllerAndTheQOfEveryOrderIsA
   // reduced K_r corresponds to is Q = D (I + M22 D)^{-1}, D = M12^{-1} (K_r - K0) M21^{-1}
   // (F_l(M, Q) gives K_r back), and wherever sigma(Q(jw)) < gamma_p the closed loop's
   // sigma(T(jw)) < gamma_p too (the parametrisation maps the ball into the ball on the axis).
-  std::mt19937_64 rng(505);
-  std::printf("[seed] 505\n");
-  const int n = 8, p = 2, m = 2;
-  const StateSpace P = general_plant(n, p, m, rng);
-  const auto h = hinf_synthesis(P, p, m);
-  const double gamma_p = 1.1 * h.gamma;
+  const int p = 2, m = 2;
+  std::mt19937_64 rng;
+  const auto [P, gamma_opt] = seeded_problem(rng, 505, 8, p, m);
+  const double gamma_p = 1.1 * gamma_opt;
   const PerformanceReduction red(P, p, m, gamma_p);
   const StateSpace& K0 = red.parametrisation().central;
   const StateSpace full = red.reduce(K0.states()).controller;
@@ -235,7 +246,7 @@ TEST(PerformanceReduction, FullOrderIsTheCentralControllerAndTheQOfEveryOrderIsA
   EXPECT_GT(inside, 100);
   EXPECT_LT(excess, 0.0);
   EXPECT_LT(closed_loop(P, red.reduce(K0.states() - 1).controller, p, m), gamma_p);
-  EXPECT_THROW(PerformanceReduction(P, p, m, 0.9 * h.gamma), hinflow::InputError);
+  EXPECT_THROW(PerformanceReduction(P, p, m, 0.9 * gamma_opt), hinflow::InputError);
 }
 
 TEST(RefineController, NeverWorseAndNeverBelowTheOptimum) {

@@ -1,6 +1,9 @@
 // Stage 8 of the design: reduced-order controllers, each verified in the closed loop of the
 // design plant. See stages.hpp and control/controller_reduction.hpp.
+#include <map>
 #include <memory>
+#include <string>
+#include <tuple>
 
 #include "hinflow/control/controller_reduction.hpp"
 #include "hinflow/control/interconnect.hpp"
@@ -78,15 +81,24 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
     }
     return r;
   };
+  // Each (order, method, refine) reduced and verified once: the smallest-order search below asks
+  // again for orders the list above has (and bisection ends on an order it has just verified).
+  std::map<std::tuple<int, std::string, bool>, ReducedController> done;
+  auto reduced = [&](int order, const std::string& method, bool refine) -> const ReducedController& {
+    const auto key = std::make_tuple(order, method, refine);
+    auto it = done.find(key);
+    if (it == done.end()) it = done.emplace(key, one(order, method, refine)).first;
+    return it->second;
+  };
   for (int order : p.reduced_orders) {
     if (order >= K.states()) continue;
-    for (const auto& m : p.reduction_methods) out.push_back(one(order, m, p.refine_reduced));
+    for (const auto& m : p.reduction_methods) out.push_back(reduced(order, m, p.refine_reduced));
   }
   if (p.smallest_order && (primary == "closed_loop" || primary == "performance")) {
     // Smallest order with a verified gamma < 1 by the primary method: bisection on the order
     // between an order that fails and one that passes (the full order passes when gamma < 1).
     auto passes = [&](int order) {
-      auto r = one(order, primary, false);
+      const auto& r = reduced(order, primary, false);
       return r.error.empty() && r.norms.stable && r.norms.total < 1.0;
     };
     int hi = K.states(), lo = 0;  // passes(hi) assumed (the full controller), lo fails by convention
@@ -97,7 +109,7 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
       (passes(mid) ? hi : lo) = mid;
     }
     if (hi < K.states()) {
-      ReducedController r = one(hi, primary, false);
+      ReducedController r = reduced(hi, primary, false);
       r.method = primary + "_smallest";
       out.push_back(std::move(r));
     }
