@@ -1,11 +1,12 @@
 // hinflow reduce --model G.mat --order r --method hankel|balanced --out Gr.mat [--json]
 // hinflow reduce --model K.mat --plant P.mat --order r --method performance|closed_loop|sb16ad|hankel|balanced
-//                [--gamma-p G | --levels L1,L2,...] --out Kr.mat
+//                [--gamma-p G | --levels L1,L2,...] [--refine ROUNDS] --out Kr.mat
 // Model reduction (control::hankel_reduction / balanced_truncation) or closed-loop-aware
 // controller reduction (control/controller_reduction.hpp); writes Kr.mat and Kr.h5 with the
 // reduced model and provenance. With --plant (a generalised plant with scalars nmeas, ncon, as
 // hinflow design writes it), the closed-loop H-infinity norms of lft(P, K) and lft(P, Kr) are
-// verified and reported.
+// verified and reported; --refine then runs the fixed-order descent (control::refine_controller)
+// from the reduced controller for that many rounds.
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -18,6 +19,7 @@
 #include "hinflow/control/reduce.hpp"
 #include "hinflow/control/statespace.hpp"
 #include "hinflow/io/error.hpp"
+#include "hinflow/io/progress.hpp"
 #include "hinflow/io/matfile.hpp"
 
 namespace hinflow::app {
@@ -30,7 +32,7 @@ std::string h5_sibling(const std::string& path) {
 }
 struct Args {
   std::string model, plant, out, method = "hankel";
-  int order = -1;
+  int order = -1, refine = 0;
   double gamma_p = 0;
   std::vector<double> levels{1.005, 1.01, 1.02, 1.05, 1.1};  // as design.reduction.performance_levels
   bool json = false;
@@ -55,6 +57,10 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
   sub.add_option("--levels", a->levels, "method performance without --gamma-p: the levels gamma_p / gamma tried, each > 1")
       ->delimiter(',')
       ->capture_default_str();
+  sub.add_option("--refine", a->refine,
+                 "with --plant: rounds of fixed-order H-infinity descent from the reduced controller (0: none; "
+                 "minutes per round at the paper's size)")
+      ->capture_default_str();
   sub.add_option("--out", a->out, "reduced model .mat (an .h5 copy is written next to it)")->required();
   sub.add_flag("--json", a->json, "machine-readable output");
   return [a]() {
@@ -63,6 +69,8 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
             "--method: expected 'hankel', 'balanced', 'performance', 'closed_loop' or 'sb16ad', got '" + a->method + "'");
     require(a->gamma_p == 0 || (a->gamma_p > 0 && std::isfinite(a->gamma_p)), "--gamma-p: expected a positive number");
     require(!closed || !a->plant.empty(), "--method " + a->method + " needs --plant P.mat (the loop K sits in)");
+    require(a->refine >= 0, "--refine: expected a number of rounds >= 0, got " + std::to_string(a->refine));
+    require(a->refine == 0 || !a->plant.empty(), "--refine needs --plant P.mat (the loop K sits in)");
     const control::StateSpace g = control::read_statespace(a->model);
     control::StateSpace plant;
     int nmeas = 0, ncon = 0;
@@ -109,18 +117,37 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
       r.hankel_singular_values = c.weighted_hsv;
       r.unstable_order = c.unstable_order;
     }
-    const double gamma_reduced = a->plant.empty() ? 0.0 : control::closed_loop_hinf_norm(plant, r.model, nmeas, ncon);
+    double gamma_reduced = a->plant.empty() ? 0.0 : control::closed_loop_hinf_norm(plant, r.model, nmeas, ncon);
+    const double gamma_unrefined = gamma_reduced;
+    if (a->refine > 0) {
+      require(std::isfinite(gamma_reduced), "--refine: the reduced controller does not stabilise " + a->plant +
+                                                 " (the descent needs a stabilising start)");
+      control::RefineOptions ro;
+      ro.rounds = a->refine;
+      io::Progress bar(static_cast<long>(ro.rounds) * ro.iterations, "refine");
+      long shown = 0;
+      ro.progress = [&](long done, long) {
+        bar.tick(done - shown);
+        shown = done;
+      };
+      const auto res = control::refine_controller(plant, nmeas, ncon, r.model, ro);
+      bar.finish();
+      r.model = res.controller;
+      gamma_reduced = res.gamma;
+    }
     io::Config cfg = load_config("", {});
     cfg.get("reduce.model", a->model);
     cfg.get("reduce.order", a->order);
     cfg.get("reduce.method", a->method);
     if (!a->plant.empty()) cfg.get("reduce.plant", a->plant);
     if (gamma_p > 0) cfg.get("reduce.gamma_p", gamma_p);
+    if (a->refine > 0) cfg.get("reduce.refine", a->refine);
     const std::string toml = cfg.resolved_toml();
     std::vector<std::pair<std::string, double>> extra{{"unstable_order", double(r.unstable_order)}};
     if (!closed) extra.insert(extra.end(), {{"error_bound", r.error_bound}, {"error_lower_bound", r.error_lower_bound}});
     if (!a->plant.empty()) extra.push_back({"closed_loop_gamma", gamma_reduced});
     if (gamma_p > 0) extra.push_back({"gamma_p", gamma_p});
+    if (a->refine > 0) extra.push_back({"closed_loop_gamma_unrefined", gamma_unrefined});
     control::write_statespace_mat(a->out, r.model, toml, extra);
     control::write_statespace_h5(h5_sibling(a->out), r.model, toml, extra);
     if (a->json) {
@@ -138,6 +165,10 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
         j["closed_loop_gamma"] = num(gamma_reduced);
       }
       if (gamma_p > 0) j["gamma_p"] = gamma_p;
+      if (a->refine > 0) {
+        j["refine_rounds"] = a->refine;
+        j["closed_loop_gamma_unrefined"] = std::isfinite(gamma_unrefined) ? io::Json(gamma_unrefined) : io::Json("unstable");
+      }
       j["unstable_order"] = r.unstable_order;
       j["hankel_singular_values"] =
           std::vector<double>(r.hankel_singular_values.data(),

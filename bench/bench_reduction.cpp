@@ -11,9 +11,10 @@
 //   * suboptimal central controllers (gamma = 0.96, 1.0, 1.05 on the same plant) reduced to 32, as
 //     the ratio gamma_32 / gamma_full (near-optimal controllers are said to reduce badly);
 //   * the performance-preserving reduction (PerformanceLadder, the design's primary method) at
-//     every level of its ladder, orders 40 ... 24, and the refinement of its 24-state controller;
-//   * fixed-order refinement (refine_controller) of the 32-state truncation with the design's
-//     default effort (4 rounds x 150 iterations) and, with a third argument "long", 10 x 400.
+//     every level of its ladder, orders 40 ... 24, and the fixed-order refinement
+//     (refine_controller) of its 31-state controller (the default 6 rounds x 80 iterations) and
+//     of its 24-state one (12 x 80; with a third argument "long", 24 x 80, and the refinement of
+//     the closed-loop 32-state truncation too).
 // Run: build/bench/bench_reduction results/design/plant.mat results/design/controller.mat [long]
 #include <chrono>
 #include <cmath>
@@ -88,31 +89,35 @@ int main(int argc, char** argv) {
     const control::PerformanceLadder ladder(P, nmeas, ncon, g_full, {1.005, 1.01, 1.02, 1.05, 1.1});
     std::printf("performance-preserving reduction (gamma_p = 1.005 / 1.01 / 1.02 / 1.05 / 1.1 gamma_full), set-up %.1f s:\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    control::StateSpace k24;
+    control::StateSpace k24, k31;
     for (int r : {40, 36, 33, 32, 31, 30, 28, 26, 24}) {
       const auto c = ladder.best(r);
       std::printf("  %d:", r);
       for (const auto& [gp, g] : c.levels) std::printf(" %.4f", g);
       std::printf("  -> best %.4f = %.4f gamma_full\n", c.gamma, c.gamma / g_full);
       if (r == 24) k24 = c.controller;
+      if (r == 31) k31 = c.controller;
     }
-    if (std::isfinite(closed_loop_gamma(P, k24, nmeas, ncon))) {
+    for (auto [k, rounds] : {std::pair{&k31, 6}, std::pair{&k24, long_refine ? 24 : 12}}) {
+      if (!std::isfinite(closed_loop_gamma(P, *k, nmeas, ncon))) continue;
+      control::RefineOptions o;
+      o.rounds = rounds;
       const auto t1 = std::chrono::steady_clock::now();
-      const auto res = control::refine_controller(P, nmeas, ncon, k24, {});
-      std::printf("  refinement of its 24-state controller, 4 x 150 iterations: %.4f -> %.4f (%.1f s)\n", res.gamma_start,
-                  res.gamma, std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+      const auto res = control::refine_controller(P, nmeas, ncon, *k, o);
+      std::printf("  refinement of its %d-state controller, %d x %d iterations: %.4f -> %.4f = %.4f gamma_full "
+                  "(%d peak searches, %.1f s)\n", k->states(), o.rounds, o.iterations, res.gamma_start, res.gamma,
+                  res.gamma / g_full, res.evaluations,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+      std::fflush(stdout);
     }
   }
 
-  for (auto [rounds, iterations] : {std::pair{4, 150}, std::pair{10, 400}}) {
-    if (rounds == 10 && !long_refine) break;
+  if (long_refine) {
     control::RefineOptions o;
-    o.rounds = rounds;
-    o.iterations = iterations;
     const auto t0 = std::chrono::steady_clock::now();
     const auto res = control::refine_controller(P, nmeas, ncon, cl.reduce(32).controller, o);
     std::printf("refinement of the 32-state truncation, %d x %d iterations: %.4f -> %.4f (%.1f s); target 1.02 gamma_full = %.4f\n",
-                rounds, iterations, res.gamma_start, res.gamma,
+                o.rounds, o.iterations, res.gamma_start, res.gamma,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.02 * g_full);
   }
   return 0;

@@ -33,6 +33,7 @@ namespace {
 
 // tolerances: 10x the accuracy measured (printed by the tests)
 constexpr double LYAP_TOL = 1e-13, K_TOL = 1e-9, HSV_TOL = 2e-6;  // reached: 1e-14, 8e-11, 1.6e-7
+constexpr double FLAT_DESCENT = 0.99;  // refined / start from a flat loop: reached 0.968
 
 MatrixXd kron(const MatrixXd& P, const MatrixXd& Q) {
   MatrixXd K(P.rows() * Q.rows(), P.cols() * Q.cols());
@@ -271,6 +272,15 @@ TEST(RefineController, NeverWorseAndNeverBelowTheOptimum) {
   EXPECT_LE(res.gamma, res.gamma_start);
   EXPECT_GE(res.gamma, 0.92343 * (1 - 1e-3));  // no controller beats the optimum (1e-3: the published digits)
   EXPECT_NEAR(closed_loop(p, res.controller, 1, 1), res.gamma, 1e-9 * res.gamma);
+
+  // At full order from the central controller at gamma = 1.2, whose loop is flat (all-pass) at
+  // 1.0734 from DC to 10 rad/s: the hardest start for a peak-based descent, since the whole band
+  // is active. It must still descend, and stay above the optimum.
+  const auto full = refine_controller(p, 1, 1, a.controller, ro);
+  std::printf("order %d (full): start %.5f, refined %.5f = %.4f gamma_opt, %d evaluations\n", a.controller.states(),
+              full.gamma_start, full.gamma, full.gamma / 0.92343, full.evaluations);
+  EXPECT_LT(full.gamma, FLAT_DESCENT * full.gamma_start);
+  EXPECT_GE(full.gamma, 0.92343 * (1 - 1e-3));
 }
 
 TEST(Robustness, ScalarStabilityMarginAndNuGap) {

@@ -173,7 +173,7 @@ TEST(Cli, ReduceControllerInItsLoop) {
   ASSERT_EQ(r.status, 0) << r.err;
   const double gamma_full = linf_norm_bisection(lft(p, read_statespace_mat((d / "K.mat").string()), 2, 2), 1e-10).norm;
   for (const std::string extra : {"--method performance --levels 1.01,1.05", "--method performance --gamma-p 0.5",
-                                  "--method closed_loop"}) {
+                                  "--method closed_loop", "--method closed_loop --refine 2"}) {
     r = run("reduce --model " + (d / "K.mat").string() + " --plant " + (d / "P.mat").string() + " --order 5 " + extra +
                 " --out " + (d / "Kr.mat").string() + " --json",
             d);
@@ -194,12 +194,19 @@ TEST(Cli, ReduceControllerInItsLoop) {
     if (extra.find("--gamma-p") != std::string::npos) {
       EXPECT_EQ(j["gamma_p"].get<double>(), 0.5);
     }
+    if (extra.find("--refine") != std::string::npos) {  // the descent never ends above its start
+      const double g0 = j["closed_loop_gamma_unrefined"].get<double>();
+      std::printf("  refined from %.6f\n", g0);
+      EXPECT_LE(j["closed_loop_gamma"].get<double>(), g0);
+      EXPECT_EQ(j["refine_rounds"].get<int>(), 2);
+    }
   }
   // a level at or below 1, a gamma_p below the optimum, no plant: one line each, exit 2
   for (const auto& [args, needle] : std::vector<std::pair<std::string, std::string>>{
            {"--plant " + (d / "P.mat").string() + " --levels 0.9", "level"},
            {"--plant " + (d / "P.mat").string() + " --gamma-p 0.3", "below the optimum"},
-           {"", "needs --plant"}}) {
+           {"", "needs --plant"},
+           {"--plant " + (d / "P.mat").string() + " --refine -1", "--refine"}}) {
     r = run("reduce --model " + (d / "K.mat").string() + " --order 5 --method performance " + args + " --out " +
                 (d / "R.mat").string(),
             d);

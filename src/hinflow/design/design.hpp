@@ -117,9 +117,9 @@ struct DesignParameters {
   std::vector<double> performance_levels = {1.005, 1.01, 1.02, 1.05, 1.1};
   bool smallest_order = true;            ///< also search the smallest order with gamma < 1
   /// Refine each closed-loop reduction by fixed-order H-infinity descent (refine_controller in
-  /// control/controller_reduction.hpp); costly (tens of seconds per order), off by default.
+  /// control/controller_reduction.hpp); costly (minutes per order at the paper size), off by default.
   bool refine_reduced = false;
-  int refine_rounds = 4, refine_iterations = 150;
+  int refine_rounds = 6, refine_iterations = 80;
   bool check_paper_weights = true;       ///< design.json "paper_weights" (4 sensors, 4 pairs only)
   // ---- closed-loop analysis (Section III-B)
   double disturbance_pair = -80 * M_PI;  ///< x0 of the disturbing pair relative to x0 of pair 1

@@ -83,9 +83,9 @@ const io::Section& config_section() {
     s.boolean("reduction.smallest_order", true,
               "also find the smallest order with gamma < 1 by the primary method (performance or closed_loop)");
     s.boolean("reduction.refine", false,
-              "refine each closed-loop reduction by fixed-order H-infinity descent (slow)");
-    s.integer("reduction.refine_rounds", 4, "rounds of the refinement").at_least(1);
-    s.integer("reduction.refine_iterations", 150, "descent iterations per round").at_least(1);
+              "refine each closed-loop or performance reduction by fixed-order H-infinity descent (slow: minutes per controller at the paper size)");
+    s.integer("reduction.refine_rounds", 6, "rounds of the refinement (each restarts from the best verified controller)").at_least(1);
+    s.integer("reduction.refine_iterations", 80, "descent iterations per round").at_least(1);
 
     s.table("analysis", "closed-loop frequency analysis (Figs. 9-11)");
     s.length("analysis.disturbance_pair", "-80pi", "x0 of the disturbing panel pair relative to x0 of pair 1");
