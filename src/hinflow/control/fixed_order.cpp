@@ -155,12 +155,11 @@ class FixedOrderProblem {
           fb = sigma(at(std::exp(b)), k, nullptr);
         }
       }
-      Peak pk;
-      pk.w = fa > fb ? std::exp(a) : std::exp(b);
-      if (s[q] > std::max(fa, fb)) pk.w = grid_[q].w;
-      pk.sigma = sigma(at(pk.w), k, &pk.grad);
-      pk.grad = pk.grad.cwiseProduct(scale_);
-      out.push_back(std::move(pk));
+      if (s[q] > std::max(fa, fb)) {  // the grid point itself is the peak
+        out.push_back(linearised(grid_[q], k));
+      } else {
+        out.push_back(linearised(at(fa > fb ? std::exp(a) : std::exp(b)), k));
+      }
     }
     // Where the gain is flat (an H-infinity optimal loop is all-pass over wide bands) the near-top
     // set is a whole band, not a few peaks: grid points of that set that are no local maxima
@@ -169,23 +168,15 @@ class FixedOrderProblem {
     for (int q = 0; q < N; ++q)
       if (s[q] >= (1 - fraction) * top && std::find(local.begin(), local.end(), q) == local.end()) flat.push_back(q);
     const int nflat = static_cast<int>(flat.size());
-    for (int i = 0; i < std::min(nflat, max_flat); ++i) {
-      Peak pk;
-      pk.w = grid_[flat[static_cast<std::size_t>(nflat <= max_flat ? i : (i * (nflat - 1)) / (max_flat - 1))]].w;
-      pk.sigma = sigma(at(pk.w), k, &pk.grad);
-      pk.grad = pk.grad.cwiseProduct(scale_);
-      out.push_back(std::move(pk));
-    }
+    for (int i = 0; i < std::min(nflat, max_flat); ++i)
+      out.push_back(linearised(grid_[flat[static_cast<std::size_t>(nflat <= max_flat ? i : (i * (nflat - 1)) / (max_flat - 1))]], k));
     return out;
   }
 
   // sigma_max and gradients at the given (fixed) frequencies
   void at_frequencies(const VectorXd& xi, std::vector<Peak>& peaks) const {
     const StateSpace k = controller(xi);
-    for (auto& pk : peaks) {
-      pk.sigma = sigma(at(pk.w), k, &pk.grad);
-      pk.grad = pk.grad.cwiseProduct(scale_);
-    }
+    for (auto& pk : peaks) pk = linearised(at(pk.w), k);
   }
 
   // Gauss-Newton metric of the closed loop in the scaled parameters: F = mean_q Re(J_q^H J_q),
@@ -231,6 +222,15 @@ class FixedOrderProblem {
     const MatrixXcd G = response_.eval(w);
     return {w, G.topLeftCorner(nz, nw), G.topRightCorner(nz, ncon_), G.bottomLeftCorner(nmeas_, nw),
             G.bottomRightCorner(nmeas_, ncon_)};
+  }
+
+  // sigma_max at one point with its gradient in the scaled parameters
+  Peak linearised(const LoopPoint& g, const StateSpace& k) const {
+    Peak pk;
+    pk.w = g.w;
+    pk.sigma = sigma(g, k, &pk.grad);
+    pk.grad = pk.grad.cwiseProduct(scale_);
+    return pk;
   }
 
   // sigma_max(T(jw)) and its gradient in the raw parameters: with T = P11 + V K W + O(dK^2)
