@@ -11,12 +11,12 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "command.hpp"
 #include "hinflow/control/controller_reduction.hpp"
-#include "hinflow/control/interconnect.hpp"
-#include "hinflow/control/norms.hpp"
 #include "hinflow/control/reduce.hpp"
+#include "hinflow/control/reduce_model.hpp"
 #include "hinflow/control/statespace.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/progress.hpp"
@@ -64,77 +64,42 @@ Register reg("reduce", "reduce a model (.mat), or a controller in the closed loo
   sub.add_option("--out", a->out, "reduced model .mat (an .h5 copy is written next to it)")->required();
   sub.add_flag("--json", a->json, "machine-readable output");
   return [a]() {
-    const bool closed = a->method == "closed_loop" || a->method == "sb16ad" || a->method == "performance";
-    require(a->method == "hankel" || a->method == "balanced" || closed,
-            "--method: expected 'hankel', 'balanced', 'performance', 'closed_loop' or 'sb16ad', got '" + a->method + "'");
+    control::ReduceRequest q;
+    q.method = control::parse_reduction_method(a->method);
+    q.order = a->order;
+    q.gamma_p = a->gamma_p;
+    q.levels = a->levels;
+    q.refine = a->refine;
+    q.model_name = a->model;
+    q.plant_name = a->plant;
+    const bool closed = control::needs_loop(q.method);
     require(a->gamma_p == 0 || (a->gamma_p > 0 && std::isfinite(a->gamma_p)), "--gamma-p: expected a positive number");
     require(!closed || !a->plant.empty(), "--method " + a->method + " needs --plant P.mat (the loop K sits in)");
     require(a->refine >= 0, "--refine: expected a number of rounds >= 0, got " + std::to_string(a->refine));
     require(a->refine == 0 || !a->plant.empty(), "--refine needs --plant P.mat (the loop K sits in)");
     const control::StateSpace g = control::read_statespace(a->model);
-    control::StateSpace plant;
-    int nmeas = 0, ncon = 0;
     if (!a->plant.empty()) {
-      plant = control::read_statespace_mat(a->plant);
+      q.plant = control::read_statespace_mat(a->plant);
+      q.has_plant = true;
       io::MatReader pr(a->plant);
       require(pr.has("nmeas") && pr.has("ncon"), a->plant + ": needs the scalars nmeas and ncon (as hinflow design writes them)");
-      nmeas = static_cast<int>(pr.scalar("nmeas"));
-      ncon = static_cast<int>(pr.scalar("ncon"));
-      require(nmeas >= 1 && ncon >= 1 && nmeas < plant.outputs() && ncon < plant.inputs(),
-              a->plant + ": nmeas = " + std::to_string(nmeas) + ", ncon = " + std::to_string(ncon) + " do not fit a " +
-                  std::to_string(plant.outputs()) + " x " + std::to_string(plant.inputs()) + " plant");
-      require(g.inputs() == nmeas && g.outputs() == ncon,
-              a->model + ": the controller is " + std::to_string(g.outputs()) + " x " + std::to_string(g.inputs()) +
-                  ", the plant needs " + std::to_string(ncon) + " x " + std::to_string(nmeas));
+      q.nmeas = static_cast<int>(pr.scalar("nmeas"));
+      q.ncon = static_cast<int>(pr.scalar("ncon"));
     }
-    const double gamma_full = a->plant.empty() ? 0.0 : control::closed_loop_hinf_norm(plant, g, nmeas, ncon);
-    control::ReductionResult r;
-    double gamma_p = 0;
-    if (a->method == "performance") {
-      if (a->gamma_p > 0) {
-        const control::PerformanceReduction pr(plant, nmeas, ncon, a->gamma_p);
-        const auto c = pr.reduce(a->order);
-        r.model = c.controller;
-        r.hankel_singular_values = c.weighted_hsv;
-        r.unstable_order = c.unstable_order;
-        gamma_p = a->gamma_p;
-      } else {
-        require(std::isfinite(gamma_full), a->model + ": the controller does not stabilise " + a->plant);
-        const auto c = control::PerformanceLadder(plant, nmeas, ncon, gamma_full, a->levels).best(a->order);
-        r.model = c.controller;
-        gamma_p = c.gamma_p;
-      }
-    } else if (a->method == "hankel") {
-      r = control::hankel_reduction(g, a->order);
-    } else if (a->method == "balanced") {
-      r = control::balanced_truncation(g, a->order);
-    } else {
-      const control::StateSpace p22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas),
-                                    plant.D.bottomRightCorner(nmeas, ncon));
-      const auto c = a->method == "closed_loop" ? control::closed_loop_reduction(plant, nmeas, ncon, g, a->order)
-                                                : control::sb16ad_reduction(p22, g, a->order, 'P');
-      r.model = c.controller;
-      r.hankel_singular_values = c.weighted_hsv;
-      r.unstable_order = c.unstable_order;
-    }
-    double gamma_reduced = a->plant.empty() ? 0.0 : control::closed_loop_hinf_norm(plant, r.model, nmeas, ncon);
-    const double gamma_unrefined = gamma_reduced;
+    std::optional<io::Progress> bar;
+    long shown = 0;
     if (a->refine > 0) {
-      require(std::isfinite(gamma_reduced), "--refine: the reduced controller does not stabilise " + a->plant +
-                                                 " (the descent needs a stabilising start)");
-      control::RefineOptions ro;
-      ro.rounds = a->refine;
-      io::Progress bar(static_cast<long>(ro.rounds) * ro.iterations, "refine");
-      long shown = 0;
-      ro.progress = [&](long done, long) {
-        bar.tick(done - shown);
+      bar.emplace(static_cast<long>(a->refine) * control::RefineOptions{}.iterations, "refine");
+      q.progress = [&](long done, long) {
+        bar->tick(done - shown);
         shown = done;
       };
-      const auto res = control::refine_controller(plant, nmeas, ncon, r.model, ro);
-      bar.finish();
-      r.model = res.controller;
-      gamma_reduced = res.gamma;
     }
+    const control::ReduceOutcome o = control::reduce_model(g, q);
+    if (bar) bar->finish();
+    const control::ReductionResult& r = o.reduced;
+    const double gamma_full = o.gamma_full, gamma_reduced = o.gamma, gamma_unrefined = o.gamma_unrefined,
+                 gamma_p = o.gamma_p;
     io::Config cfg = load_config("", {});
     cfg.get("reduce.model", a->model);
     cfg.get("reduce.order", a->order);

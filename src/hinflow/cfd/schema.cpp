@@ -88,6 +88,17 @@ const io::Section& config_section() {
     s.table("divergence", "when a run counts as diverged (exit status 4, last checkpoint kept)");
     s.number("divergence.max_shear", 2.0, "|wall shear perturbation| above this (the mean shear is 2) counts as divergence")
         .above(0);
+    s.table("env", "the stepping interface (Python: hinflow.ChannelEnv); hinflow simulate ignores it");
+    s.integer("env.steps_per_action", 10, "solver steps per env.step(action); the action is held over them").at_least(1);
+    s.number("env.action_bound", 1e-5,
+             "pump inputs u (a .mat controller's output units) are clipped to +-bound; 1e-5: |v_w| <= 1e-3 at the "
+             "pumps' DC gain b c / (-a) = 100")
+        .above(0);
+    s.computed("env.reward_x_start", KeyType::Length, "the last sensor (cfd.sensors.x), or 0",
+               "reward = -mean wall-shear perturbation squared over [reward_x_start, reward_x_end]");
+    s.computed("env.reward_x_end", KeyType::Length, "cfd.length", "end of the reward window (<= cfd.length)");
+    s.boolean("env.random_phase", false,
+              "reset() draws the inlet modes' phases uniformly from [0, 2 pi) (seeded by reset(seed=...))");
     s.check([](io::Config& c) { read_simulation_config(c); });
     return s;
   }();

@@ -3,27 +3,24 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <memory>
-#include <numbers>
-#include <tuple>
 
 #include <fmt/format.h>
 
-#include "hinflow/cfd/disturbance.hpp"
-#include "hinflow/io/atomic.hpp"
+#include "hinflow/cfd/loop.hpp"
 #include "hinflow/cfd/schema.hpp"
+#include "hinflow/io/atomic.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/h5.hpp"
 #include "hinflow/io/interrupt.hpp"
 #include "hinflow/io/json.hpp"
 #include "hinflow/io/progress.hpp"
-#include "hinflow/stability/orr_sommerfeld.hpp"
 
 namespace hinflow::cfd {
 namespace {
@@ -91,49 +88,10 @@ void prepare_output_folder(const std::string& dir) {
   }
 }
 
-struct Checkpoint {
-  ChannelDns::State state;
-  Eigen::VectorXd loop_state, loop_y_prev;
-  bool loop_have_prev = false;
-  Series series;
-};
-
-// Reads a checkpoint written by run_simulation and checks it against this run: every dataset
-// present, of the size the solver, the controller and the sensors/actuators need, times and
-// step counts finite. InputError naming the file and the dataset otherwise (a damaged or
-// foreign file must not reach the solver).
-Checkpoint read_checkpoint(const std::string& path, const ChannelDns& dns, const DiscreteLoop& loop, int ns, int na) {
-  io::H5Reader r(path);
-  auto bad = [&](const std::string& what) { return InputError("--restart " + path + ": " + what); };
-  const ChannelDns::State fresh = dns.state();  // the shapes this configuration needs
-  Checkpoint c;
-  auto& s = c.state;
-  s.t = r.read_scalar("/t");
-  const double step = r.read_scalar("/step");
-  if (!std::isfinite(s.t) || !(step >= 0 && step < 1e15) || step != std::floor(step))
-    throw bad("time or step count is not a valid number");
-  s.step = long(step);
-  s.have_prev = r.read_scalar("/have_prev") != 0;
-  s.last_bdf2 = r.read_scalar("/last_bdf2") != 0;
-  for (auto [name, m, want] : {std::tuple{"/psih", &s.psih, &fresh.psih}, {"/zetah_prev", &s.zetah_prev, &fresh.zetah_prev},
-                               {"/nh_prev", &s.nh_prev, &fresh.nh_prev}}) {
-    *m = r.read_complex_matrix(name);
-    if (m->rows() != want->rows() || m->cols() != want->cols())
-      throw bad(fmt::format("{} is {} x {}, this configuration needs {} x {} (the checkpoint's grid does not match "
-                            "cfd.grid)",
-                            name, m->rows(), m->cols(), want->rows(), want->cols()));
-    if (!m->allFinite()) throw bad(std::string(name) + " holds numbers that are not finite");
-  }
-  const auto g = r.read("/g");
-  if (long(g.size()) != dns.nx()) throw bad(fmt::format("/g has {} values, cfd.grid.nx is {}", g.size(), dns.nx()));
-  s.g = Eigen::Map<const Eigen::VectorXd>(g.data(), long(g.size()));
-  const auto ls = r.read("/loop/state"), ly = r.read("/loop/y_prev");
-  if (long(ls.size()) != loop.state_.size() || long(ly.size()) != loop.y_prev_.size())
-    throw bad("the checkpoint's controller does not match the configuration");
-  c.loop_state = Eigen::Map<const Eigen::VectorXd>(ls.data(), long(ls.size()));
-  c.loop_y_prev = Eigen::Map<const Eigen::VectorXd>(ly.data(), long(ly.size()));
-  c.loop_have_prev = r.read_scalar("/loop/have_prev") != 0;
-  auto& ser = c.series;
+// Reads the time series of a checkpoint written by run_simulation and checks them against this run
+// (the state itself: ClosedLoop::read_state). InputError naming the file otherwise.
+Series read_checkpoint_series(const io::H5Reader& r, const std::string& path, int ns, int na, int nx) {
+  Series ser;
   ser.t = read_or_empty(r, "/series/t");
   ser.y = read_or_empty(r, "/series/y");
   ser.q = read_or_empty(r, "/series/q");
@@ -143,12 +101,13 @@ Checkpoint read_checkpoint(const std::string& path, const ChannelDns& dns, const
   ser.wall_v = read_or_empty(r, "/series/wall_v");
   ser.vmax = read_or_empty(r, "/series/vmax");
   ser.taumax = read_or_empty(r, "/series/taumax");
-  const std::size_t nt = ser.t.size(), nw = ser.wall_t.size(), nx = std::size_t(dns.nx());
+  const std::size_t nt = ser.t.size(), nw = ser.wall_t.size(), n = std::size_t(nx);
   if (ser.y.size() != nt * std::size_t(ns) || ser.q.size() != nt * std::size_t(na) || ser.u.size() != nt * std::size_t(na) ||
-      ser.wall_tau.size() != nw * nx || ser.wall_v.size() != nw * nx || ser.vmax.size() != ser.taumax.size() ||
+      ser.wall_tau.size() != nw * n || ser.wall_v.size() != nw * n || ser.vmax.size() != ser.taumax.size() ||
       (!ser.vmax.empty() && ser.vmax.size() != nt))
-    throw bad("its time series do not match the sensors, actuators and grid of this configuration");
-  return c;
+    throw InputError("--restart " + path +
+                     ": its time series do not match the sensors, actuators and grid of this configuration");
+  return ser;
 }
 
 }  // namespace
@@ -249,6 +208,14 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
   s.field_times = c.numbers("output.field_times", {s.t_end});
   s.checkpoint_every = c.number("output.checkpoint_every");
   s.max_shear = c.number("divergence.max_shear");
+  auto& e = s.env;
+  e.steps_per_action = c.integer("env.steps_per_action");
+  e.action_bound = c.number("env.action_bound");
+  e.reward_x_start = c.number("env.reward_x_start", s.sensor_x.empty() ? 0.0 : *std::max_element(s.sensor_x.begin(), s.sensor_x.end()));
+  e.reward_x_end = c.number("env.reward_x_end", d.length);
+  e.random_phase = c.flag("env.random_phase");
+  if (!(e.reward_x_end > e.reward_x_start) || e.reward_x_start < 0 || e.reward_x_end > d.length)
+    c.invalid("env.reward_x_end", "the reward window [reward_x_start, reward_x_end] must be a non-empty part of [0, cfd.length]");
   return s;
 }
 
@@ -300,83 +267,45 @@ void write_fields(const std::string& dir, const ChannelDns& dns, const std::vect
   io::write_text_atomic(dir + "/fields.xmf", xmf);
 }
 
-}  // namespace
-
-RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, const std::string& toml) {
-  namespace fs = std::filesystem;
-  require(!opt.out_dir.empty(), "simulate: --out DIR is required");
-  prepare_output_folder(opt.out_dir);
-  ChannelDns dns(cfg.dns);
-  const int nx = dns.nx(), ns = int(cfg.sensor_x.size()), na = int(cfg.actuators.size());
-
-  // inlet modes (eq. (31)), omega chosen so that Re alpha = alpha_r (stability stage)
-  std::vector<InflowMode> modes;
-  if (!cfg.inflow_alpha_r.empty()) {
-    stability::OrrSommerfeld os(cfg.dns.re, stability::OrrSommerfeldOptions{cfg.os_n});
-    for (std::size_t i = 0; i < cfg.inflow_alpha_r.size(); ++i) {
-      const auto m = os.spatial_mode_for_alpha_r(cfg.inflow_alpha_r[i]);
-      modes.push_back(inflow_mode(m, dns.y(), std::polar(cfg.inflow_amplitude[i], cfg.inflow_phase[i])));
-    }
-  }
-  dns.set_inflow(modes);
-
-  std::vector<Eigen::VectorXd> shapes;
-  for (const auto& g : cfg.actuators) shapes.push_back(panel_pair_shape(dns, g));
-  const Eigen::VectorXd dshape = cfg.disturbance_enabled ? panel_pair_shape(dns, cfg.disturbance_geometry)
-                                                         : Eigen::VectorXd::Zero(nx);
-  // controller
-  control::StateSpace k;
-  if (cfg.control == ControlType::StateSpace) {
-    k = control::read_statespace(cfg.control_file);
-    require(k.inputs() == int(cfg.sensor_order.size()),
-            fmt::format("cfd.control.sensor_order: the controller in {} has {} inputs, {} sensors are routed",
-                        cfg.control_file, k.inputs(), cfg.sensor_order.size()));
-    require(k.outputs() == int(cfg.actuator_order.size()),
-            fmt::format("cfd.control.actuator_order: the controller in {} has {} outputs, {} actuators are routed",
-                        cfg.control_file, k.outputs(), cfg.actuator_order.size()));
-  } else if (cfg.control == ControlType::Gain) {
-    k = control::StateSpace::gain(cfg.gain * Eigen::MatrixXd::Identity(cfg.sensor_order.size(), cfg.sensor_order.size()));
-  }
-  const bool loop_on = cfg.control == ControlType::StateSpace || cfg.control == ControlType::Gain;
-  // Uncontrolled actuators keep their pumps at rest: a zero controller.
-  DiscreteLoop loop(loop_on ? k : control::StateSpace::gain(Eigen::MatrixXd::Zero(std::max(na, 1), std::max(ns, 1))),
-                    cfg.pump, cfg.dns.dt);
-
-  // Influence matrices of the implicit feedback (exact: the step is linear in the wall value).
-  Eigen::MatrixXd resp1, resp2;  // routed sensors x routed actuators, SBDF1 / SBDF2 step
-  if (loop_on) {
-    const int ni = int(cfg.sensor_order.size()), no = int(cfg.actuator_order.size());
-    resp1.resize(ni, no);
-    resp2.resize(ni, no);
-    std::vector<double> xs;
-    for (int i : cfg.sensor_order) xs.push_back(cfg.sensor_x[i]);
-    for (int o = 0; o < no; ++o) {
-      resp1.col(o) = dns.wall_shear_response(shapes[cfg.actuator_order[o]], false, xs);
-      resp2.col(o) = dns.wall_shear_response(shapes[cfg.actuator_order[o]], true, xs);
-    }
-  }
-  std::unique_ptr<ProportionalLoop> prop;  // eq. (33), solved implicitly with the flow
-  if (cfg.control == ControlType::Proportional) prop = std::make_unique<ProportionalLoop>(dns, cfg.proportional);
-
+// What a run records between its steps: time series, wall profiles and field snapshots.
+struct Recorder {
+  const SimulationConfig& cfg;
   Series ser;
   std::vector<Snapshot> snaps;
-  const std::string ckpt = opt.out_dir + "/checkpoint.h5";
 
-  auto save_checkpoint = [&]() {
-    io::H5Writer w(ckpt);
+  void sample(const ClosedLoop& loop, long n, const Eigen::VectorXd& tau, const Eigen::VectorXd& ysens) {
+    const ChannelDns& dns = loop.dns();
+    const int nx = dns.nx();
+    const double t = dns.time();
+    auto step_of = [&](double time) { return std::lround(time / cfg.dns.dt); };
+    if (n % cfg.series_every == 0) {
+      ser.t.push_back(t);
+      ser.y.insert(ser.y.end(), ysens.data(), ysens.data() + ysens.size());
+      Eigen::VectorXd q, u;
+      loop.actuator_state(ysens, q, u);
+      for (int a = 0; a < loop.actuators(); ++a) ser.q.push_back(q(a)), ser.u.push_back(u(a));
+      const Eigen::VectorXd vw = dns.wall_velocity();
+      double vm = 0, tm = 0;
+      for (int i = 0; i < nx; ++i)
+        if (dns.x()(i) < cfg.dns.length) vm = std::max(vm, std::abs(vw(i))), tm = std::max(tm, std::abs(tau(i)));
+      ser.vmax.push_back(vm);
+      ser.taumax.push_back(tm);
+    }
+    for (double wt : cfg.wall_times)
+      if (step_of(wt) == n) {
+        ser.wall_t.push_back(t);
+        const Eigen::VectorXd vw = dns.wall_velocity();
+        ser.wall_tau.insert(ser.wall_tau.end(), tau.data(), tau.data() + nx);
+        ser.wall_v.insert(ser.wall_v.end(), vw.data(), vw.data() + nx);
+      }
+    for (double ft : cfg.field_times)
+      if (step_of(ft) == n) snaps.push_back({t, dns.psi(), dns.u_field(), dns.v_field()});
+  }
+
+  void write_checkpoint(const std::string& path, const ClosedLoop& loop, const std::string& toml) const {
+    io::H5Writer w(path);
     io::write_provenance(w, toml);
-    const auto s = dns.state();
-    w.write_scalar("/t", s.t);
-    w.write_scalar("/step", double(s.step));
-    w.write_scalar("/have_prev", s.have_prev ? 1.0 : 0.0);
-    w.write("/psih", s.psih);
-    w.write("/zetah_prev", s.zetah_prev);
-    w.write("/nh_prev", s.nh_prev);
-    w.write("/g", std::vector<double>(s.g.data(), s.g.data() + s.g.size()));
-    w.write("/loop/state", std::vector<double>(loop.state_.data(), loop.state_.data() + loop.state_.size()));
-    w.write("/loop/y_prev", std::vector<double>(loop.y_prev_.data(), loop.y_prev_.data() + loop.y_prev_.size()));
-    w.write_scalar("/loop/have_prev", loop.have_prev_ ? 1.0 : 0.0);
-    w.write_scalar("/last_bdf2", s.last_bdf2 ? 1.0 : 0.0);
+    loop.write_state(w);
     for (auto [name, v] : {std::pair{"t", &ser.t}, {"y", &ser.y}, {"q", &ser.q}, {"u", &ser.u},
                            {"wall_t", &ser.wall_t}, {"wall_tau", &ser.wall_tau}, {"wall_v", &ser.wall_v},
                            {"vmax", &ser.vmax}, {"taumax", &ser.taumax}})
@@ -391,152 +320,88 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
       w.write(g + "/v", snaps[i].v);
     }
     w.commit();
-  };
+  }
 
-  if (!opt.restart.empty()) {
-    const Checkpoint c = read_checkpoint(opt.restart, dns, loop, ns, na);
-    dns.restore(c.state);
-    loop.state_ = c.loop_state;
-    loop.y_prev_ = c.loop_y_prev;
-    loop.have_prev_ = c.loop_have_prev;
-    ser = c.series;
-    io::H5Reader r(opt.restart);
+  void read_checkpoint(const std::string& path, ClosedLoop& loop) {
+    io::H5Reader r(path);
+    loop.read_state(r, "--restart " + path);
+    ser = read_checkpoint_series(r, path, loop.sensors(), loop.actuators(), loop.dns().nx());
     const int nsnap = r.exists("/snaps/count") ? int(r.read("/snaps/count")[0]) : 0;
     for (int i = 0; i < nsnap; ++i) {
       const std::string g = fmt::format("/snaps/s{:04d}", i);
       snaps.push_back({r.read(g + "/t")[0], r.read_matrix(g + "/psi"), r.read_matrix(g + "/u"), r.read_matrix(g + "/v")});
     }
-  } else if (cfg.init_with_modes && !modes.empty()) {
-    dns.set_state(mode_field(dns, modes, 0.0), 0.0);
   }
+};
 
+// Steps the loop to cfg.t_end, sampling between steps; stops at divergence or SIGINT/SIGTERM.
+void integrate(ClosedLoop& loop, Recorder& rec, const RunOptions& opt, const std::string& ckpt,
+               const std::string& toml, RunResult& res) {
+  const SimulationConfig& cfg = loop.config();
   const double dt = cfg.dns.dt;
   const long nsteps = std::lround(cfg.t_end / dt);
-  auto step_of = [&](double t) { return std::lround(t / dt); };
-  const long ckpt_every = cfg.checkpoint_every > 0 ? std::max(1L, step_of(cfg.checkpoint_every)) : 0;
-  RunResult res;
-  io::Progress bar(opt.progress ? nsteps - dns.step_count() : 0, "simulate");
-  const auto t0 = std::chrono::steady_clock::now();
-  const long first = dns.step_count();
+  const long ckpt_every = cfg.checkpoint_every > 0 ? std::max(1L, std::lround(cfg.checkpoint_every / dt)) : 0;
+  io::Progress bar(opt.progress ? nsteps - loop.step_count() : 0, "simulate");
+  const long first = loop.step_count();
   const bool resumed = !opt.restart.empty();
-  Eigen::VectorXd q = loop.q();
-  Eigen::VectorXd ysens(ns), yin(loop.inputs());
-  const ChannelDns::WallProbe probe = dns.wall_probe(cfg.sensor_x);  // point sensors: weights computed once
-
   for (long n = first; n <= nsteps; ++n) {
-    const double t = dns.time();
-    const Eigen::VectorXd tau = dns.wall_shear();
-    ysens = dns.wall_shear_at(probe);
-    // divergence: NaN or blow-up, with time and place
-    Eigen::Index imax = 0;
-    const double tmax = tau.cwiseAbs().maxCoeff(&imax);
-    if (!dns.finite() || !std::isfinite(tmax) || tmax > cfg.max_shear) {
+    const Eigen::VectorXd tau = loop.dns().wall_shear();
+    const Eigen::VectorXd ysens = loop.sensor_shear();
+    if (const auto d = loop.divergence(tau)) {  // NaN or blow-up, with time and place
       res.diverged = true;
-      res.t_fail = t;
-      if (!std::isfinite(tmax))
-        for (int i = 0; i < nx; ++i)
-          if (!std::isfinite(tau(i))) { imax = i; break; }
-      res.x_fail = dns.x()(imax);
+      res.t_fail = d->t;
+      res.x_fail = d->x;
       res.message = fmt::format("diverged at t = {:.4f} (step {}), x = {:.4f}: |wall shear perturbation| = {} > "
                                 "cfd.divergence.max_shear = {}; last checkpoint kept in {}",
-                                t, n, res.x_fail, tmax, cfg.max_shear, ckpt);
+                                d->t, n, d->x, d->max_shear, cfg.max_shear, ckpt);
       break;
     }
-    if (loop_on) {
-      for (int i = 0; i < int(cfg.sensor_order.size()); ++i) yin(i) = ysens(cfg.sensor_order[i]);
-    } else {
-      yin.setZero();
-    }
-    const bool record = !(resumed && n == first);  // already recorded before the checkpoint
-    if (record && n % cfg.series_every == 0) {
-      ser.t.push_back(t);
-      for (int s = 0; s < ns; ++s) ser.y.push_back(ysens(s));
-      const Eigen::VectorXd u = loop_on ? loop.pump_input(yin) : Eigen::VectorXd::Zero(loop.outputs());
-      for (int a = 0; a < na; ++a) {
-        double qa = 0, ua = 0;
-        for (int o = 0; loop_on && o < int(cfg.actuator_order.size()); ++o)
-          if (cfg.actuator_order[o] == a) qa += q(o), ua += u(o);
-        ser.q.push_back(qa);
-        ser.u.push_back(ua);
-      }
-      const Eigen::VectorXd vw = dns.wall_velocity();
-      double vm = 0, tm = 0;
-      for (int i = 0; i < nx; ++i)
-        if (dns.x()(i) < cfg.dns.length) vm = std::max(vm, std::abs(vw(i))), tm = std::max(tm, std::abs(tau(i)));
-      ser.vmax.push_back(vm);
-      ser.taumax.push_back(tm);
-    }
-    for (double wt : cfg.wall_times)
-      if (record && step_of(wt) == n) {
-        ser.wall_t.push_back(t);
-        const Eigen::VectorXd vw = dns.wall_velocity();
-        ser.wall_tau.insert(ser.wall_tau.end(), tau.data(), tau.data() + nx);
-        ser.wall_v.insert(ser.wall_v.end(), vw.data(), vw.data() + nx);
-      }
-    for (double ft : cfg.field_times)
-      if (record && step_of(ft) == n) snaps.push_back({t, dns.psi(), dns.u_field(), dns.v_field()});
-    if (ckpt_every > 0 && n > first && n % ckpt_every == 0) save_checkpoint();
+    if (!(resumed && n == first)) rec.sample(loop, n, tau, ysens);  // (a restart's first state is recorded already)
+    if (ckpt_every > 0 && n > first && n % ckpt_every == 0) rec.write_checkpoint(ckpt, loop, toml);
     if (n == nsteps) break;
     // SIGINT / SIGTERM: stop here, between steps; the state of step n (recorded above) goes into the
-    // checkpoint and the outputs below, and --restart continues from it bit-identically.
+    // checkpoint and the outputs, and --restart continues from it bit-identically.
     if (io::stop_requested()) {
       res.interrupted = true;
       break;
     }
-
-    // wall condition for t^{n+1} (eq. (29)): the known part first ...
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(nx);
-    if (cfg.disturbance_enabled)
-      g += cfg.disturbance_amplitude * std::sin(cfg.disturbance_omega * (t + dt)) * dshape;
-    const bool active = t + 0.5 * dt >= cfg.control_start;
-    dns.set_lower_wall(g);
-    const bool bdf2 = dns.next_step_bdf2();
-    dns.step();
-    // ... then the feedback part, solved together with the flow at t^{n+1} (implicit coupling)
-    if (loop_on && active) {
-      Eigen::VectorXd y0(yin.size());
-      const Eigen::VectorXd yall = dns.wall_shear_at(probe);
-      for (int i = 0; i < int(cfg.sensor_order.size()); ++i) y0(i) = yall(cfg.sensor_order[i]);
-      const Eigen::MatrixXd& r = bdf2 ? resp2 : resp1;
-      q = loop.solve_implicit(yin, y0, r);
-      Eigen::VectorXd dg = Eigen::VectorXd::Zero(nx);
-      for (int o = 0; o < int(cfg.actuator_order.size()); ++o) dg += q(o) * shapes[cfg.actuator_order[o]];
-      dns.add_wall_correction(dg);
-      loop.commit(y0 + r * q);
-    }
-    if (prop && active) prop->apply(dns, bdf2);
+    loop.step(ysens);
     bar.tick();
   }
   bar.finish();
-  res.steps = dns.step_count() - first;
-  res.t_reached = dns.time();
-  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  res.ms_per_step = res.steps > 0 ? 1e3 * res.wall_seconds / res.steps : 0;
-  if (!res.diverged) save_checkpoint();
+}
 
-  // sensor rms over the last quarter of the recorded series
+// Sensor rms, max |v_w| and max |tau| over the last quarter of the recorded series.
+void last_quarter(const Series& ser, int ns, RunResult& res) {
   const std::size_t nt = ser.t.size();
   res.sensor_rms.assign(ns, 0.0);
-  if (nt > 0 && ns > 0) {
-    const std::size_t from = nt - std::max<std::size_t>(1, nt / 4);
-    for (int s = 0; s < ns; ++s) {
-      double acc = 0;
-      for (std::size_t i = from; i < nt; ++i) acc += ser.y[i * ns + s] * ser.y[i * ns + s];
-      res.sensor_rms[s] = std::sqrt(acc / double(nt - from));
-    }
-    for (std::size_t i = from; i < nt && i < ser.vmax.size(); ++i) {
-      res.max_wall_velocity = std::max(res.max_wall_velocity, ser.vmax[i]);
-      res.max_wall_shear = std::max(res.max_wall_shear, ser.taumax[i]);
-    }
+  if (nt == 0 || ns == 0) return;
+  const std::size_t from = nt - std::max<std::size_t>(1, nt / 4);
+  for (int s = 0; s < ns; ++s) {
+    double acc = 0;
+    for (std::size_t i = from; i < nt; ++i) acc += ser.y[i * ns + s] * ser.y[i * ns + s];
+    res.sensor_rms[s] = std::sqrt(acc / double(nt - from));
   }
+  for (std::size_t i = from; i < nt && i < ser.vmax.size(); ++i) {
+    res.max_wall_velocity = std::max(res.max_wall_velocity, ser.vmax[i]);
+    res.max_wall_shear = std::max(res.max_wall_shear, ser.taumax[i]);
+  }
+}
 
-  io::H5Writer w(opt.out_dir + "/simulation.h5");
+std::string status_of(const RunResult& res) { return res.diverged ? "diverged" : res.interrupted ? "interrupted" : "ok"; }
+
+void write_simulation_h5(const std::string& dir, const ClosedLoop& loop, const Series& ser, const RunResult& res,
+                         const std::string& toml) {
+  const SimulationConfig& cfg = loop.config();
+  const ChannelDns& dns = loop.dns();
+  const int nx = dns.nx(), ns = loop.sensors(), na = loop.actuators();
+  io::H5Writer w(dir + "/simulation.h5");
   io::write_provenance(w, toml);
   w.write("/series/t", ser.t);
   write_matrix_rows(w, "/series/sensor_shear", ser.y, ns);
   write_matrix_rows(w, "/series/q", ser.q, na);
   write_matrix_rows(w, "/series/u", ser.u, na);
-  if (ser.vmax.size() == nt) {  // (older checkpoints lack them)
+  if (ser.vmax.size() == ser.t.size()) {  // (older checkpoints lack them)
     w.write("/series/max_abs_wall_velocity", ser.vmax);
     w.write("/series/max_abs_wall_shear", ser.taumax);
   }
@@ -550,15 +415,15 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   write_matrix_rows(w, "/wall/v", ser.wall_v, nx);
   w.attr("/", "physical_length", cfg.dns.length);
   w.attr("/", "re", cfg.dns.re);
-  const std::string status = res.diverged ? "diverged" : res.interrupted ? "interrupted" : "ok";
-  w.attr("/", "status", res.diverged ? res.message : status);
+  w.attr("/", "status", res.diverged ? res.message : status_of(res));
   w.attr("/", "t_reached", res.t_reached);
   w.attr("/", "ms_per_step", res.ms_per_step);
   w.commit();
-  if (!snaps.empty()) write_fields(opt.out_dir, dns, snaps, toml);
+}
 
+void write_summary(const std::string& dir, const SimulationConfig& cfg, const RunResult& res, const std::string& toml) {
   io::Json j;
-  j["status"] = status;
+  j["status"] = status_of(res);
   j["t_reached"] = res.t_reached;
   if (res.diverged) {
     j["t_fail"] = res.t_fail;
@@ -573,12 +438,38 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   j["max_abs_wall_velocity_last_quarter"] = res.max_wall_velocity;
   j["max_abs_wall_shear_last_quarter"] = res.max_wall_shear;
   io::add_provenance(j, toml);
-  io::write_json(opt.out_dir + "/summary.json", j);
+  io::write_json(dir + "/summary.json", j);
+}
+
+}  // namespace
+
+RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, const std::string& toml) {
+  require(!opt.out_dir.empty(), "simulate: --out DIR is required");
+  prepare_output_folder(opt.out_dir);
+  ClosedLoop loop(cfg);
+  Recorder rec{cfg, {}, {}};
+  const std::string ckpt = opt.out_dir + "/checkpoint.h5";
+  if (!opt.restart.empty()) rec.read_checkpoint(opt.restart, loop);
+
+  RunResult res;
+  const long first = loop.step_count();
+  const auto t0 = std::chrono::steady_clock::now();
+  integrate(loop, rec, opt, ckpt, toml, res);
+  res.steps = loop.step_count() - first;
+  res.t_reached = loop.time();
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.ms_per_step = res.steps > 0 ? 1e3 * res.wall_seconds / res.steps : 0;
+  if (!res.diverged) rec.write_checkpoint(ckpt, loop, toml);
+  last_quarter(rec.ser, loop.sensors(), res);
+  write_simulation_h5(opt.out_dir, loop, rec.ser, res, toml);
+  if (!rec.snaps.empty()) write_fields(opt.out_dir, loop.dns(), rec.snaps, toml);
+  write_summary(opt.out_dir, cfg, res, toml);
   if (res.interrupted)
     throw io::Interrupted(io::stop_signal(),
                           fmt::format("simulate: interrupted by signal {} at t = {:.4f} (step {} of {}); the outputs so far "
                                       "and the checkpoint are in {}; continue with --restart {}",
-                                      io::stop_signal(), res.t_reached, dns.step_count(), nsteps, opt.out_dir, ckpt));
+                                      io::stop_signal(), res.t_reached, loop.step_count(),
+                                      std::lround(cfg.t_end / cfg.dns.dt), opt.out_dir, ckpt));
   return res;
 }
 

@@ -40,6 +40,15 @@ namespace hinflow::cfd {
 
 enum class ControlType { None, StateSpace, Gain, Proportional };
 
+/// [cfd.env]: the stepping interface of the Python module (python/hinflow, ChannelEnv).
+struct EnvOptions {
+  int steps_per_action = 10;     ///< solver steps per action (the action is held over them)
+  double action_bound = 1e-5;    ///< pump inputs are clipped to [-bound, bound]
+  double reward_x_start = 0;     ///< reward window: -mean tau'^2 over [start, end] on the grid
+  double reward_x_end = 0;
+  bool random_phase = false;     ///< reset draws the inlet modes' phases
+};
+
 struct SimulationConfig {
   DnsOptions dns;
   double t_end = 100;
@@ -66,6 +75,7 @@ struct SimulationConfig {
   std::vector<double> wall_times, field_times;
   double checkpoint_every = 0;  // 0: only at the end
   double max_shear = 2.0;       // divergence: |shear perturbation| above this (mean shear is 2)
+  EnvOptions env;
 };
 
 /// Reads [cfd] through the schema (cfd/schema.hpp: types, defaults, ranges) and checks the

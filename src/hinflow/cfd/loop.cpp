@@ -1,0 +1,267 @@
+#include "hinflow/cfd/loop.hpp"
+
+#include <cmath>
+#include <complex>
+#include <tuple>
+
+#include <fmt/format.h>
+
+#include "hinflow/cfd/disturbance.hpp"
+#include "hinflow/io/error.hpp"
+#include "hinflow/stability/orr_sommerfeld.hpp"
+
+namespace hinflow::cfd {
+namespace {
+
+bool has_controller(const SimulationConfig& cfg) {
+  return cfg.control == ControlType::StateSpace || cfg.control == ControlType::Gain;
+}
+
+// The controller of the loop; uncontrolled actuators keep their pumps at rest: a zero controller.
+control::StateSpace loop_controller(const SimulationConfig& cfg) {
+  const int ns = int(cfg.sensor_x.size()), na = int(cfg.actuators.size());
+  if (cfg.control == ControlType::StateSpace) {
+    control::StateSpace k = control::read_statespace(cfg.control_file);
+    require(k.inputs() == int(cfg.sensor_order.size()),
+            fmt::format("cfd.control.sensor_order: the controller in {} has {} inputs, {} sensors are routed",
+                        cfg.control_file, k.inputs(), cfg.sensor_order.size()));
+    require(k.outputs() == int(cfg.actuator_order.size()),
+            fmt::format("cfd.control.actuator_order: the controller in {} has {} outputs, {} actuators are routed",
+                        cfg.control_file, k.outputs(), cfg.actuator_order.size()));
+    return k;
+  }
+  if (cfg.control == ControlType::Gain) {
+    const auto n = long(cfg.sensor_order.size());
+    return control::StateSpace::gain(cfg.gain * Eigen::MatrixXd::Identity(n, n));
+  }
+  return control::StateSpace::gain(Eigen::MatrixXd::Zero(std::max(na, 1), std::max(ns, 1)));
+}
+
+Eigen::Map<const Eigen::VectorXd> as_vector(const std::vector<double>& v) { return {v.data(), long(v.size())}; }
+std::vector<double> as_std(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+}  // namespace
+
+ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
+    : cfg_(cfg), dns_(cfg.dns), loop_on_(has_controller(cfg)), loop_(loop_controller(cfg), cfg.pump, cfg.dns.dt) {
+  const int nx = dns_.nx();
+  const std::vector<InflowMode> modes = inflow_modes(cfg_.inflow_phase);
+  dns_.set_inflow(modes);
+  for (const auto& g : cfg_.actuators) shapes_.push_back(panel_pair_shape(dns_, g));
+  dshape_ = cfg_.disturbance_enabled ? panel_pair_shape(dns_, cfg_.disturbance_geometry) : Eigen::VectorXd::Zero(nx);
+  // Influence matrices of the implicit feedback (exact: the step is linear in the wall value).
+  if (loop_on_) {
+    const int ni = int(cfg_.sensor_order.size()), no = int(cfg_.actuator_order.size());
+    resp1_.resize(ni, no);
+    resp2_.resize(ni, no);
+    std::vector<double> xs;
+    for (int i : cfg_.sensor_order) xs.push_back(cfg_.sensor_x[i]);
+    for (int o = 0; o < no; ++o) {
+      resp1_.col(o) = dns_.wall_shear_response(shapes_[cfg_.actuator_order[o]], false, xs);
+      resp2_.col(o) = dns_.wall_shear_response(shapes_[cfg_.actuator_order[o]], true, xs);
+    }
+  }
+  if (cfg_.control == ControlType::Proportional) prop_ = std::make_unique<ProportionalLoop>(dns_, cfg_.proportional);
+  probe_ = dns_.wall_probe(cfg_.sensor_x);  // point sensors: weights computed once
+  if (cfg_.init_with_modes && !modes.empty()) dns_.set_state(mode_field(dns_, modes, 0.0), 0.0);
+  q_ = loop_.q();
+  initial_ = dns_.state();
+}
+
+std::vector<InflowMode> ClosedLoop::inflow_modes(const std::vector<double>& phases) const {
+  // omega chosen so that Re alpha = alpha_r (stability stage)
+  std::vector<InflowMode> modes;
+  if (cfg_.inflow_alpha_r.empty()) return modes;
+  stability::OrrSommerfeld os(cfg_.dns.re, stability::OrrSommerfeldOptions{cfg_.os_n});
+  for (std::size_t i = 0; i < cfg_.inflow_alpha_r.size(); ++i) {
+    const auto m = os.spatial_mode_for_alpha_r(cfg_.inflow_alpha_r[i]);
+    modes.push_back(inflow_mode(m, dns_.y(), std::polar(cfg_.inflow_amplitude[i], phases[i])));
+  }
+  return modes;
+}
+
+Eigen::VectorXd ClosedLoop::controller_input(const Eigen::VectorXd& y) const {
+  Eigen::VectorXd yin = Eigen::VectorXd::Zero(loop_.inputs());
+  if (loop_on_)
+    for (int i = 0; i < int(cfg_.sensor_order.size()); ++i) yin(i) = y(cfg_.sensor_order[i]);
+  return yin;
+}
+
+void ClosedLoop::actuator_state(const Eigen::VectorXd& y, Eigen::VectorXd& q, Eigen::VectorXd& u) const {
+  const int na = actuators();
+  const Eigen::VectorXd yin = controller_input(y);
+  const Eigen::VectorXd uk = loop_on_ ? loop_.pump_input(yin) : Eigen::VectorXd::Zero(loop_.outputs());
+  q = Eigen::VectorXd::Zero(na);
+  u = Eigen::VectorXd::Zero(na);
+  for (int a = 0; a < na; ++a) {
+    double qa = 0, ua = 0;
+    for (int o = 0; loop_on_ && o < int(cfg_.actuator_order.size()); ++o)
+      if (cfg_.actuator_order[o] == a) qa += q_(o), ua += uk(o);
+    q(a) = qa;
+    u(a) = ua;
+  }
+  if (ext_) {
+    q += ext_->q();
+    u += ext_u_;
+  }
+}
+
+std::optional<Divergence> ClosedLoop::divergence(const Eigen::VectorXd& tau) const {
+  Eigen::Index imax = 0;
+  const double tmax = tau.cwiseAbs().maxCoeff(&imax);
+  if (dns_.finite() && std::isfinite(tmax) && tmax <= cfg_.max_shear) return std::nullopt;
+  if (!std::isfinite(tmax))
+    for (Eigen::Index i = 0; i < tau.size(); ++i)
+      if (!std::isfinite(tau(i))) {
+        imax = i;
+        break;
+      }
+  return Divergence{dns_.time(), dns_.x()(imax), tmax, dns_.step_count()};
+}
+
+void ClosedLoop::step(const Eigen::VectorXd& y) {
+  const double t = dns_.time(), dt = cfg_.dns.dt;
+  const int nx = dns_.nx();
+  const Eigen::VectorXd yin = controller_input(y);
+  // wall condition for t^{n+1} (eq. (29)): the known part first ...
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(nx);
+  if (cfg_.disturbance_enabled) g += cfg_.disturbance_amplitude * std::sin(cfg_.disturbance_omega * (t + dt)) * dshape_;
+  if (ext_) {  // zero-order hold: the pump input is u_a over the whole step (R = 0: no feedback)
+    const Eigen::VectorXd qa = ext_->solve_implicit(ext_u_, ext_u_, Eigen::MatrixXd::Zero(actuators(), actuators()));
+    ext_->commit(ext_u_);
+    for (int a = 0; a < actuators(); ++a) g += qa(a) * shapes_[a];
+  }
+  const bool active = t + 0.5 * dt >= cfg_.control_start;
+  dns_.set_lower_wall(g);
+  const bool bdf2 = dns_.next_step_bdf2();
+  dns_.step();
+  // ... then the feedback part, solved together with the flow at t^{n+1} (implicit coupling)
+  if (loop_on_ && active) {
+    const Eigen::VectorXd y0 = controller_input(dns_.wall_shear_at(probe_));
+    const Eigen::MatrixXd& r = bdf2 ? resp2_ : resp1_;
+    q_ = loop_.solve_implicit(yin, y0, r);
+    Eigen::VectorXd dg = Eigen::VectorXd::Zero(nx);
+    for (int o = 0; o < int(cfg_.actuator_order.size()); ++o) dg += q_(o) * shapes_[cfg_.actuator_order[o]];
+    dns_.add_wall_correction(dg);
+    loop_.commit(y0 + r * q_);
+  }
+  if (prop_ && active) prop_->apply(dns_, bdf2);
+}
+
+void ClosedLoop::enable_external_actions() {
+  require(actuators() > 0, "cfd.actuators.x0: external actions need at least one actuator");
+  if (ext_) return;
+  ext_ = std::make_unique<DiscreteLoop>(control::StateSpace::gain(Eigen::MatrixXd::Identity(actuators(), actuators())),
+                                        cfg_.pump, cfg_.dns.dt);
+  ext_u_ = Eigen::VectorXd::Zero(actuators());
+}
+
+void ClosedLoop::set_external_action(const Eigen::VectorXd& u) {
+  require(ext_ != nullptr, "action: this run takes no external actions");
+  require(u.size() == actuators(), fmt::format("action: {} values given, the run has {} actuators (cfd.actuators.x0)",
+                                               u.size(), actuators()));
+  require(u.allFinite(), "action: holds a value that is not finite");
+  ext_u_ = u;
+}
+
+void ClosedLoop::set_phases(const std::vector<double>& phases) {
+  require(phases.size() == cfg_.inflow_alpha_r.size(),
+          fmt::format("{} phases given, the run has {} inlet modes (cfd.inflow.alpha_r)", phases.size(),
+                      cfg_.inflow_alpha_r.size()));
+  dns_.set_inflow(inflow_modes(phases));
+}
+
+void ClosedLoop::reset(const std::vector<double>* phases) {
+  if (phases == nullptr || phases->empty() || !cfg_.init_with_modes) {
+    set_phases(phases ? *phases : cfg_.inflow_phase);
+    dns_.restore(initial_);
+  } else {  // the initial field follows the phases
+    set_phases(*phases);  // (checks the count)
+    const std::vector<InflowMode> modes = inflow_modes(*phases);
+    dns_.set_state(mode_field(dns_, modes, 0.0), 0.0);
+    ChannelDns::State s = dns_.state();
+    s.step = 0;
+    dns_.restore(s);
+  }
+  loop_.state_.setZero();
+  loop_.y_prev_.setZero();
+  loop_.have_prev_ = false;
+  q_ = loop_.q();
+  if (ext_) {
+    ext_->state_.setZero();
+    ext_->y_prev_.setZero();
+    ext_->have_prev_ = false;
+    ext_u_.setZero();
+  }
+}
+
+void ClosedLoop::write_state(io::H5Writer& w) const {
+  const auto s = dns_.state();
+  w.write_scalar("/t", s.t);
+  w.write_scalar("/step", double(s.step));
+  w.write_scalar("/have_prev", s.have_prev ? 1.0 : 0.0);
+  w.write("/psih", s.psih);
+  w.write("/zetah_prev", s.zetah_prev);
+  w.write("/nh_prev", s.nh_prev);
+  w.write("/g", as_std(s.g));
+  w.write("/loop/state", as_std(loop_.state_));
+  w.write("/loop/y_prev", as_std(loop_.y_prev_));
+  w.write_scalar("/loop/have_prev", loop_.have_prev_ ? 1.0 : 0.0);
+  w.write_scalar("/last_bdf2", s.last_bdf2 ? 1.0 : 0.0);
+  if (ext_) {
+    w.write("/external/state", as_std(ext_->state_));
+    w.write("/external/y_prev", as_std(ext_->y_prev_));
+    w.write_scalar("/external/have_prev", ext_->have_prev_ ? 1.0 : 0.0);
+    w.write("/external/u", as_std(ext_u_));
+  }
+}
+
+// Every dataset present, of the size the solver, the controller and the sensors/actuators need,
+// times and step counts finite: a damaged or foreign file must not reach the solver.
+void ClosedLoop::read_state(const io::H5Reader& r, const std::string& path) {
+  auto bad = [&](const std::string& what) { return InputError(path + ": " + what); };
+  const ChannelDns::State fresh = dns_.state();  // the shapes this configuration needs
+  ChannelDns::State s;
+  s.t = r.read_scalar("/t");
+  const double step = r.read_scalar("/step");
+  if (!std::isfinite(s.t) || !(step >= 0 && step < 1e15) || step != std::floor(step))
+    throw bad("time or step count is not a valid number");
+  s.step = long(step);
+  s.have_prev = r.read_scalar("/have_prev") != 0;
+  s.last_bdf2 = r.read_scalar("/last_bdf2") != 0;
+  for (auto [name, m, want] : {std::tuple{"/psih", &s.psih, &fresh.psih}, {"/zetah_prev", &s.zetah_prev, &fresh.zetah_prev},
+                               {"/nh_prev", &s.nh_prev, &fresh.nh_prev}}) {
+    *m = r.read_complex_matrix(name);
+    if (m->rows() != want->rows() || m->cols() != want->cols())
+      throw bad(fmt::format("{} is {} x {}, this configuration needs {} x {} (the checkpoint's grid does not match "
+                            "cfd.grid)",
+                            name, m->rows(), m->cols(), want->rows(), want->cols()));
+    if (!m->allFinite()) throw bad(std::string(name) + " holds numbers that are not finite");
+  }
+  const auto g = r.read("/g");
+  if (long(g.size()) != dns_.nx()) throw bad(fmt::format("/g has {} values, cfd.grid.nx is {}", g.size(), dns_.nx()));
+  s.g = as_vector(g);
+  const auto ls = r.read("/loop/state"), ly = r.read("/loop/y_prev");
+  if (long(ls.size()) != loop_.state_.size() || long(ly.size()) != loop_.y_prev_.size())
+    throw bad("the checkpoint's controller does not match the configuration");
+  const bool lhp = r.read_scalar("/loop/have_prev") != 0;
+  if (ext_ != nullptr) {
+    if (!r.exists("/external/state")) throw bad("holds no external actions (/external), this run takes them");
+    const auto es = r.read("/external/state"), ey = r.read("/external/y_prev"), eu = r.read("/external/u");
+    if (long(es.size()) != ext_->state_.size() || long(ey.size()) != actuators() || long(eu.size()) != actuators())
+      throw bad("its external actions do not match the actuators of this configuration");
+    ext_->state_ = as_vector(es);
+    ext_->y_prev_ = as_vector(ey);
+    ext_->have_prev_ = r.read_scalar("/external/have_prev") != 0;
+    ext_u_ = as_vector(eu);
+  } else if (r.exists("/external/state")) {
+    throw bad("holds external actions (/external): it was written by a stepping interface, not by simulate");
+  }
+  dns_.restore(s);
+  loop_.state_ = as_vector(ls);
+  loop_.y_prev_ = as_vector(ly);
+  loop_.have_prev_ = lhp;
+  q_ = loop_.q();
+}
+
+}  // namespace hinflow::cfd
