@@ -6,6 +6,7 @@ option(HINFLOW_BUILD_BENCH "Build the benchmarks" ON)
 option(HINFLOW_WERROR "Treat warnings as errors" OFF)
 option(HINFLOW_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (scripts/run-sanitized-tests.sh)" OFF)
 option(HINFLOW_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; with HINFLOW_SANITIZE)" OFF)
+option(HINFLOW_BUILD_PYTHON "Build the Python module (import hinflow; pybind11 and numpy from Debian)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,6 +15,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The stage libraries also go into the Python module (a shared object): position-independent code.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # Rebuilds (the main job and the test suite each build; the sanitized build again) reuse compiled
 # objects through ccache when it is installed (scripts/install-deps.sh installs it).
 find_program(HINFLOW_CCACHE ccache)
@@ -77,6 +80,9 @@ add_subdirectory(src/hinflow/cfd)
 add_subdirectory(src/hinflow/study)
 add_subdirectory(src/hinflow/report)
 add_subdirectory(app)
+if(HINFLOW_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(HINFLOW_BUILD_TESTS)
   enable_testing()

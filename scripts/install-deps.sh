@@ -7,7 +7,9 @@ pkgs=(cmake g++ make pkg-config git
       libgtest-dev libgmock-dev libbenchmark-dev
       libfftw3-dev libopenmpi-dev openmpi-bin clang libclang-rt-14-dev libomp-dev llvm ccache
       octave octave-control
-      python3 python3-matplotlib python3-h5py python3-numpy)
+      python3 python3-matplotlib python3-h5py python3-numpy
+      python3-dev python3-pybind11 pybind11-dev python3-pytest
+      chromium fonts-dejavu-core)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

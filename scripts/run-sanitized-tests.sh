@@ -10,7 +10,7 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 build=${HINFLOW_ASAN_BUILD_DIR:-$here/build-asan}
 jobs=$(nproc)
 CC=clang-14 CXX=clang++-14 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHINFLOW_SANITIZE=ON \
-  -DHINFLOW_BUILD_FUZZ=ON -DHINFLOW_BUILD_TESTS=ON -DHINFLOW_BUILD_BENCH=OFF \
+  -DHINFLOW_BUILD_FUZZ=ON -DHINFLOW_BUILD_TESTS=ON -DHINFLOW_BUILD_BENCH=OFF -DHINFLOW_BUILD_PYTHON=OFF \
   -DHINFLOW_FUZZ_SECONDS="${HINFLOW_FUZZ_SECONDS:-25}" >/dev/null
 cmake --build "$build" -j"$jobs"
 # abort at the first report; leaks are errors; symbolised stacks
@@ -23,7 +23,7 @@ cd "$build"
 # paper-size design pipeline, the CLI design/study/fault runs and the large-amplitude DNS; the
 # same code runs sanitized on smaller cases in the other tests (design unit tests, short DNS,
 # study specs and tables). Measured Release times: scripts/run-tests.sh output.
-slow='^(design\.DesignPipeline|cli\.test_study|cli\.test_design|cli\.test_simulate_faults|cli\.test_os|cli\.test_simulate|cfd\.LargeAmplitude\..*)$'
+slow='^(design\.DesignPipeline|cli\.test_study|cli\.test_design|cli\.test_simulate_faults|cli\.test_os|cli\.test_simulate|cli\.test_results_page|cfd\.LargeAmplitude\..*)$'
 ctest --output-on-failure -j"$jobs" --timeout 1800 -LE fuzz -E "$slow"
 # the fuzz targets one after the other (each already uses the machine fully)
 ctest --output-on-failure -L fuzz --timeout 600
