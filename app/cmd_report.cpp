@@ -15,9 +15,10 @@ Register reg("report", "figures and a summary from the stored data of a results 
       io::Json j;
       j["summary"] = r.summary;
       j["figures"] = r.figures;
+      j["page"] = r.page;
       print_json(j);
     } else {
-      std::printf("wrote %s and %zu figures\n", r.summary.c_str(), r.figures.size());
+      std::printf("wrote %s, %s and %zu figures\n", r.summary.c_str(), r.page.c_str(), r.figures.size());
     }
     return 0;
   };

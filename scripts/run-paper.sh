@@ -8,7 +8,7 @@ out=${1:-$here/results}
 build=${HINFLOW_BUILD_DIR:-$here/build}
 bash "$here/scripts/install-deps.sh"
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release -DHINFLOW_BUILD_TESTS=OFF -DHINFLOW_BUILD_BENCH=OFF >/dev/null
-cmake --build "$build" -j"$(nproc)" --target hinflow
+cmake --build "$build" -j"$(nproc)" --target hinflow hinflow_python  # the CLI and import hinflow (PYTHONPATH=$build/python)
 hf="$build/hinflow"
 # A rerun starts from an empty folder, so that no file of an earlier run (another version, another
 # design's controllers) is read or tabled as this one's; the previous results are kept beside it.
@@ -146,4 +146,4 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
 fi
 echo "== 5. report: figures and summary"
 "$hf" report "$out"
-echo "results in $out (summary: $out/summary.md)"
+echo "results in $out (summary: $out/summary.md; page: $out/index.html)"

@@ -5,16 +5,20 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
 
 #include "hinflow/channel/freqresp.hpp"
 #include "hinflow/io/atomic.hpp"
+#include "hinflow/io/config.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/h5.hpp"
 #include "hinflow/io/json.hpp"
 #include "hinflow/io/version.hpp"
+#include "hinflow/report/document.hpp"
+#include "hinflow/report/figures.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,6 +39,143 @@ io::Json read_json(const fs::path& p) {
   } catch (const std::exception& e) {
     throw InputError("'" + p.string() + "' is not valid JSON: " + e.what());
   }
+}
+
+/// The values as an output stream writes them (summary.md's number format).
+template <class... T>
+std::string str(const T&... v) {
+  std::ostringstream o;
+  (o << ... << v);
+  return o.str();
+}
+
+/// A row of the page's table of the paper's (or a reference's) values beside hinflow's.
+struct PaperRow {
+  std::string quantity, paper, hinflow, source;
+};
+
+/// `rel` linked to the file when it exists (inline text of Document).
+std::string file_link(const fs::path& dir, const fs::path& file) {
+  const std::string rel = file.lexically_relative(dir).generic_string();
+  return fs::exists(file) ? "[`" + rel + "`](" + url_path(rel) + ")" : "`" + rel + "`";
+}
+
+/// The configuration stored in an output file (resolved TOML text), in words; "" when it cannot be read.
+std::string describe_configuration(const std::string& toml, const fs::path& source) {
+  try {
+    auto c = io::Config::from_string(toml, source.string());
+    if (c.has("cfd")) {
+      std::string s = fmt::format("Run: Re = {:g}, {} × {} grid, dt = {:g}, t = 0 to {:g}; disturbance: ", c.get("cfd.re", 0.0),
+                                  c.get_integer("cfd.grid.nx", 0), c.get_integer("cfd.grid.ny", 0), c.get("cfd.dt", 0.0),
+                                  c.get("cfd.t_end", 0.0));
+      const auto alpha = c.get("cfd.inflow.alpha_r", std::vector<double>{});
+      const auto amp = c.get("cfd.inflow.amplitude", std::vector<double>{});
+      std::vector<std::string> parts;
+      if (!alpha.empty() && !amp.empty() && *std::max_element(amp.begin(), amp.end()) > 0)
+        parts.push_back(fmt::format("{} inlet mode(s), alpha_r {}, amplitude {}", alpha.size(), fmt::join(alpha, ", "),
+                                    fmt::join(amp, ", ")));
+      if (c.get("cfd.disturbance_pair.enabled", false))
+        parts.push_back(fmt::format("the upstream panel pair at omega = {:g}, amplitude {:g}, panels {:.3g} long",
+                                    c.get("cfd.disturbance_pair.omega", 0.0), c.get("cfd.disturbance_pair.amplitude", 0.0),
+                                    c.get_pi("cfd.disturbance_pair.panel_length", 0.0)));
+      s += parts.empty() ? std::string("none") : fmt::format("{}", fmt::join(parts, "; "));
+      const std::string type = c.get("cfd.control.type", std::string("none"));
+      s += "; control: ";
+      if (type == "statespace")
+        s += "the state-space controller `" + fs::path(c.get("cfd.control.file", std::string())).filename().string() + "`";
+      else if (type == "gain")
+        s += fmt::format("static panel gains, gain {:g}", c.get("cfd.control.gain", 0.0));
+      else if (type == "proportional")
+        s += fmt::format("the proportional law (33), k = {:g} over x in [{:.4g}, {:.4g}], {}", c.get("cfd.control.k", 0.0),
+                         c.get_pi("cfd.control.x_start", 0.0), c.get_pi("cfd.control.x_end", 0.0),
+                         c.get("cfd.control.zero_mass_flux", false) ? "zero net flux" : "with its net flux");
+      else
+        s += "none";
+      return s + ".";
+    }
+    if (c.has("design"))
+      return fmt::format("Design: Re = {:g}, {} sensors, {} panel pairs", c.get("channel.re", 0.0),
+                         c.get_integer("design.sensors", 0), c.get_integer("design.pairs", 0));
+    if (c.has("channel"))
+      return fmt::format("Linear model: Re = {:g}, Chebyshev order M = {}, grid spacing delta = {:.4g}", c.get("channel.re", 0.0),
+                         c.get_integer("channel.chebyshev_order", 0), c.get_pi("channel.delta", 0.0));
+  } catch (const std::exception&) {  // an older file without a readable configuration: no description
+  }
+  return "";
+}
+
+/// Adds the figures (on the page only) in the order of figure_rank, then by name; files that do
+/// not exist are left out. shown collects their paths relative to dir.
+void add_figures(Document& doc, const fs::path& dir, std::vector<fs::path> files, const std::string& context,
+                 std::set<std::string>& shown) {
+  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+    const int ra = figure_rank(a.filename().string()), rb = figure_rank(b.filename().string());
+    return ra != rb ? ra < rb : a < b;
+  });
+  for (const auto& f : files) {
+    const std::string rel = f.lexically_relative(dir).generic_string();
+    if (!fs::is_regular_file(f) || !shown.insert(rel).second) continue;
+    doc.figure(rel, figure_caption(f.filename().string(), context));
+  }
+}
+
+std::vector<fs::path> pngs_in(const fs::path& d) {
+  std::vector<fs::path> v;
+  for (auto& e : fs::directory_iterator(d))
+    if (e.path().extension() == ".png") v.push_back(e.path());
+  return v;
+}
+
+/// A study folder (study.json of `hinflow study`): counts, the table of its rows (the grid keys
+/// and the main results), its figures.
+void add_study(Document& doc, const fs::path& dir, const fs::path& sdir, std::set<std::string>& shown) {
+  const auto j = read_json(sdir / "study.json");
+  const std::string name = sdir == dir ? std::string(".") : sdir.lexically_relative(dir).generic_string();
+  doc.heading(2) << "Design study `" << name << "`";
+  const auto& rows = j.contains("rows") ? j.at("rows") : io::Json::array();
+  std::ostringstream counts;
+  if (j.contains("counts"))
+    for (const auto& [k, v] : j.at("counts").items()) counts << (counts.tellp() > 0 ? ", " : "") << v.dump() << " " << k;
+  doc.paragraph() << j.value("points", static_cast<int>(rows.size())) << " grid points (" << counts.str() << "), "
+                  << fmt::format("{:.0f}", j.value("wall_seconds", 0.0)) << " s on " << j.value("ranks", 1)
+                  << " rank(s); from " << file_link(dir, sdir / "study.json") << ", every column in "
+                  << file_link(dir, sdir / "study.csv") << ".";
+  if (!rows.empty() && rows[0].is_object()) {
+    // the grid keys stand between "name" and "status" in the table's column order
+    std::vector<std::string> cols{"name"};
+    bool grid = false;
+    for (const auto& [k, v] : rows[0].items()) {
+      if (k == "status") break;
+      if (grid) cols.push_back(k);
+      if (k == "name") grid = true;
+    }
+    const std::size_t grid_end = cols.size();  // name and grid values with 6 digits, results with 4
+    auto any = [&](const char* k) {
+      return std::any_of(rows.begin(), rows.end(), [&](const io::Json& r) {
+        return r.contains(k) && !r.at(k).is_null() && !(r.at(k).is_string() && r.at(k).get<std::string>().empty());
+      });
+    };
+    for (const char* k : {"status", "gamma", "rho", "reduction_022", "reduced_orders", "reduced_gamma", "reduction_nonlinear",
+                          "error"})
+      if (any(k)) cols.emplace_back(k);
+    auto& t = doc.table(cols);
+    for (const auto& r : rows) {
+      std::vector<std::string> cells;
+      for (const auto& c : cols) {
+        const io::Json v = r.contains(c) ? r.at(c) : io::Json();
+        const bool grid_value = cells.size() < grid_end;
+        cells.push_back(v.is_number_float() ? (grid_value ? fmt::format("{:g}", v.get<double>())
+                                                          : fmt::format("{:.4g}", v.get<double>()))
+                        : v.is_string()     ? v.get<std::string>()
+                        : v.is_boolean()    ? std::string(v.get<bool>() ? "yes" : "no")
+                        : v.is_null()       ? std::string("–")
+                                            : v.dump());
+      }
+      t.rows.push_back(cells);
+    }
+  }
+  add_figures(doc, dir, {sdir / "study_gamma.png", sdir / "study_reduction.png"},
+              "Study `" + name + "`, " + std::to_string(rows.size()) + " points.", shown);
 }
 
 }  // namespace
@@ -60,32 +201,44 @@ ReportResult make_report(const std::string& dir_in) {
   fs::path dir(dir_in);
   if (!fs::is_directory(dir)) throw InputError("results folder not found: '" + dir_in + "'");
   ReportResult res;
-  std::ostringstream md;
-  md << "# hinflow results\n\n" << io::version_string() << ", report made " << io::utc_timestamp()
-     << " from the data in `" << dir.string() << "`.\n\n";
+  // head and body: summary.md and the page; the figures (page only) stand in the body's sections
+  Document head, body;
+  std::vector<PaperRow> paper;
+  std::set<std::string> shown;  // figures on the page, relative to dir
+  head.heading(1) << "hinflow results";
+  head.paragraph() << io::version_string() << ", report made " << io::utc_timestamp() << " from the data in `" << dir.string()
+                   << "`.";
   bool any = false;
 
   // ---- stability -----------------------------------------------------------------------
   if (fs::exists(dir / "os_temporal_alpha1.json") || fs::exists(dir / "os_w022.json")) {
     any = true;
-    md << "## Orr–Sommerfeld (stability stage)\n\n";
+    body.heading(2) << "Orr–Sommerfeld (stability stage)";
+    auto& l = body.list();
     if (fs::exists(dir / "os_temporal_alpha1.json")) {
       auto j = read_json(dir / "os_temporal_alpha1.json");
-      md << "- temporal, Re = " << j.value("re", 0.0) << ", alpha = 1: c = " << j["c"][0].get<double>() << " + "
-         << j["c"][1].get<double>() << "i (Orszag 1971: 0.23752649 + 0.00373967i)\n";
+      const std::string re = str(j.value("re", 0.0)), c = str(j["c"][0].get<double>(), " + ", j["c"][1].get<double>(), "i");
+      const std::string orszag = "0.23752649 + 0.00373967i";
+      l.item() << "temporal, Re = " << re << ", alpha = 1: c = " << c << " (Orszag 1971: " << orszag << ")";
+      paper.push_back({"temporal eigenvalue c, Re = " + re + ", alpha = 1", orszag + " (Orszag 1971)", c,
+                       file_link(dir, dir / "os_temporal_alpha1.json")});
     }
     if (fs::exists(dir / "os_w022.json")) {
       auto j = read_json(dir / "os_w022.json");
-      md << "- spatial, omega = 0.22: alpha = " << j["alpha"][0].get<double>() << " " << j["alpha"][1].get<double>()
-         << "i, growth " << j["growth_per_2pi"].get<double>() << " per 2 pi (paper: about 1.08)\n";
+      const std::string growth = str(j["growth_per_2pi"].get<double>());
+      l.item() << "spatial, omega = 0.22: alpha = " << j["alpha"][0].get<double>() << " " << j["alpha"][1].get<double>()
+               << "i, growth " << growth << " per 2 pi (paper: about 1.08)";
+      paper.push_back({"spatial TS mode, omega = 0.22: growth per 2 pi", "about 1.08", growth,
+                       file_link(dir, dir / "os_w022.json")});
     }
     if (fs::exists(dir / "os_neutral.json")) {
       auto j = read_json(dir / "os_neutral.json");
-      md << "- neutral frequencies:";
-      for (auto& w : j["neutral_frequencies"]) md << " " << w.get<double>();
-      md << " (paper: about 0.17 and 0.27)\n";
+      std::string w;
+      for (auto& v : j["neutral_frequencies"]) w += str(" ", v.get<double>());
+      l.item() << "neutral frequencies:" << w << " (paper: about 0.17 and 0.27)";
+      paper.push_back({"neutral frequencies", "about 0.17 and 0.27", w.empty() ? w : w.substr(1),
+                       file_link(dir, dir / "os_neutral.json")});
     }
-    md << "\n";
   }
 
   // ---- channel frequency responses -------------------------------------------------------
@@ -101,94 +254,114 @@ ReportResult make_report(const std::string& dir_in) {
     const auto fit = channel::fit_downstream(x, g, 40 * M_PI, 90 * M_PI);
     const double growth = fit.growth_per_2pi, ar = fit.alpha_r;
     io::H5Reader rf((dir / "freqresp.h5").string());
-    md << "## Frequency responses of the channel (Figs. 3–5)\n\n"
-       << "- " << rf.dims("omega")[0] << " frequencies x " << rf.dims("x")[0] << " points, method "
-       << rf.attr_string("/", "method") << "\n"
-       << "- omega = 0.22, x - x0 in [40 pi, 90 pi]: growth " << growth << " per 2 pi, alpha_r " << ar
-       << ", phase change over x = 170: " << ar * 170 * 180 / M_PI << " degrees (paper: about 9240)\n"
-       << "- figures: fig3_magnitude_map.png, fig4_bode.png, fig5_along_x.png\n\n";
+    const std::string phase = str(ar * 170 * 180 / M_PI);
+    const std::string size = str(rf.dims("omega")[0], " frequencies x ", rf.dims("x")[0], " points, method ",
+                                 rf.attr_string("/", "method"));
+    body.heading(2) << "Frequency responses of the channel (Figs. 3–5)";
+    auto& l = body.list();
+    l.item() << size;
+    l.item() << "omega = 0.22, x - x0 in [40 pi, 90 pi]: growth " << growth << " per 2 pi, alpha_r " << ar
+             << ", phase change over x = 170: " << phase << " degrees (paper: about 9240)";
+    l.item() << "figures: fig3_magnitude_map.png, fig4_bode.png, fig5_along_x.png";
+    paper.push_back({"phase change of G_uz over x = 170 at omega = 0.22 (degrees)", "about 9240", phase,
+                     file_link(dir, dir / "freqresp_w022.h5")});
     if (fs::exists(dir / "freqresp.json")) {
       auto j = read_json(dir / "freqresp.json");
-      md << "- wall time of the 320-frequency run: " << j.value("seconds", 0.0) << " s\n\n";
+      body.list().item() << "wall time of the 320-frequency run: " << j.value("seconds", 0.0) << " s";
     }
+    const std::string model = describe_configuration(rf.attr_string("/", "configuration"), dir / "freqresp.h5");
+    add_figures(body, dir, {dir / "fig3_magnitude_map.png", dir / "fig4_bode.png", dir / "fig5_along_x.png"},
+                (model.empty() ? std::string() : model + "; ") + size + " (" + file_link(dir, dir / "freqresp.h5") + ", " +
+                    file_link(dir, dir / "freqresp_w022.h5") + ").",
+                shown);
   }
 
   // ---- design --------------------------------------------------------------------------
   if (fs::exists(dir / "design" / "design.json")) {
     any = true;
     auto j = read_json(dir / "design" / "design.json");
-    md << "## Robust H-infinity design (design/design.json)\n\n";
+    std::string context = describe_configuration(j.value("configuration", ""), dir / "design" / "design.json");
+    body.heading(2) << "Robust H-infinity design (design/design.json)";
     try {
+      auto& l = body.list();
       const auto& s = j.at("synthesis");
-      md << "- gamma = " << s.at("gamma").get<double>() << " (closed loop "
-         << (s.at("closed_loop_stable").get<bool>() ? "stable" : "UNSTABLE") << "; robust stability guaranteed: "
-         << (s.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no") << "; paper: 0.945) at the performance level rho = "
-         << s.at("rho").get<double>() << " (" << s.at("rho_rule").get<std::string>() << ")\n";
-      md << "- robust-stability channel alone: " << s.at("robust_stability_norm").get<double>()
-         << " (margin " << s.at("robust_stability_margin").get<double>() << ")\n";
+      const std::string gamma = str(s.at("gamma").get<double>()), rho = str(s.at("rho").get<double>());
+      l.item() << "gamma = " << gamma << " (closed loop " << (s.at("closed_loop_stable").get<bool>() ? "stable" : "UNSTABLE")
+               << "; robust stability guaranteed: " << (s.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no")
+               << "; paper: 0.945) at the performance level rho = " << rho << " (" << s.at("rho_rule").get<std::string>()
+               << ")";
+      paper.push_back({"gamma of the robust H-infinity controller", "0.945", gamma, file_link(dir, dir / "design" / "design.json")});
+      context += (context.empty() ? "gamma = " : ", gamma = ") + gamma + " at rho = " + rho;
+      l.item() << "robust-stability channel alone: " << s.at("robust_stability_norm").get<double>() << " (margin "
+               << s.at("robust_stability_margin").get<double>() << ")";
       if (j.contains("control_penalty_search")) {
         const auto& c = j.at("control_penalty_search").at("c");  // one number, or one per pair
-        md << "- control penalty c = " << (c.is_number() ? fmt::format("{:.3g}", c.get<double>()) : c.dump()) << " ("
-           << j.at("control_penalty_search").at("rule").get<std::string>() << ")\n";
+        l.item() << "control penalty c = " << (c.is_number() ? fmt::format("{:.3g}", c.get<double>()) : c.dump()) << " ("
+                 << j.at("control_penalty_search").at("rule").get<std::string>() << ")";
       }
-      md << "- plant order " << j.at("plant").at("order").get<int>() << " (paper: 142), controller order "
-         << s.at("controller_order").get<int>() << "\n- row fits (orders";
-      for (const auto& r : j.at("fit").at("rows")) md << " " << r.at("order").get<int>();
-      md << "): relative errors in [0.03, 0.4]:";
-      for (const auto& r : j.at("fit").at("rows")) md << " " << r.at("relative_error_in_band").get<double>();
-      md << "\n- model set consistent with the data (Theorem 1): "
-         << (j.at("validation").at("final_consistent").get<bool>() ? "yes" : "no") << "\n";
+      const std::string plant_order = str(j.at("plant").at("order").get<int>());
+      l.item() << "plant order " << plant_order << " (paper: 142), controller order " << s.at("controller_order").get<int>();
+      paper.push_back({"order of the generalised plant", "142", plant_order, file_link(dir, dir / "design" / "design.json")});
+      auto& fits = l.item() << "row fits (orders";
+      for (const auto& r : j.at("fit").at("rows")) fits << " " << r.at("order").get<int>();
+      fits << "): relative errors in [0.03, 0.4]:";
+      for (const auto& r : j.at("fit").at("rows")) fits << " " << r.at("relative_error_in_band").get<double>();
+      l.item() << "model set consistent with the data (Theorem 1): "
+               << (j.at("validation").at("final_consistent").get<bool>() ? "yes" : "no");
       const auto& a = j.at("closed_loop_analysis");
-      md << "- downstream shear reduction at omega = 0.22: " << a.at("reduction_factor_at_0.22").get<double>()
-         << "x (full controller), peak control effort |v_w| / |tau_upstream| = " << a.at("peak_control_effort").get<double>()
-         << "\n";
+      l.item() << "downstream shear reduction at omega = 0.22: " << a.at("reduction_factor_at_0.22").get<double>()
+               << "x (full controller), peak control effort |v_w| / |tau_upstream| = " << a.at("peak_control_effort").get<double>();
       if (j.contains("warnings")) {
-        md << "- warnings: " << (j.at("warnings").empty() ? "none" : "") << "\n";
-        for (const auto& w : j.at("warnings")) md << "  - " << w.get<std::string>() << "\n";
+        l.item() << "warnings: " << (j.at("warnings").empty() ? "none" : "");
+        for (const auto& w : j.at("warnings")) l.item(1) << w.get<std::string>();
       }
       if (j.contains("seconds_total"))
-        md << "- wall time of the design: " << fmt::format("{:.1f}", j.at("seconds_total").get<double>()) << " s\n";
-      md << "\n| reduced controller | states | closed-loop gamma | guarantee (gamma < 1) | reduction at 0.22 |\n|---|---|---|---|---|\n";
+        l.item() << "wall time of the design: " << fmt::format("{:.1f}", j.at("seconds_total").get<double>()) << " s";
+      auto& t = body.table({"reduced controller", "states", "closed-loop gamma", "guarantee (gamma < 1)", "reduction at 0.22"});
       for (const auto& r : j.at("reduction")) {
-        md << "| " << r.at("method").get<std::string>()
-           << (r.contains("gamma_p") ? fmt::format(" (gamma_p {:.4g})", r.at("gamma_p").get<double>()) : std::string())
-           << " | " << r.at("order").get<int>() << " | ";
+        std::vector<std::string> row{
+            r.at("method").get<std::string>() +
+                (r.contains("gamma_p") ? fmt::format(" (gamma_p {:.4g})", r.at("gamma_p").get<double>()) : std::string()),
+            str(r.at("order").get<int>())};
         if (r.contains("error")) {
-          md << "failed: " << r.at("error").get<std::string>() << " | | |\n";
+          row.insert(row.end(), {"failed: " + r.at("error").get<std::string>(), "", ""});
+          t.rows.push_back(row);
           continue;
         }
         const auto& g = r.at("gamma");  // a number, or "inf" for a loop the controller does not stabilise
-        md << (g.is_number() ? fmt::format("{:.4g}", g.get<double>()) : "∞ (closed loop unstable)") << " | "
-           << (r.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no") << " | "
-           << (r.contains("reduction_factor_at_0.22") ? fmt::format("{:.3g}", r.at("reduction_factor_at_0.22").get<double>())
-                                                      : std::string("–"))
-           << " |\n";
+        row.insert(row.end(),
+                   {g.is_number() ? fmt::format("{:.4g}", g.get<double>()) : "∞ (closed loop unstable)",
+                    r.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no",
+                    r.contains("reduction_factor_at_0.22") ? fmt::format("{:.3g}", r.at("reduction_factor_at_0.22").get<double>())
+                                                           : std::string("–")});
+        t.rows.push_back(row);
       }
-      md << "\n";
       if (j.contains("reynolds_robustness")) {
         const auto& rr = j.at("reynolds_robustness");
-        md << "The controller at other Reynolds numbers (" << rr.at("rule").get<std::string>() << "; b(P, K) = "
-           << fmt::format("{:.3g}", rr.at("stability_margin_b").get<double>()) << "):\n\n"
-           << "| Re | Theorem-1 ratio of its data | nu-gap | stability certified | reduction at 0.22 | min over its growth band |\n"
-           << "|---|---|---|---|---|---|\n";
+        body.paragraph() << "The controller at other Reynolds numbers (" << rr.at("rule").get<std::string>() << "; b(P, K) = "
+                         << fmt::format("{:.3g}", rr.at("stability_margin_b").get<double>()) << "):";
+        auto& tr = body.table({"Re", "Theorem-1 ratio of its data", "nu-gap", "stability certified", "reduction at 0.22",
+                               "min over its growth band"});
         for (const auto& r : rr.at("reynolds")) {
           auto f = [&](const char* k) { return r.contains(k) ? fmt::format("{:.3g}", r.at(k).get<double>()) : std::string("–"); };
-          md << "| " << r.at("re").get<double>() << " | " << f("model_set_worst_ratio") << " | " << f("nu_gap") << " | "
-             << (r.at("certified_stable").get<bool>() ? "yes" : "no") << " | " << f("reduction_factor_at_0.22") << " | "
-             << f("reduction_factor_min_in_growth_band") << " |\n";
+          tr.rows.push_back({str(r.at("re").get<double>()), f("model_set_worst_ratio"), f("nu_gap"),
+                             r.at("certified_stable").get<bool>() ? "yes" : "no", f("reduction_factor_at_0.22"),
+                             f("reduction_factor_min_in_growth_band")});
         }
-        md << "\n";
       }
     } catch (const std::exception& e) {
-      md << "(design.json lacks an expected entry: " << e.what() << ")\n\n";
+      body.paragraph() << "(design.json lacks an expected entry: " << e.what() << ")";
     }
-    for (auto& e : fs::directory_iterator(dir / "design"))
-      if (e.path().extension() == ".png") res.figures.push_back(e.path().string());
+    const auto figs = pngs_in(dir / "design");
+    for (const auto& f : figs) res.figures.push_back(f.string());
+    add_figures(body, dir, figs, (context.empty() ? std::string() : context + "; ") + "from " +
+                                     file_link(dir, dir / "design" / "design.json") + ".",
+                shown);
   }
 
   // ---- closed loop against open loop: cfd_<case>_uncontrolled vs cfd_<case>_<controller> ----
   {
-    std::ostringstream tab;
+    Document::Table tab;
     std::vector<fs::path> runs;
     for (auto& e : fs::directory_iterator(dir))
       if (e.is_directory() && fs::exists(e.path() / "summary.json")) runs.push_back(e.path());
@@ -208,9 +381,10 @@ ReportResult make_report(const std::string& dir_in) {
       for (const auto& c : runs) {
         const std::string cn = c.filename().string();
         if (cn == un || cn.rfind(prefix, 0) != 0) continue;
+        const std::string runs_cell = "`" + cn + "` vs `" + un + "`";
         const auto jc = read_json(c / "summary.json");
         if (jc.value("status", "") != "ok") {
-          tab << "| `" << cn << "` vs `" << un << "` | " << jc.value("status", "?") << " | | | |\n";
+          tab.rows.push_back({runs_cell, jc.value("status", "?"), "", "", ""});
           continue;
         }
         const auto rc = jc.at("sensor_rms_last_quarter").get<std::vector<double>>();
@@ -230,19 +404,20 @@ ReportResult make_report(const std::string& dir_in) {
         std::ostringstream fac;
         for (std::size_t i = 0; i < common.size(); ++i)
           fac << (i ? ", " : "") << fmt::format("{:.3g} (x = {:.1f})", factor(common[i]), xs[common[i].first]);
-        tab << "| `" << cn << "` vs `" << un << "` | " << fmt::format("{:.3g}", factor(common[last]))
-            << " (x = " << fmt::format("{:.2f}", xs[common[last].first]) << ") | " << fac.str() << " | "
-            << num(jc, "max_abs_wall_velocity_last_quarter") << " | " << num(ju, "max_abs_wall_shear_last_quarter")
-            << " → " << num(jc, "max_abs_wall_shear_last_quarter") << " |\n";
+        tab.rows.push_back({runs_cell,
+                            fmt::format("{:.3g}", factor(common[last])) + " (x = " +
+                                fmt::format("{:.2f}", xs[common[last].first]) + ")",
+                            fac.str(), num(jc, "max_abs_wall_velocity_last_quarter"),
+                            num(ju, "max_abs_wall_shear_last_quarter") + " → " + num(jc, "max_abs_wall_shear_last_quarter")});
       }
     }
-    if (!tab.str().empty()) {
-      md << "## Closed loop against open loop (nonlinear runs)\n\n"
-         << "Reduction factor = rms of the sensor shear over the last quarter of the run, uncontrolled / controlled "
-            "(at the sensors both runs have); max |v_w| and max |wall shear| over x < L, same interval.\n\n"
-         << "| runs | reduction at the most downstream sensor | all sensors | max abs v_w | max abs shear, open → closed |\n"
-         << "|---|---|---|---|---|\n"
-         << tab.str() << "\n";
+    if (!tab.rows.empty()) {
+      body.heading(2) << "Closed loop against open loop (nonlinear runs)";
+      body.paragraph() << "Reduction factor = rms of the sensor shear over the last quarter of the run, uncontrolled / controlled "
+                          "(at the sensors both runs have); max |v_w| and max |wall shear| over x < L, same interval.";
+      body.table({"runs", "reduction at the most downstream sensor", "all sensors", "max abs v_w",
+                  "max abs shear, open → closed"})
+          .rows = tab.rows;
     }
   }
 
@@ -253,32 +428,97 @@ ReportResult make_report(const std::string& dir_in) {
   std::sort(cfd_runs.begin(), cfd_runs.end());
   for (auto& e : cfd_runs) {
     any = true;
-    md << "## Nonlinear simulation `" << e.path().filename().string() << "`\n\n";
+    const std::string name = e.path().filename().string();
+    body.heading(2) << "Nonlinear simulation `" << name << "`";
+    std::string context;
     if (fs::exists(e.path() / "summary.json")) {
       auto j = read_json(e.path() / "summary.json");
+      context = describe_configuration(j.value("configuration", ""), e.path() / "summary.json");
       j.erase("configuration");  // the resolved TOML stays in the file; here it would bury the numbers
-      md << "```json\n" << j.dump(2) << "\n```\n\n(the resolved configuration: `" << e.path().filename().string()
-         << "/summary.json` and every HDF5 file of the run)\n\n";
+      body.code("json", "the run's " + file_link(dir, e.path() / "summary.json") + " (without its configuration)") << j.dump(2);
+      body.paragraph() << "(the resolved configuration: `" << name << "/summary.json` and every HDF5 file of the run)";
     }
     if (fs::exists(e.path() / "simulation.h5")) {
       // a controlled run cfd_<case>_<controller> is drawn against its cfd_<case>_uncontrolled sibling
-      const std::string name = e.path().filename().string();
       const auto cut = name.rfind('_');
       const fs::path open_loop = cut == std::string::npos ? fs::path() : dir / (name.substr(0, cut) + "_uncontrolled");
-      if (cut != std::string::npos && name.substr(cut) != "_uncontrolled" && fs::exists(open_loop / "simulation.h5"))
+      if (cut != std::string::npos && name.substr(cut) != "_uncontrolled" && fs::exists(open_loop / "simulation.h5")) {
         run_plot("plot_cfd.py", {e.path().string(), "--compare", open_loop.string()});
-      else
+        context += (context.empty() ? "" : " ") + ("Drawn against `" + open_loop.filename().string() + "` (dashed).");
+      } else {
         run_plot("plot_cfd.py", {e.path().string()});
+      }
     }
-    for (auto& f : fs::directory_iterator(e.path()))
-      if (f.path().extension() == ".png") res.figures.push_back(f.path().string());
+    const auto figs = pngs_in(e.path());
+    for (const auto& f : figs) res.figures.push_back(f.string());
+    add_figures(body, dir, figs, context, shown);
+  }
+
+  // ---- design studies (page only): study.json in the folder or in one below it ------------
+  Document studies;
+  {
+    std::vector<fs::path> found;
+    if (fs::exists(dir / "study.json")) found.push_back(dir);
+    for (auto& e : fs::directory_iterator(dir))
+      if (e.is_directory() && fs::exists(e.path() / "study.json")) found.push_back(e.path());
+    std::sort(found.begin(), found.end());
+    for (const auto& s : found) {
+      any = true;
+      add_study(studies, dir, s, shown);
+    }
   }
 
   if (!any) throw InputError("'" + dir_in + "' holds no hinflow results (os_*.json, freqresp.h5, design/, cfd*/)");
-  md << "## Figures\n\n";
-  for (const auto& f : res.figures) md << "- " << fs::path(f).lexically_relative(dir).string() << "\n";
+  Document list;
+  list.heading(2) << "Figures";
+  auto& fl = list.list();
+  for (const auto& f : res.figures) fl.item() << fs::path(f).lexically_relative(dir).string();
+  Document summary;
+  summary.append(head);
+  summary.append(body);
+  summary.append(list);
   res.summary = (dir / "summary.md").string();
-  io::write_text_atomic(res.summary, md.str());
+  io::write_text_atomic(res.summary, summary.markdown());
+
+  // ---- the page: summary.md's sections with their figures, the paper's values, the studies, and
+  // every other figure found below dir ------------------------------------------------------
+  Document page;
+  page.append(head);
+  page.paragraph() << "This page shows what `hinflow report` found in this folder: every figure (the PNG files beside it, "
+                      "each with what it shows), the paper's values beside hinflow's and the tables of "
+                   << file_link(dir, res.summary) << ", all read from the stored files named in each section.";
+  if (!paper.empty()) {
+    page.heading(2) << "The paper against hinflow";
+    page.paragraph() << "Values stated by Baramov, Tutty & Rogers (IEEE TCST 12(1), 2004) and, for the Orr–Sommerfeld "
+                        "eigenvalue, by Orszag (1971), beside hinflow's, read from the file in the last column.";
+    auto& t = page.table({"quantity", "paper (reference)", "hinflow", "from"});
+    for (const auto& p : paper) t.rows.push_back({p.quantity, p.paper, p.hinflow, p.source});
+  }
+  page.append(body);
+  page.append(studies);
+  std::vector<fs::path> others;
+  for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied);
+       it != fs::recursive_directory_iterator(); ++it) {
+    if (it->path().filename().string().rfind('.', 0) == 0) {  // hidden: temporary files and folders
+      if (it->is_directory()) it.disable_recursion_pending();
+      continue;
+    }
+    if (it->is_regular_file() && it->path().extension() == ".png" &&
+        !shown.count(it->path().lexically_relative(dir).generic_string()))
+      others.push_back(it->path());
+  }
+  if (!others.empty()) {
+    page.heading(2) << "Other figures in this folder";
+    std::sort(others.begin(), others.end());
+    for (const auto& f : others) {
+      const fs::path parent = f.parent_path().lexically_relative(dir);
+      add_figures(page, dir, {f}, parent == "." ? std::string() : "In the folder `" + parent.generic_string() + "`.", shown);
+    }
+  }
+  res.page = (dir / "index.html").string();
+  fs::path named = fs::absolute(dir).lexically_normal();
+  if (named.filename().empty()) named = named.parent_path();  // "results/"
+  io::write_text_atomic(res.page, page.html("hinflow results: " + named.filename().string()));
   return res;
 }
 
