@@ -10,6 +10,7 @@ env = hinflow.ChannelEnv("examples/cfd_controller.toml", overrides=cfg)
 print("observation space", env.observation_space, "action space", env.action_space)
 for name, policy in [("no control", hinflow.ZeroPolicy(env)),
                      ("random", hinflow.RandomPolicy(env, seed=0, scale=0.1)),
-                     ("proportional", hinflow.ProportionalPolicy(env, gain=-0.05, sensors=[1, 2, 3, 4]))]:
+                     # pair j driven by the sensor before it (the upstream sensor for pair 1)
+                     ("proportional", hinflow.ProportionalPolicy(env, gain=-1e-4, sensors=[0, 1, 2, 3]))]:
     r = hinflow.evaluate(env, policy, seed=0)
     print(f"{name:>13}: score {r['score']:.4e} in {r['steps']} steps (terminated: {r['terminated']})")

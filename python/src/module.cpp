@@ -200,38 +200,8 @@ struct SynthRun {
   control::HinfResult result;
 };
 
-}  // namespace
-
-PYBIND11_MODULE(_hinflow, m) {
-  m.doc() = "hinflow: robust H-infinity control of spatially developing 2-D channel flow (C++ core)";
-  m.attr("__version__") = io::version_string();
-  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const io::Interrupted& e) {
-      PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
-    }
-  });
-
-  m.def(
-      "resolved_config",
-      [](const py::object& config, const py::dict& overrides) {
-        io::Config cfg = make_config(config, overrides);
-        stability::read_os_config(cfg);  // every stage reads its keys: the defaults are recorded
-        channel::read_model_parameters(cfg);
-        channel::read_freqresp_job(cfg);
-        design::read_design_parameters(cfg);
-        cfd::read_simulation_config(cfg);
-        return cfg.resolved_toml();
-      },
-      py::arg("config") = py::none(), py::arg("overrides") = py::dict(),
-      "The validated configuration as TOML text (defaults of the keys read by the stages included).");
-  m.def(
-      "check_config", [](const py::object& config, const py::dict& overrides) { make_config(config, overrides); },
-      py::arg("config") = py::none(), py::arg("overrides") = py::dict());
-
-  // ---- state-space models
+// ---- state-space models
+void bind_models(py::module_& m) {
   py::class_<control::StateSpace>(m, "StateSpace",
                                   "x' = A x + B u, y = C x + D u; A, B, C, D are read-only numpy views")
       .def(py::init([](const py::object& a, const py::object& b, const py::object& c, const py::object& d) {
@@ -275,8 +245,10 @@ PYBIND11_MODULE(_hinflow, m) {
         else control::write_statespace_mat(path, g, toml, {});
       },
       py::arg("sys"), py::arg("path"), "Writes A, B, C, D with provenance (.mat for MATLAB/Octave, or .h5).");
+}
 
-  // ---- stability
+// ---- stability
+void bind_stability(py::module_& m) {
   py::class_<stability::OsMode>(m, "OsMode")
       .def_readonly("alpha", &stability::OsMode::alpha)
       .def_readonly("omega", &stability::OsMode::omega)
@@ -299,8 +271,10 @@ PYBIND11_MODULE(_hinflow, m) {
       .def("spatial_spectrum", &stability::OrrSommerfeld::spatial_spectrum, py::arg("omega"))
       .def("neutral_frequencies", &stability::OrrSommerfeld::neutral_frequencies, py::arg("omega_min") = 0.05,
            py::arg("omega_max") = 0.6);
+}
 
-  // ---- channel
+// ---- channel
+void bind_channel(py::module_& m) {
   py::class_<channel::FrequencyResponseData>(m, "FrequencyResponse",
                                              "G_uz(j omega_k, x_p - x0): omega (K), x (P), G (K x P, complex)")
       .def_property_readonly("omega",
@@ -335,8 +309,10 @@ PYBIND11_MODULE(_hinflow, m) {
       },
       py::arg("config") = py::none(), py::arg("overrides") = py::dict(), py::arg("out") = "",
       py::arg("progress") = true);
+}
 
-  // ---- control
+// ---- control
+void bind_control(py::module_& m) {
   m.def(
       "hinfnorm",
       [](const py::object& sys) {
@@ -407,8 +383,10 @@ PYBIND11_MODULE(_hinflow, m) {
       py::arg("nmeas") = 0, py::arg("ncon") = 0, py::arg("gamma_p") = 0.0,
       py::arg("levels") = std::vector<double>{1.005, 1.01, 1.02, 1.05, 1.1}, py::arg("refine") = 0,
       py::arg("progress") = true);
+}
 
-  // ---- design
+// ---- design
+void bind_design(py::module_& m) {
   py::class_<DesignRun>(m, "DesignResult")
       .def_property_readonly("gamma",
                              [](const DesignRun& d) { return d.result.report["synthesis"]["gamma"].get<double>(); })
@@ -458,8 +436,10 @@ PYBIND11_MODULE(_hinflow, m) {
       },
       py::arg("config") = py::none(), py::arg("overrides") = py::dict(), py::arg("out") = "",
       py::arg("progress") = true);
+}
 
-  // ---- cfd
+// ---- cfd
+void bind_cfd(py::module_& m) {
   m.def(
       "simulate",
       [](const py::object& config, const py::dict& overrides, const std::string& out, const std::string& restart,
@@ -471,22 +451,17 @@ PYBIND11_MODULE(_hinflow, m) {
         opt.restart = restart;
         opt.progress = progress;
         const std::string toml = cfg.resolved_toml();
+        // the numbers are summary.json's (the Python layer reads it back): one writer of them
         const auto res = long_call(progress, [&] { return cfd::run_simulation(sim, opt, toml); });
-        py::dict d;
-        d["status"] = res.diverged ? "diverged" : "ok";
-        d["message"] = res.message;
-        d["steps"] = res.steps;
-        d["t_reached"] = res.t_reached;
-        d["ms_per_step"] = res.ms_per_step;
-        d["sensor_rms_last_quarter"] = res.sensor_rms;
-        d["max_abs_wall_velocity_last_quarter"] = res.max_wall_velocity;
-        d["max_abs_wall_shear_last_quarter"] = res.max_wall_shear;
-        d["out"] = out;
-        return d;
+        return res.diverged ? res.message : std::string();
       },
       py::arg("config") = py::none(), py::arg("overrides") = py::dict(), py::arg("out") = "",
       py::arg("restart") = "", py::arg("progress") = true);
 
+}
+
+// ---- the stepping interface
+void bind_env(py::module_& m) {
   py::class_<cfd::Env>(m, "Env", "the core of hinflow.ChannelEnv (src/hinflow/cfd/env.hpp)")
       .def(py::init([](const py::object& config, const py::dict& overrides) {
              io::Config cfg = make_config(config, overrides);
@@ -569,4 +544,43 @@ PYBIND11_MODULE(_hinflow, m) {
         return out;
       },
       py::arg("envs"), py::arg("actions"));
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_hinflow, m) {
+  m.doc() = "hinflow: robust H-infinity control of spatially developing 2-D channel flow (C++ core)";
+  m.attr("__version__") = io::version_string();
+  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const io::Interrupted& e) {
+      PyErr_SetString(PyExc_KeyboardInterrupt, e.what());
+    }
+  });
+
+  m.def(
+      "resolved_config",
+      [](const py::object& config, const py::dict& overrides) {
+        io::Config cfg = make_config(config, overrides);
+        stability::read_os_config(cfg);  // every stage reads its keys: the defaults are recorded
+        channel::read_model_parameters(cfg);
+        channel::read_freqresp_job(cfg);
+        design::read_design_parameters(cfg);
+        cfd::read_simulation_config(cfg);
+        return cfg.resolved_toml();
+      },
+      py::arg("config") = py::none(), py::arg("overrides") = py::dict(),
+      "The validated configuration as TOML text (defaults of the keys read by the stages included).");
+  m.def(
+      "check_config", [](const py::object& config, const py::dict& overrides) { make_config(config, overrides); },
+      py::arg("config") = py::none(), py::arg("overrides") = py::dict());
+  bind_models(m);
+  bind_stability(m);
+  bind_channel(m);
+  bind_control(m);
+  bind_design(m);
+  bind_cfd(m);
+  bind_env(m);
 }

@@ -267,7 +267,7 @@ PerformanceChoice PerformanceLadder::best(int order) const {
       continue;
     }
     StateSpace k = l.reduction->reduce(order).controller;
-    const double g = closed_loop_hinf_norm(p_, k, nmeas_, ncon_, 1e-9);
+    const double g = closed_loop_hinf_norm(p_, k, nmeas_, ncon_);
     c.levels.emplace_back(l.gamma_p, g);
     if (!have || g < c.gamma) {
       have = true;

@@ -1,4 +1,4 @@
-// Fixed-order H-infinity refinement of a controller (refine_controller, controller_reduction.hpp):
+// Fixed-order H-infinity refinement of a controller (refine_controller, fixed_order.hpp):
 // minimise the closed-loop peak gain over all entries of (A_K, B_K, C_K, D_K), the order kept.
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <vector>
 
-#include "hinflow/control/controller_reduction.hpp"
+#include "hinflow/control/fixed_order.hpp"
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
 #include "hinflow/io/error.hpp"
@@ -127,7 +127,7 @@ class FixedOrderProblem {
     std::vector<Peak> out;
     if (!xi.allFinite()) return out;
     const StateSpace k = controller(xi);
-    if (!is_stable(lft(p_, k, nmeas_, ncon_), 1e-9)) return out;
+    if (!is_stable(lft(p_, k, nmeas_, ncon_))) return out;
     const int N = static_cast<int>(grid_.size());
     std::vector<double> s(static_cast<std::size_t>(N));
     for (int q = 0; q < N; ++q) {
@@ -324,7 +324,7 @@ RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const S
           "refine_controller: invalid options");
   RefineResult res;
   double wpk = -1;
-  res.gamma_start = closed_loop_hinf_norm(p, k0, nmeas, ncon, 1e-9, &wpk);
+  res.gamma_start = closed_loop_hinf_norm(p, k0, nmeas, ncon, kStabilityMargin, &wpk);
   require(std::isfinite(res.gamma_start), "refine_controller: the starting controller does not stabilise the plant");
   res.controller = k0;
   res.gamma = res.gamma_start;
@@ -420,7 +420,7 @@ RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const S
     }
     report(round_start + o.iterations);
     const StateSpace k = prob.controller(xi);
-    const double gv = closed_loop_hinf_norm(p, k, nmeas, ncon, 1e-9, &wpk);
+    const double gv = closed_loop_hinf_norm(p, k, nmeas, ncon, kStabilityMargin, &wpk);
     const bool missed = gv > f * (1 + 1e-6);
     if (gv < res.gamma) {
       res.gamma = gv;

@@ -56,6 +56,7 @@
 
 #include <Eigen/Dense>
 
+#include "hinflow/control/interconnect.hpp"  // kStabilityMargin
 #include "hinflow/control/statespace.hpp"
 
 namespace hinflow::control {
@@ -65,7 +66,7 @@ struct HinfOptions {
   double gamma_max = 1e8;          ///< no verified controller at gamma_max -> InputError
   double gamma_initial = 0.0;      ///< first probe (0: gamma_max)
   int max_iterations = 200;        ///< bound on SB10FD calls
-  double stability_margin = 1e-9;  ///< every closed-loop pole: Re < -margin * max(1, |pole|)
+  double stability_margin = kStabilityMargin;  ///< every closed-loop pole: Re < -margin * max(1, |pole|)
   double norm_slack = 1e-6;        ///< accept when ||T_zw||_inf <= gamma * (1 + slack)
   double norm_tolerance = 1e-7;    ///< AB13DD relative accuracy; accept when ||T||(1+2 tol) <= gamma(1+slack)
   bool balance = true;             ///< TB01ID scaling of (A, B, C) before SB10FD

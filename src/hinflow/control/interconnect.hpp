@@ -46,8 +46,12 @@ StateSpace mixed_sensitivity_plant(const StateSpace& g, const StateSpace& ws, co
 Eigen::VectorXcd poles(const StateSpace& g);
 /// max Re(poles); -inf for a static gain.
 double spectral_abscissa(const StateSpace& g);
+/// The stability margin of every closed-loop check: a loop counts as stable when every pole has
+/// Re < -kStabilityMargin. Eigenvalue round-off of the loops here (up to ~300 states, |A| ~ 1e3)
+/// is ~1e-12; a pole closer to the axis than 1e-9 is no stability a design can rely on.
+inline constexpr double kStabilityMargin = 1e-9;
 /// True when every pole has Re < -margin (margin >= 0).
-bool is_stable(const StateSpace& g, double margin = 0.0);
+bool is_stable(const StateSpace& g, double margin = kStabilityMargin);
 
 /// PBH test. Eigenvalues lambda of A with re_min <= Re(lambda) <= re_max for which
 /// sigma_min([A - lambda I, B]) <= rank_tol * max(1, ||[A B]||_F) (uncontrollable modes).

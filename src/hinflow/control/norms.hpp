@@ -27,6 +27,7 @@
 //   Purpose   sqrt(trace(C P C^T)) with A P + P A^T + B B^T = 0 for a stable G with
 //             D = 0. Errors: InputError for an unstable G or D != 0 (infinite norm).
 //   Method    Bartels–Stewart via Eigen's real Schur form (dense, O(n^3)).
+#include "hinflow/control/interconnect.hpp"  // kStabilityMargin
 #include "hinflow/control/statespace.hpp"
 
 namespace hinflow::control {
@@ -53,7 +54,8 @@ BisectionNormResult linf_norm_bisection(const StateSpace& g, double rel_tol = 1e
 
 /// ||F_l(P, K)||_inf (hinf_norm of lft(P, K, nmeas, ncon)) when every closed-loop pole has
 /// Re < -margin, +inf otherwise; peak_frequency (if given) receives where the gain peaks.
-double closed_loop_hinf_norm(const StateSpace& p, const StateSpace& k, int nmeas, int ncon, double margin = 0.0,
+double closed_loop_hinf_norm(const StateSpace& p, const StateSpace& k, int nmeas, int ncon,
+                             double margin = kStabilityMargin,
                         double* peak_frequency = nullptr);
 
 /// Largest singular value of G(j w).

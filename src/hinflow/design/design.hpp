@@ -91,8 +91,9 @@ struct DesignParameters {
   /// input-uncertainty weight of (22): a smaller penalty frees the controller but forces a larger W1
   /// (Theorem 1), until the robust-stability channel alone exhausts gamma_target. Empty (default,
   /// "auto"): one c for all pairs, chosen to MAXIMISE rho* (the performance weighting reachable with
-  /// gamma <= gamma_target): decade steps from penalty_start while rho* grows, then one parabolic
-  /// step in log c (design.json "control_penalty_search"). One value for all pairs, or m values.
+  /// gamma <= gamma_target): decade steps from penalty_start while rho* grows, then the better of
+  /// best +- 1/2 and then +- 1/4 decade (design.json "control_penalty_search"). One value for all
+  /// pairs, or m values.
   std::vector<double> control_penalty;
   double penalty_start = 1e-4;           ///< first c of the search (a study passes its neighbour's)
   double penalty_rho_tolerance = 0.05;   ///< rho bisection tolerance inside the search

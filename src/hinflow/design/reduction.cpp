@@ -38,7 +38,7 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
   auto performance = [&]() -> const control::PerformanceLadder& {
     if (!ladder)
       ladder = std::make_unique<control::PerformanceLadder>(
-          plant, nmeas, ncon, control::closed_loop_hinf_norm(plant, K, nmeas, ncon, 1e-9), p.performance_levels);
+          plant, nmeas, ncon, control::closed_loop_hinf_norm(plant, K, nmeas, ncon), p.performance_levels);
     return *ladder;
   };
   const control::StateSpace P22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas),
@@ -67,7 +67,7 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
         throw std::runtime_error("unknown reduction method '" + method + "'");
       }
       if (refine && (method == "closed_loop" || method == "performance") &&
-          control::is_stable(control::lft(plant, r.controller, nmeas, ncon), 1e-9)) {
+          control::is_stable(control::lft(plant, r.controller, nmeas, ncon))) {
         control::RefineOptions ro;
         ro.rounds = p.refine_rounds;
         ro.iterations = p.refine_iterations;
