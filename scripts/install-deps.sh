@@ -8,7 +8,7 @@ pkgs=(cmake g++ make pkg-config git
       libfftw3-dev libopenmpi-dev openmpi-bin clang libclang-rt-14-dev libomp-dev llvm ccache
       octave octave-control
       python3 python3-matplotlib python3-h5py python3-numpy
-      python3-dev python3-pybind11 pybind11-dev python3-pytest python3-scipy
+      python3-dev python3-pybind11 pybind11-dev python3-pytest python3-scipy python3-pil
       chromium fonts-dejavu-core)
 missing=()
 for p in "${pkgs[@]}"; do
