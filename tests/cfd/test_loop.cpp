@@ -9,9 +9,12 @@
 #include <numbers>
 
 #include "hinflow/cfd/actuation.hpp"
+#include "hinflow/cfd/disturbance.hpp"
 #include "hinflow/cfd/simulate.hpp"
 #include "hinflow/control/statespace.hpp"
 #include "hinflow/io/config.hpp"
+#include "hinflow/io/h5.hpp"
+#include "hinflow/stability/orr_sommerfeld.hpp"
 
 using namespace hinflow;
 constexpr double kPi = std::numbers::pi;
@@ -73,29 +76,168 @@ TEST(DiscreteLoop, ImplicitCouplingIsConsistentWithTheFlow) {
   EXPECT_LT(worst, 2e-11);  // measured 3.0e-12
 }
 
-// A controller file in the loop, end to end (tiny grid, short time).
-TEST(SimulationDriver, ControllerFileInTheLoop) {
-  const auto dir = std::filesystem::temp_directory_path() / "hinflow_cfd_test_loop";
+// A controller file in the loop, end to end (tiny grid, short time), checked against two
+// independent references (issue 19, item 6.5: the previous version passed with a disconnected
+// controller or with permuted channels):
+//   1. the controller and the pumps replayed outside the loop: x' = A x + B y_routed, u = C x + D y,
+//      q' = a q + b u (q = c x_q), integrated by RK4 (20 substeps per step) from the RECORDED sensor
+//      shears (linear in time over each step, as the loop's exact discretisation assumes), routed by
+//      sensor_order / actuator_order as documented, give the recorded pump inputs u and panel
+//      amplitudes q of every actuator: the controller is connected, and its routing is the
+//      documented one (a permuted routing or an unconnected controller gives O(1) differences);
+//   2. the flow replayed open loop: a bare ChannelDns with the same inlet mode, whose lower wall is
+//      set to sum_a q_a(t^{n+1}) l_a(x) before each step from the RECORDED q (no controller), gives
+//      the recorded sensor shears: the recorded q is what acted on the flow, on the panels it names;
+//   3. the loop changes the flow measurably (controlled against uncontrolled: the sensor shear
+//      differs by 35 % of its largest value), and swapping actuator_order changes it measurably too (so
+//      2 would see a routing error in the solver).
+// Deterministic (no random input).
+namespace {
+
+// The controller: A = diag(-0.5, -0.8) plus a coupling; distinct columns of B and rows of C, so that
+// any permutation of the sensors or actuators changes the loop; D != 0 (direct feedthrough through
+// the implicit solve).
+control::StateSpace test_controller() {
+  Eigen::MatrixXd A(2, 2), B(2, 3), C(2, 2), D(2, 3);
+  A << -0.5, 0.0, 0.1, -0.8;
+  B << 2e-4, -1e-4, 5e-5, -4e-5, 1.5e-4, 1e-4;
+  C << 0.3, -0.1, 0.05, 0.2;
+  D << 1e-5, 0.0, -5e-6, 2e-6, 8e-6, 0.0;
+  return {A, B, C, D};
+}
+
+struct LoopRun {
+  std::vector<double> t, y, q, u;  // series: y (nt x 3 sensors), q, u (nt x 2 actuators), row-major
+  cfd::SimulationConfig sim;
+};
+
+LoopRun run_loop(const std::string& tag, const std::string& control, const std::string& actuator_order) {
+  const auto dir = std::filesystem::temp_directory_path() / ("hinflow_cfd_test_loop_" + tag);
+  std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  control::StateSpace k(Eigen::MatrixXd::Identity(2, 2) * -0.5, Eigen::MatrixXd::Constant(2, 3, 0.01),
-                        Eigen::MatrixXd::Constant(2, 2, 0.1), Eigen::MatrixXd::Zero(2, 3));
-  control::write_statespace_mat((dir / "K.mat").string(), k, "");
+  control::write_statespace_mat((dir / "K.mat").string(), test_controller(), "");
+  const std::string ctl =
+      control == "statespace"
+          ? "[cfd.control]\ntype = \"statespace\"\nfile = \"" + (dir / "K.mat").string() + "\"\n"
+            "sensor_order = [2, 0, 1]\nactuator_order = " + actuator_order + "\n"
+          : "";
   auto cfg = io::Config::from_string(
-      "[cfd]\nre = 1e4\ndt = 0.05\nt_end = 5.0\nlength = 31.41592653589793\n"
+      "[cfd]\nre = 1e4\ndt = 0.05\nt_end = 5.0\nlength = 31.41592653589793\nthreads = 1\n"
       "[cfd.grid]\nnx = 96\nny = 25\n[cfd.fringe]\nlength = 12.566370614359172\n"
       "[cfd.inflow]\nalpha_r = [1.0]\namplitude = [1e-4]\nos_n = 60\n"
-      "[cfd.actuators]\nx0 = [10.0, 16.3]\n[cfd.sensors]\nx = [5.0, 12.0, 18.0]\n"
-      "[cfd.control]\ntype = \"statespace\"\nfile = \"" + (dir / "K.mat").string() + "\"\n"
-      "sensor_order = [0, 1, 2]\nactuator_order = [1, 0]\n"
+      "[cfd.actuators]\nx0 = [10.0, 16.3]\n[cfd.sensors]\nx = [5.0, 12.0, 18.0]\n" + ctl +
       "[cfd.output]\nseries_every = 1\nwall_times = [5.0]\nfield_times = []\n");
-  auto sim = cfd::read_simulation_config(cfg);
+  LoopRun r;
+  r.sim = cfd::read_simulation_config(cfg);
   cfg.check_unknown({"cfd"}, {"cfd"});
   cfd::RunOptions opt;
   opt.out_dir = dir.string();
   opt.progress = false;
-  const auto res = cfd::run_simulation(sim, opt, cfg.resolved_toml());
+  const auto res = cfd::run_simulation(r.sim, opt, cfg.resolved_toml());
   EXPECT_FALSE(res.diverged) << res.message;
   EXPECT_EQ(res.steps, 100);
-  EXPECT_TRUE(std::filesystem::exists(dir / "simulation.h5"));
+  io::H5Reader s((dir / "simulation.h5").string());
+  r.t = s.read("/series/t"), r.y = s.read("/series/sensor_shear"), r.q = s.read("/series/q"), r.u = s.read("/series/u");
   std::filesystem::remove_all(dir);
+  return r;
+}
+
+}  // namespace
+
+TEST(SimulationDriver, ControllerFileInTheLoop) {
+  const LoopRun run = run_loop("k", "statespace", "[1, 0]");
+  const int nt = int(run.t.size()), ns = 3, na = 2;
+  ASSERT_EQ(nt, 101);
+  ASSERT_EQ(run.y.size(), std::size_t(nt * ns));
+  ASSERT_EQ(run.q.size(), std::size_t(nt * na));
+  const double dt = run.sim.dns.dt;
+  const std::vector<int> sensor_order{2, 0, 1}, actuator_order{1, 0};
+
+  // 1. controller and pumps replayed from the recorded sensor shears
+  const control::StateSpace K = test_controller();
+  const Eigen::MatrixXd &A = K.A, &B = K.B, &C = K.C, &D = K.D;
+  const cfd::PumpModel pump;
+  auto routed = [&](int n) {
+    Eigen::VectorXd y(3);
+    for (int i = 0; i < 3; ++i) y(i) = run.y[std::size_t(n) * ns + sensor_order[i]];
+    return y;
+  };
+  // z = [x (2); x_q (2)], x_q of controller output o drives actuator actuator_order[o]
+  auto rhs = [&](const Eigen::VectorXd& z, const Eigen::VectorXd& y) {
+    Eigen::VectorXd dz(4);
+    const Eigen::VectorXd x = z.head(2), uk = C * x + D * y;
+    dz.head(2) = A * x + B * y;
+    dz.tail(2) = pump.a * z.tail(2) + pump.b * uk;
+    return dz;
+  };
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(4);
+  double err_u = 0, err_q = 0, size_u = 0, size_q = 0;
+  for (int n = 0; n < nt; ++n) {
+    const Eigen::VectorXd y = routed(n), uk = C * z.head(2) + D * y, qk = pump.c * z.tail(2);
+    for (int o = 0; o < 2; ++o) {
+      const int a = actuator_order[o];
+      err_u = std::max(err_u, std::abs(run.u[std::size_t(n) * na + a] - uk(o)));
+      err_q = std::max(err_q, std::abs(run.q[std::size_t(n) * na + a] - qk(o)));
+      size_u = std::max(size_u, std::abs(uk(o)));
+      size_q = std::max(size_q, std::abs(qk(o)));
+    }
+    if (n + 1 == nt) break;
+    const Eigen::VectorXd y1 = routed(n + 1);
+    const int sub = 20;
+    const double h = dt / sub;
+    for (int k = 0; k < sub; ++k) {  // RK4, y linear over the step
+      auto yat = [&](double f) { return Eigen::VectorXd((1 - f) * y + f * y1); };
+      const double f0 = double(k) / sub, fm = (k + 0.5) / sub, f1 = (k + 1.0) / sub;
+      const Eigen::VectorXd k1 = rhs(z, yat(f0)), k2 = rhs(z + 0.5 * h * k1, yat(fm)),
+                            k3 = rhs(z + 0.5 * h * k2, yat(fm)), k4 = rhs(z + h * k3, yat(f1));
+      z += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+  }
+  std::printf("controller replayed from the recorded shears: max |u - u_rec| / max |u| = %.2e (max |u| %.2e), "
+              "max |q - q_rec| / max |q| = %.2e (max |q| %.2e)\n", err_u / size_u, size_u, err_q / size_q, size_q);
+  EXPECT_GT(size_q, 1e-6);           // measured 8.4e-6: the controller drives the pumps
+  EXPECT_LT(err_u, 5e-13 * size_u);  // measured 5.2e-14
+  EXPECT_LT(err_q, 5e-12 * size_q);  // measured 4.9e-13
+
+  // 2. the flow replayed open loop with the recorded q on the named panels
+  cfd::ChannelDns dns(run.sim.dns);
+  stability::OrrSommerfeld os(run.sim.dns.re, stability::OrrSommerfeldOptions{run.sim.os_n});
+  const std::vector<cfd::InflowMode> modes{
+      cfd::inflow_mode(os.spatial_mode_for_alpha_r(1.0), dns.y(), std::polar(1e-4, run.sim.inflow_phase[0]))};
+  dns.set_inflow(modes);
+  dns.set_state(cfd::mode_field(dns, modes, 0.0), 0.0);
+  std::vector<Eigen::VectorXd> shapes;
+  for (const auto& g : run.sim.actuators) shapes.push_back(cfd::panel_pair_shape(dns, g));
+  const auto probe = dns.wall_probe(run.sim.sensor_x);
+  double err_y = 0, size_y = 0;
+  for (int n = 0; n < nt; ++n) {
+    const Eigen::VectorXd y = dns.wall_shear_at(probe);
+    for (int s = 0; s < ns; ++s) {
+      err_y = std::max(err_y, std::abs(y(s) - run.y[std::size_t(n) * ns + s]));
+      size_y = std::max(size_y, std::abs(y(s)));
+    }
+    if (n + 1 == nt) break;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(dns.nx());
+    for (int a = 0; a < na; ++a) g += run.q[std::size_t(n + 1) * na + a] * shapes[std::size_t(a)];
+    dns.set_lower_wall(g);
+    dns.step();
+  }
+  std::printf("flow replayed open loop with the recorded q: max |y - y_rec| / max |y| = %.2e (max |y| %.2e)\n",
+              err_y / size_y, size_y);
+  EXPECT_LT(err_y, 1e-11 * size_y);  // measured 1.2e-12
+
+  // 3. the loop acts, and the routing matters
+  const LoopRun open = run_loop("open", "none", "");
+  const LoopRun swapped = run_loop("swapped", "statespace", "[0, 1]");
+  double d_open = 0, d_swap = 0;
+  for (std::size_t i = 0; i < run.y.size(); ++i) {
+    d_open = std::max(d_open, std::abs(run.y[i] - open.y[i]));
+    d_swap = std::max(d_swap, std::abs(run.y[i] - swapped.y[i]));
+  }
+  double s_open = 0, s_swap = 0;
+  for (std::size_t i = 0; i < run.y.size(); ++i) s_open = std::max(s_open, std::abs(open.y[i])), s_swap = std::max(s_swap, std::abs(swapped.y[i]));
+  std::printf("max |y - y_uncontrolled| %.2e, max |y - y_actuators_swapped| %.2e (max |y| %.2e, uncontrolled %.2e, swapped %.2e)\n", d_open, d_swap,
+              size_y, s_open, s_swap);
+  EXPECT_GT(d_open, 0.1 * size_y);  // measured 0.35
+  EXPECT_GT(d_swap, 0.1 * size_y);  // measured 0.53
 }

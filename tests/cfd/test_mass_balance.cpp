@@ -1,22 +1,26 @@
-// Mass balance of the proportional law (33) with its net mass flux, as printed (issue 10, item 1).
-//
-// The law v_w = -k tau on a sharp window [x_s, x_e] injects (k < 0 at high shear: blows; here the
-// printed sign k > 0, below its stability threshold, so that the run is stable) a net volume flux
-// Q_inj = int_window v_w dx through the lower wall. Through the whole simulation driver (implicit
-// coupling, wall values closed in the fringe), at two instants:
-//   1. the flow rate Q(x) = int u' dy (Clenshaw–Curtis quadrature of the u' field written to
-//      fields.h5) rises across the window by Q_inj computed from the law and the wall shear written
-//      to simulation.h5 (trapezoidal rule, the law's own rule): the injected mass is in the flow;
-//   2. Q(x) is constant from x_e to the outflow x = L (no other source), and returns to its inlet
-//      value Q(0) inside the fringe, where the wall takes the injected mass out again; the solver's
-//      wall velocity integrates to zero over the period (everything injected leaves).
-// 1-2 hold to the error of the Fourier representation of the wall value (the solver imposes its
+// Mass balance of the wall transpiration (issue 10, item 1; issue 19, item 6.1): the channel's flow
+// rate Q(x) = int u' dy (Clenshaw–Curtis quadrature of the u' field written to fields.h5, i.e. of the
+// solver's velocity) at every grid point x must equal the volume flux injected through the lower wall
+// upstream of x, computed independently of the solver's wall data:
+//   1. the proportional law (33) with its net mass flux, as printed: v_w = -k tau on a window
+//      [x_s, x_e] (k > 0, the printed sign, below its stability threshold, so that the run is stable);
+//      the reference is the law applied to the wall shear written to simulation.h5 and integrated by
+//      its own trapezoidal rule, I(x) = int_0^x v_w dx. Q(x) - Q(0) follows I(x) through the window
+//      (profile error), rises across it by Q_inj = I(x_e) (rise), stays constant from x_e to the
+//      outflow x = L (inside the profile error), and returns to its inlet value Q(0) inside the fringe
+//      (back): the injected volume leaves through the fringe, where the wall takes it out again.
+//   2. a zero-net-flux panel pair (eq. (20)) driven open loop with q(t) = A sin(omega t) (the upstream
+//      disturbance pair): the reference is analytic, Q(x) - Q(0) = -q(t) l(x), l of eq. (20)
+//      (dl/dx = +1 on the first panel, -1 on the second): each panel's flux, with its sign, and nothing
+//      left downstream of the pair.
+// Both hold to the error of the Fourier representation of the wall value (the solver imposes its
 // 2/3-rule truncation), which falls with the grid: spectrally for a tapered window, slowly for the
-// sharp window as printed (the jump of v_w at its ends is not representable); the period integral
-// is zero to round-off. Three grids (192, 384, 768 points over 24 pi), both windows.
+// sharp window as printed and for the pair's sharp panels (the kinks of l and the jumps of v_w are not
+// representable). Law: three grids (192, 384, 768 points over 24 pi), both windows; pair: 384 and 768.
 // Deterministic (no random input).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -47,10 +51,21 @@ Eigen::VectorXd clenshaw_curtis(const Eigen::VectorXd& y) {
 }
 
 struct Balance {
-  double rise = 0, plateau = 0, back = 0, wall_total = 0;  // each relative to the injection, worst of two instants
+  double rise = 0, profile = 0, back = 0;  // each relative to the injection, worst of two instants
 };
 
-// Runs the law on nx x 25 points (16 pi + 8 pi fringe) and measures the balances 1-2 at t = 10 and 20.
+// Runs the law on nx x 25 points (16 pi + 8 pi fringe) and measures the balance 1 at t = 10 and 20.
+// Runs the [cfd] configuration into dir (every key known, no divergence expected).
+void simulate_in(const std::filesystem::path& dir, io::Config& cfg) {
+  const auto sim = cfd::read_simulation_config(cfg);
+  cfg.check_unknown({"cfd"}, {"cfd"});
+  cfd::RunOptions opt;
+  opt.out_dir = dir.string();
+  opt.progress = false;
+  const auto res = cfd::run_simulation(sim, opt, cfg.resolved_toml());
+  EXPECT_FALSE(res.diverged) << res.message;
+}
+
 Balance run(int nx, double taper) {
   const auto dir = std::filesystem::temp_directory_path() / ("hinflow_cfd_test_mass_balance_" + std::to_string(nx));
   std::filesystem::remove_all(dir);
@@ -62,17 +77,11 @@ Balance run(int nx, double taper) {
       "[cfd.control]\ntype = \"proportional\"\nk = " + std::to_string(k) + "\nx_start = " + std::to_string(xs) +
       "\nx_end = " + std::to_string(xe) + "\ntaper = " + std::to_string(taper) + "\nzero_mass_flux = false\n"
       "[cfd.output]\nseries_every = 1\nwall_times = [10.0, 20.0]\nfield_times = [10.0, 20.0]\n");
-  const auto sim = cfd::read_simulation_config(cfg);
-  cfg.check_unknown({"cfd"}, {"cfd"});
-  cfd::RunOptions opt;
-  opt.out_dir = dir.string();
-  opt.progress = false;
-  const auto res = cfd::run_simulation(sim, opt, cfg.resolved_toml());
-  EXPECT_FALSE(res.diverged) << res.message;
+  simulate_in(dir, cfg);
 
   io::H5Reader s((dir / "simulation.h5").string()), f((dir / "fields.h5").string());
   const auto x = s.read("/wall/x"), y = f.read("/y");
-  const auto shear = s.read("/wall/shear"), vw = s.read("/wall/v");
+  const auto shear = s.read("/wall/shear");
   const int n = int(x.size()), ny = int(y.size());
   const double dx = x[1] - x[0], L = 16 * kPi;
   const Eigen::VectorXd w = clenshaw_curtis(Eigen::Map<const Eigen::VectorXd>(y.data(), ny));
@@ -100,20 +109,22 @@ Balance run(int nx, double taper) {
       if (x[i] <= xe) ia = i + 1;
       if (x[i] < L) iL = i;
     }
-    double wall_total = 0, plateau = 0;
-    for (int i = 0; i < n; ++i) wall_total += dx * vw[std::size_t(snap) * n + i];
-    for (int i = ia; i <= iL; ++i) plateau = std::max(plateau, std::abs(Q(i) - Q(ia)));
+    // Q(x) - Q(0) against the injected flux I(x) upstream of x, at every grid point of [0, L]
+    double profile = 0, inj = 0;
+    for (int i = 1; i <= iL; ++i) {
+      inj += 0.5 * dx * (v(i - 1) + v(i));
+      profile = std::max(profile, std::abs(Q(i) - Q(0) - inj));
+    }
     const double rise = Q(ia) - Q(ib), back = Q(n - 1) - Q(0);
     std::printf("nx = %d, taper %.2f, t = %s: injected by the law %.6e; flow-rate rise across the window %.6e "
-                "(rel. diff %.2e); max |Q(x) - Q(x_e)| on [x_e, L] %.2e; Q(Lx - dx) - Q(0) = %.2e; wall velocity "
-                "integral over the period %.2e (all relative to the injection)\n",
-                n, taper, snap ? "20" : "10", qinj, rise, std::abs(rise / qinj - 1), plateau / std::abs(qinj),
-                back / std::abs(qinj), wall_total / std::abs(qinj));
+                "(rel. diff %.2e); max |Q(x) - Q(0) - I(x)| on [0, L] %.2e; Q(Lx - dx) - Q(0) = %.2e "
+                "(all relative to the injection)\n",
+                n, taper, snap ? "20" : "10", qinj, rise, std::abs(rise / qinj - 1), profile / std::abs(qinj),
+                back / std::abs(qinj));
     EXPECT_GT(std::abs(qinj), 1e-9);  // a real net flux
     b.rise = std::max(b.rise, std::abs(rise / qinj - 1));
-    b.plateau = std::max(b.plateau, plateau / std::abs(qinj));
+    b.profile = std::max(b.profile, profile / std::abs(qinj));
     b.back = std::max(b.back, std::abs(back / qinj));
-    b.wall_total = std::max(b.wall_total, std::abs(wall_total / qinj));
   }
   std::filesystem::remove_all(dir);
   return b;
@@ -125,22 +136,80 @@ TEST(MassBalance, NetFluxOfTheProportionalLawLeavesThroughTheFringe) {
   Balance sharp[3], smooth[3];
   const int grids[3] = {192, 384, 768};
   for (int g = 0; g < 3; ++g) sharp[g] = run(grids[g], 0.0), smooth[g] = run(grids[g], kPi / 2);
-  for (int g = 0; g < 3; ++g) {
-    // Everything injected leaves through the fringe: the applied wall velocity integrates to zero over
-    // the period (measured <= 3.8e-15 of the injection).
-    EXPECT_LT(sharp[g].wall_total, 3e-14);
-    EXPECT_LT(smooth[g].wall_total, 3e-14);
-  }
-  // The law's injection is in the flow to the error of the wall value's Fourier representation (the
-  // solver imposes its 2/3-rule truncation), which falls with the grid: spectrally for the tapered
-  // window (plateau ripple measured 1.2e-2, 7.9e-4, 2.2e-5), slowly for the sharp one, whose jump of
-  // v_w at the window ends is not representable (measured 9.4e-3, 6.6e-3, 3.7e-3).
-  EXPECT_LT(smooth[1].plateau, 0.2 * smooth[0].plateau);
-  EXPECT_LT(smooth[2].plateau, 0.2 * smooth[1].plateau);
+  // The law's injection is in the flow, at every x, to the error of the wall value's Fourier
+  // representation (the solver imposes its 2/3-rule truncation), which falls with the grid:
+  // spectrally for the tapered window (profile error measured 7.7e-3,
+  // 9.4e-4, 4.5e-5), slowly for the sharp
+  // one, whose jump of v_w at the window ends is not representable (measured 8.8e-3, 4.9e-3, 2.7e-3).
+  EXPECT_LT(smooth[1].profile, 0.2 * smooth[0].profile);
+  EXPECT_LT(smooth[2].profile, 0.2 * smooth[1].profile);
   EXPECT_LT(smooth[2].rise, 3e-4);     // measured 3.0e-5
-  EXPECT_LT(smooth[2].plateau, 2e-4);  // measured 2.2e-5
+  EXPECT_LT(smooth[2].profile, 2e-4);  // measured 4.5e-5
   EXPECT_LT(smooth[2].back, 1.3e-4);   // measured 1.3e-5
-  EXPECT_LT(sharp[2].plateau, sharp[1].plateau);
-  EXPECT_LT(sharp[1].plateau, sharp[0].plateau);
-  EXPECT_LT(sharp[2].plateau, 3e-2);  // measured 3.7e-3
+  EXPECT_LT(sharp[2].profile, sharp[1].profile);
+  EXPECT_LT(sharp[1].profile, sharp[0].profile);
+  EXPECT_LT(sharp[2].profile, 2.5e-2);  // measured 2.7e-3
+}
+
+namespace {
+
+// The disturbance pair (x0 = 6 pi, panels pi/2 long, pi apart) driven with q = A sin(omega t), no inlet
+// modes, on nx x 25 points; max over x in [0, L] and over t = 10, 20 of |Q(x) - Q(0) + q(t) l(x)|,
+// relative to |q(t)| * panel length (the flux through one panel at that instant).
+double pair_balance(int nx) {
+  const auto dir = std::filesystem::temp_directory_path() / ("hinflow_cfd_test_mass_balance_pair_" + std::to_string(nx));
+  std::filesystem::remove_all(dir);
+  const double x0 = 6 * kPi, lp = kPi / 2, spacing = kPi, amp = 1e-4, omega = 0.25, L = 16 * kPi;
+  auto cfg = io::Config::from_string(
+      "[cfd]\nre = 1e4\ndt = 0.05\nt_end = 20.0\nlength = " + std::to_string(L) + "\nthreads = 1\n[cfd.grid]\nnx = " +
+      std::to_string(nx) + "\nny = 25\n[cfd.fringe]\nlength = " + std::to_string(8 * kPi) +
+      "\n[cfd.inflow]\nalpha_r = []\namplitude = []\n"
+      "[cfd.disturbance_pair]\nenabled = true\nx0 = " + fmt::format("{:.17g}", x0) + "\npanel_length = " +
+      fmt::format("{:.17g}", lp) + "\nspacing = " + fmt::format("{:.17g}", spacing) + "\nomega = " +
+      fmt::format("{:.17g}", omega) + "\namplitude = " + fmt::format("{:.17g}", amp) +
+      "\n[cfd.output]\nseries_every = 1\nwall_times = [10.0, 20.0]\nfield_times = [10.0, 20.0]\n");
+  simulate_in(dir, cfg);
+  io::H5Reader f((dir / "fields.h5").string());
+  const auto y = f.read("/y");
+  const int ny = int(y.size());
+  const Eigen::VectorXd w = clenshaw_curtis(Eigen::Map<const Eigen::VectorXd>(y.data(), ny));
+  // l(x) of eq. (20): up by 1 per unit length on [x0 - lp, x0], down on [x0 - lp + spacing, x0 + spacing]
+  auto l = [&](double x) {
+    const double a = x0 - lp, b = a + spacing;
+    return std::clamp(x - a, 0.0, lp) - std::clamp(x - b, 0.0, lp);
+  };
+  double worst = 0, qmax = 0;
+  for (int snap = 0; snap < 2; ++snap) {
+    const double t = 10.0 * (snap + 1), q = amp * std::sin(omega * t);
+    const auto u = f.read(fmt::format("/snap{:04d}/u_pert", snap));
+    auto Q = [&](int i) {
+      double s = 0;
+      for (int j = 0; j < ny; ++j) s += w(j) * u[std::size_t(j) * nx + i];
+      return s;
+    };
+    double err = 0;
+    for (int i = 0; i < nx; ++i) {
+      const double xi = i * (L + 8 * kPi) / nx;
+      if (xi > L) break;
+      err = std::max(err, std::abs(Q(i) - Q(0) + q * l(xi)));
+      qmax = std::max(qmax, std::abs(Q(i) - Q(0)));
+    }
+    std::printf("pair, nx = %d, t = %.0f: q = %.4e, max |Q(x) - Q(0) + q l(x)| on [0, L] = %.2e of |q| * panel length; "
+                "max |Q(x) - Q(0)| = %.4e\n", nx, t, q, err / std::abs(q * lp), qmax);
+    worst = std::max(worst, err / std::abs(q * lp));
+  }
+  EXPECT_GT(qmax, 0.5 * amp * lp);  // the pair moves fluid (|q(10)| = 0.60 A, |q(20)| = 0.96 A)
+  std::filesystem::remove_all(dir);
+  return worst;
+}
+
+}  // namespace
+
+TEST(MassBalance, ZeroNetFluxPairMovesTheFluxOfEachPanel) {
+  const double coarse = pair_balance(384), fine = pair_balance(768);
+  // The kinks of l(x) (jumps of v_w at the panel ends) are not representable: the error falls
+  // slowly with the grid (measured 1.19e-2 on 384 points, 5.75e-3 on 768, the same
+  // at both instants: the wall value's representation, not the flow).
+  EXPECT_LT(fine, 0.6 * coarse);  // measured 0.48
+  EXPECT_LT(fine, 3e-2);          // measured 5.75e-3
 }

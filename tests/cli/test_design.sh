@@ -3,7 +3,12 @@
 #   - the exported plant.mat and controller.mat, loaded in a second tool (Octave with the control
 #     package), closed with lft(P, K, ncon, nmeas) and normed there, give design.json's gamma to 1e-6,
 #     and so does the 32-state reduced controller (controller_32.mat) its gamma_32;
-#   - the units are written into every model file;
+#   - the units of the exports, numerically (issue 19, item 6.6): the plant's u -> y2 block (plant.mat,
+#     measurements in physical du/dy, pump inputs u) evaluated at omega = 0.1 ... 0.35 equals the
+#     `hinflow freqresp` responses G_uz(j omega, x_i - x0_j) (pump included) at the sensor-pair offsets
+#     of eq. (21), to the row fits' accuracy (measured 0.5-0.7 % in the growth band); a unit error
+#     (design units: 1/Re; the pump dropped: |100/(1 + j omega)|) or transposed blocks fail it by O(1);
+#   - every .h5 model equals its .mat twin entry for entry (two readers: h5py, scipy.io);
 #   - a design without the robust-stability guarantee exits 5 with one message that says why;
 #   - a design that keeps the guarantee but amplifies the shear downstream warns, naming the cause;
 #   - bad input: one clear message naming the culprit, exit 2.
@@ -31,22 +36,51 @@ grep -q "robust stability guaranteed" "$tmp/out6.txt"
 grep -q "hinflow: design: warning: the controller amplifies the shear downstream" "$tmp/err6.txt"
 grep -q "2 of the 6 pairs reach past the last sensor" "$tmp/err6.txt"
 /usr/bin/python3 -c "import json; w = json.load(open('$tmp/d6/design.json'))['warnings']; assert len(w) == 1, w"
-for f in plant controller controller_32; do
-  /usr/bin/python3 - "$tmp/d/$f.h5" <<'PYEOF'
-import sys, h5py
-f = h5py.File(sys.argv[1], "r")
-u = f.attrs["units"]; u = u.decode() if isinstance(u, bytes) else u
-assert "du/dy" in u, u
-for a in ("configuration", "hinflow_version", "git_revision"):
-    assert a in f.attrs, a
+"$HINFLOW" -q freqresp "$SRC/examples/paper.toml" --omega 0.1,0.17,0.22,0.27,0.35 --out "$tmp/fr.h5" > /dev/null
+/usr/bin/python3 - "$tmp/d" "$tmp/fr.h5" <<'PYEOF'
+import sys, json, h5py, numpy as np, scipy.io as sio
+d, fr = sys.argv[1], sys.argv[2]
+p = sio.loadmat(d + "/plant.mat")
+A, B, C, D = p["A"], p["B"], p["C"], p["D"]
+nmeas, ncon = int(p["nmeas"][0, 0]), int(p["ncon"][0, 0])
+k, m = nmeas - 1, ncon                     # y = [y1 (upstream); y2 (sensors 1..k)], u last
+f = h5py.File(fr, "r")
+om, x, G = f["omega"][()], f["x"][()], f["G_uz"][()]
+cfg = json.load(open(d + "/design.json"))["configuration"]
+assert "first_sensor = '2.3pi'" in cfg and "sensor_spacing = '2pi'" in cfg and "pair_spacing = '2pi'" in cfg, cfg
+worst_band = worst_out = 0.0
+for q, w in enumerate(om):
+    P = C @ np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, B) + D
+    Pyu = P[-k:, -m:]
+    Gd = np.empty((k, m), complex)
+    for i in range(k):
+        for j in range(m):
+            xi = 2.3 * np.pi + 2 * np.pi * (i - j)   # sensor i from pair j, eq. (21)
+            n = int(np.argmin(abs(x - xi)))
+            assert abs(x[n] - xi) < 1e-9, (xi, x[n])
+            Gd[i, j] = G[q, n]
+    e = np.linalg.norm(Pyu - Gd) / np.linalg.norm(Gd)
+    print(f"omega {w}: plant.mat u -> y2 against freqresp G_uz: rel. difference {e:.2e} (|G| up to {abs(Gd).max():.3g})")
+    if 0.17 <= w <= 0.27:
+        worst_band = max(worst_band, e)
+    else:
+        worst_out = max(worst_out, e)
+assert worst_band < 0.03, worst_band   # measured 7.1e-3 (omega = 0.17)
+assert worst_out < 0.1, worst_out      # measured 2.5e-2 (omega = 0.1)
+for name in ("plant", "controller", "controller_32"):
+    h, mt = h5py.File(f"{d}/{name}.h5", "r"), sio.loadmat(f"{d}/{name}.mat")
+    for v in "ABCD":
+        a, b = h[v][()], mt[v]
+        assert a.shape == b.shape and np.array_equal(a, b), (name, v, a.shape, b.shape)
+    for a in ("configuration", "hinflow_version", "git_revision"):
+        assert a in h.attrs, a
+print("plant, controller, controller_32: .h5 equal to .mat entry for entry")
 PYEOF
-done
 
 # Octave: load, close the loop, H-infinity norm (SLICOT AB13DD inside octave-control's norm)
 cat > "$tmp/check.m" <<EOF2
 pkg load control
 p = load('$tmp/d/plant.mat'); k = load('$tmp/d/controller.mat');
-assert(~isempty(strfind(p.units, 'du/dy')));
 P = ss(p.A, p.B, p.C, p.D); K = ss(k.A, k.B, k.C, k.D);
 CL = lft(P, K, p.ncon, p.nmeas);
 assert(isstable(CL));

@@ -4,11 +4,14 @@
 //   - closed_loop_reduction: at full order it reproduces K; its weighted Hankel singular values
 //     equal sqrt(eig(P_K Q_K)) of Gramians computed by Kronecker solves of the cascades;
 //   - refine_controller: never above its start, never below the optimal full-order gamma of the
-//     MIT known-answer problem (REFERENCES.md: 0.92343);
-//   - stability_margin and nu_gap: scalar closed forms.
+//     MIT known-answer problem (REFERENCES.md: 0.92343); a static gain's descent on that loop ends at
+//     the optimum of a dense sweep over the gain (gain and norm to 1e-11);
+//   - stability_margin: a dense sweep of its scalar formula; nu_gap: closed forms for first-order plants.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <random>
 
@@ -250,14 +253,19 @@ TEST(PerformanceReduction, FullOrderIsTheCentralControllerAndTheQOfEveryOrderIsA
   EXPECT_THROW(PerformanceReduction(P, p, m, 0.9 * gamma_opt), hinflow::InputError);
 }
 
-TEST(RefineController, NeverWorseAndNeverBelowTheOptimum) {
-  // MIT mixed-sensitivity problem (REFERENCES.md): optimal full-order gamma 0.92343.
+// MIT mixed-sensitivity problem (REFERENCES.md): optimal full-order gamma 0.92343.
+static StateSpace mit_plant() {
   const MatrixXd A = (MatrixXd(3, 3) << 0, 1, 0, 0, 0, 1, -40.0, -404.0, -40.1).finished();
   const StateSpace g(A, (MatrixXd(3, 1) << 0, 0, 1).finished(), (MatrixXd(1, 3) << 8000.0, 0, 0).finished(),
                      MatrixXd::Zero(1, 1));
   const StateSpace ws((MatrixXd(1, 1) << -1e-3).finished(), MatrixXd::Ones(1, 1),
                       (MatrixXd(1, 1) << 10.0 - 1e-3 / 1.5).finished(), (MatrixXd(1, 1) << 1.0 / 1.5).finished());
-  const StateSpace p = mixed_sensitivity_plant(g, ws, StateSpace::gain(MatrixXd::Constant(1, 1, 0.1)), StateSpace{});
+  return mixed_sensitivity_plant(g, ws, StateSpace::gain(MatrixXd::Constant(1, 1, 0.1)), StateSpace{});
+}
+
+TEST(RefineController, NeverWorseAndNeverBelowTheOptimum) {
+  // MIT mixed-sensitivity problem (REFERENCES.md): optimal full-order gamma 0.92343.
+  const StateSpace p = mit_plant();
   HinfOptions o;
   o.gamma_max = 10;
   const auto a = hinf_controller(p, 1, 1, 1.2, o);  // a suboptimal full-order controller
@@ -296,23 +304,104 @@ TEST(Robustness, ScalarStabilityMarginAndNuGap) {
     ref = std::min(ref, std::abs(1.0 + k * p) / std::sqrt((1 + std::norm(p)) * (1 + k * k)));
   }
   const double b = stability_margin(P, K);
-  std::printf("b(P, K) = %.8f, sweep %.8f\n", b, ref);
+  std::printf("b(P, K) = %.16f, sweep %.16f, closed form 1/sqrt(5) = %.16f (the infimum is at w = infinity)\n", b, ref,
+              1 / std::sqrt(5.0));
   EXPECT_NEAR(b, ref, 1e-6);
-  // nu-gap between 1/(s+1) and data of 1/(s+2): the pointwise chordal distance, winding 0
-  FrequencyResponse d;
-  double kmax = 0;
-  for (int i = 0; i < 400; ++i) {
-    const double w = std::pow(10.0, -3 + 5.0 * i / 399);
-    const cd p1 = 1.0 / cd(1.0, w), p2 = 1.0 / cd(2.0, w);
-    d.omega.push_back(w);
-    d.data.push_back(Eigen::MatrixXcd::Constant(1, 1, p2));
-    kmax = std::max(kmax, std::abs(p2 - p1) / std::sqrt((1 + std::norm(p1)) * (1 + std::norm(p2))));
+  EXPECT_NEAR(b, 1 / std::sqrt(5.0), 1e-15);  // measured < 1e-16
+}
+
+// nu_gap against closed forms (issue 19, item 6.3; the earlier check compared it with the same
+// pointwise formula on the same grid). For first-order plants P1 = k1/(s + a1), P2 = k2/(s + a2) the
+// chordal distance kappa(w) = |P2 - P1| / sqrt((1 + |P1|^2)(1 + |P2|^2)) has a closed-form supremum:
+//   a) k1 = 2, k2 = 5, a1 = a2 = 1: kappa^2 = 9 x / ((x + 4)(x + 25)), x = 1 + w^2, largest at
+//      x = k1 k2 = 10: delta_nu = |k2 - k1| / (k1 + k2) = 3/7 at w = 3 (an interior peak);
+//   b) 1/(s + 1) against 1/(s + 2): kappa^2 = 1 / ((2 + w^2)(5 + w^2)), largest at w = 0:
+//      delta_nu = |a - 1| / sqrt(2 (1 + a^2)) = 1/sqrt(10);
+//   c) 1/(s + 1) against -0.5/(s + 1): det(1 + P2^* P1) = 1 - 0.5/(1 + w^2) > 0, winding 0:
+//      delta_nu = kappa(0) = 1.5 / sqrt(2 * 1.25) = sqrt(0.9);
+//   d) 1/(s + 1) against -2/(s + 1): det(1 + P2^* P1) = 1 - 2/(1 + w^2) vanishes at w = 1 on the
+//      axis: the winding condition fails, delta_nu = 1.
+// Data on 400 log-spaced points in [1e-3, 1e3] (w = 0 and w = 3 added where the closed form peaks
+// there: the answer is then exact to rounding; without w = 3 it is the grid's maximum, below 3/7 by
+// the grid's resolution).
+TEST(Robustness, NuGapOfFirstOrderPlantsAgainstClosedForms) {
+  auto first_order = [](double k, double a) {
+    return StateSpace((MatrixXd(1, 1) << -a).finished(), MatrixXd::Ones(1, 1), MatrixXd::Constant(1, 1, k),
+                      MatrixXd::Zero(1, 1));
+  };
+  auto data = [](double k, double a, std::vector<double> extra) {
+    std::vector<double> w = std::move(extra);
+    for (int i = 0; i < 400; ++i) w.push_back(std::pow(10.0, -3 + 6.0 * i / 399));
+    std::sort(w.begin(), w.end());
+    FrequencyResponse d;
+    for (double x : w) d.omega.push_back(x), d.data.push_back(Eigen::MatrixXcd::Constant(1, 1, k / cd(a, x)));
+    return d;
+  };
+  // a) interior peak
+  const auto ga = nu_gap(first_order(2, 1), data(5, 1, {3.0}));
+  const auto ga_grid = nu_gap(first_order(2, 1), data(5, 1, {}));
+  std::printf("a) 2/(s+1) vs 5/(s+1): nu-gap %.16f at w = %.6f (closed form 3/7 = %.16f at 3); without w = 3 on the "
+              "grid %.16f at w = %.6f\n", ga.gap, ga.peak_omega, 3.0 / 7, ga_grid.gap, ga_grid.peak_omega);
+  EXPECT_TRUE(ga.winding_ok);
+  EXPECT_NEAR(ga.gap, 3.0 / 7, 1e-15);       // measured 1.1e-16
+  EXPECT_EQ(ga.peak_omega, 3.0);
+  EXPECT_LE(ga_grid.gap, 3.0 / 7 + 1e-15);   // a sampled supremum cannot exceed the true one
+  EXPECT_NEAR(ga_grid.gap, 3.0 / 7, 5e-5);   // measured 8.9e-6 (grid step 1.5 % in w)
+  // b) peak at w = 0
+  const auto gb = nu_gap(first_order(1, 1), data(1, 2, {0.0}));
+  std::printf("b) 1/(s+1) vs 1/(s+2): nu-gap %.16f (closed form 1/sqrt(10) = %.16f)\n", gb.gap, 1 / std::sqrt(10.0));
+  EXPECT_TRUE(gb.winding_ok);
+  EXPECT_NEAR(gb.gap, 1 / std::sqrt(10.0), 1e-15);  // measured < 1e-16
+  // c) opposite sign, small gain: winding 0
+  const auto gc = nu_gap(first_order(1, 1), data(-0.5, 1, {0.0}));
+  std::printf("c) 1/(s+1) vs -0.5/(s+1): nu-gap %.16f (closed form sqrt(0.9) = %.16f), winding %d\n", gc.gap,
+              std::sqrt(0.9), gc.winding);
+  EXPECT_TRUE(gc.winding_ok);
+  EXPECT_NEAR(gc.gap, std::sqrt(0.9), 1e-15);  // measured < 1e-16
+  // d) opposite sign, loop gain 2: det(1 + P2^* P1) crosses zero at w = 1
+  const auto gd = nu_gap(first_order(1, 1), data(-2, 1, {0.0}));
+  std::printf("d) 1/(s+1) vs -2/(s+1): nu-gap %.3f, winding %d, winding_ok %d (chordal max %.4f)\n", gd.gap, gd.winding,
+              int(gd.winding_ok), gd.chordal_max);
+  EXPECT_FALSE(gd.winding_ok);
+  EXPECT_EQ(gd.gap, 1.0);
+}
+
+// The descent itself on a problem whose answer is known independently (issue 19, item 6.4; the check
+// above only bounds it): a STATIC gain u = d y on the MIT mixed-sensitivity loop. f(d) =
+// ||F_l(P, d)||_inf is a function of one number, whose minimum over the stabilising gains a dense
+// sweep finds (AB13DD at every sample, then golden-section refinement between the best sample's
+// neighbours). refine_controller, started from a stabilising gain far from it, must arrive at the
+// sweep's optimum gain and value.
+TEST(RefineController, StaticGainDescentFindsTheSweepOptimum) {
+  const StateSpace p = mit_plant();
+  auto f = [&](double d) { return closed_loop(p, StateSpace::gain(MatrixXd::Constant(1, 1, d)), 1, 1); };
+  // sweep: step 0.005 over the stabilising gains (the loop is unstable below 0 and above ~2.02)
+  double best_d = 0, best_f = std::numeric_limits<double>::infinity();
+  int samples = 0;
+  for (double d = 0.005; d < 2.5; d += 0.005, ++samples)
+    if (const double v = f(d); v < best_f) best_f = v, best_d = d;
+  // golden-section search between the best sample's neighbours (f is unimodal there: the DC peak
+  // falls and the resonant peak rises with d, the minimum is where they are equal)
+  double a = best_d - 0.005, b = best_d + 0.005;
+  const double gr = (std::sqrt(5.0) - 1) / 2;
+  double c = b - gr * (b - a), e = a + gr * (b - a), fc = f(c), fe = f(e);
+  for (int it = 0; it < 80; ++it) {
+    if (fc < fe) b = e, e = c, fe = fc, c = b - gr * (b - a), fc = f(c);
+    else a = c, c = e, fc = fe, e = a + gr * (b - a), fe = f(e);
   }
-  const auto g = nu_gap(P, d);
-  EXPECT_TRUE(g.winding_ok);
-  EXPECT_NEAR(g.gap, kmax, 1e-12);
-  // a sign change is far in the nu-gap sense: 1/(s+1) against -1/(s+1) winds or reaches 1
-  FrequencyResponse neg = d;
-  for (std::size_t i = 0; i < neg.omega.size(); ++i) neg.data[i](0, 0) = -1.0 / cd(1.0, neg.omega[i]);
-  EXPECT_GT(nu_gap(P, neg).gap, 0.7);
+  const double d_star = 0.5 * (a + b), f_star = f(d_star);
+  RefineOptions ro;
+  ro.rounds = 3;
+  ro.iterations = 100;
+  const auto res = refine_controller(p, 1, 1, StateSpace::gain(MatrixXd::Constant(1, 1, 1.0)), ro);
+  ASSERT_EQ(res.controller.states(), 0);
+  const double d_ref = res.controller.D(0, 0);
+  std::printf("static gain: sweep (%d samples + golden section) optimum d* = %.10f, f* = %.10f; descent from d = 1 "
+              "(f = %.6f): d = %.10f, f = %.10f (%d evaluations); |d - d*| = %.2e, f / f* - 1 = %.2e\n",
+              samples, d_star, f_star, res.gamma_start, d_ref, res.gamma, res.evaluations, std::abs(d_ref - d_star),
+              res.gamma / f_star - 1);
+  EXPECT_NEAR(d_ref, d_star, 1.5e-10);          // measured 1.8e-11
+  EXPECT_NEAR(res.gamma / f_star, 1.0, 9e-11);  // measured 9.8e-12
+  EXPECT_GE(res.gamma, f_star * (1 - 1e-12));    // no gain beats the sweep's optimum
+  EXPECT_NEAR(f(d_ref), res.gamma, 1e-9 * res.gamma);  // the reported gamma is the loop's
 }

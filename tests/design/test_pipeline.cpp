@@ -7,10 +7,15 @@
 //   - model set: Theorem 1 recomputed, and minimality of W1 (shrinking it breaks Theorem 1);
 //     the LMI answer does not depend on its floor epsilon;
 //   - synthesis: the closed-loop norm recomputed by direct evaluation (sweep + golden search)
-//     instead of AB13DD; the bisection bracket of rho;
+//     instead of AB13DD, and so are its robust-stability (z <- w1) and performance channels; the
+//     bisection bracket of rho;
 //   - exports: plant.mat and controller.mat read back and closed by lft give design.json's gamma;
 //   - reduced controllers: every reported gamma recomputed;
-//   - the time-domain check of the disturbance model F_2pi (Section II-C).
+//   - the time-domain check of the disturbance model F_2pi (Section II-C);
+//   - the Reynolds-number options at their stages (Re = 12000, 80 frequencies): cover_re (the LMI over
+//     two data sets, Theorem 1 by hand), disturbance_re (the second disturbance input against the block
+//     algebra), reynolds_robustness (b(P, K) by a sweep, the chordal distance and Theorem 1 by hand, the
+//     certificate rule) and its "inside the model set" decision at the validation's tolerance.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,6 +23,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <vector>
 
 #include <unistd.h>
@@ -25,6 +32,7 @@
 #include "hinflow/cfd/simulate.hpp"
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
+#include "hinflow/control/validation.hpp"
 #include "hinflow/design/design.hpp"
 #include "hinflow/io/matfile.hpp"
 #include "hinflow/stability/orr_sommerfeld.hpp"
@@ -61,33 +69,170 @@ const Paper& paper() {
   return *run;
 }
 
-// The closed-loop peak gain by direct evaluation (an independent check of AB13DD): a log sweep,
-// then a golden-section search around the best sample.
-double closed_loop_norm(const StateSpace& P, const StateSpace& K, int nmeas, int ncon) {
-  const auto cl = control::lft(P, K, nmeas, ncon);
-  EXPECT_TRUE(control::is_stable(cl));
-  auto f = [&](double lw) { return control::sigma_max(cl, std::pow(10.0, lw)); };
-  // A log sweep, then a golden-section refinement of every local maximum of the sweep (an
-  // H-infinity optimal loop has several peaks of nearly equal height: refining only the highest
-  // sample can settle on the wrong one, 1.5e-5 low on the paper design's 32-state reduction).
-  // The sweep spans 1e-5..1e4 and omega = infinity (the feedthrough) counts as well.
+// The peak gain of a stable model by direct evaluation (an independent check of AB13DD): a log
+// sweep, then a golden-section search around every local maximum of the sweep (an H-infinity
+// optimal loop has several peaks of nearly equal height: refining only the highest sample can
+// settle on the wrong one, 1.5e-5 low on the paper design's 32-state reduction). The sweep spans
+// 1e-5..1e4 and omega = infinity (the feedthrough) counts as well.
+//
+// f(log10 omega) locates the peaks (a fast evaluation); exact(log10 omega), when given, gives their
+// heights: every located local maximum within 1e-6 of the highest is refined again by golden-section
+// search with it, in +-1e-3 decades around the located one (a peak is stationary: the fast
+// evaluation's small errors move where it is found, not its height).
+double sweep_peak(const std::function<double(double)>& f, double at_infinity = 0,
+                  const std::function<double(double)>& exact = nullptr) {
   constexpr int n = 450;
   std::vector<double> lw(n + 1), v(n + 1);
   for (int i = 0; i <= n; ++i) lw[i] = -5 + 9.0 * i / n, v[i] = f(lw[i]);
-  Eigen::JacobiSVD<Eigen::MatrixXd> dsv(cl.D);
-  double best = std::max(*std::max_element(v.begin(), v.end()), dsv.singularValues().size() ? dsv.singularValues()(0) : 0.0);
+  double best = *std::max_element(v.begin(), v.end());
   const double g = (std::sqrt(5.0) - 1) / 2;
+  auto golden = [&](const std::function<double(double)>& h, double a, double b, int iterations) {
+    double c = b - g * (b - a), d = a + g * (b - a), fc = h(c), fd = h(d);
+    for (int it = 0; it < iterations; ++it) {
+      if (fc > fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = h(c);
+      else a = c, c = d, fc = fd, d = a + g * (b - a), fd = h(d);
+    }
+    return fc > fd ? std::pair{c, fc} : std::pair{d, fd};
+  };
+  std::vector<std::pair<double, double>> peaks;  // (log10 omega, height) of every local maximum
   for (int i = 0; i <= n; ++i) {
     if ((i > 0 && v[i] < v[i - 1]) || (i < n && v[i] < v[i + 1])) continue;
-    double a = lw[i] - 9.0 / n, b = lw[i] + 9.0 / n;
-    double c = b - g * (b - a), d = a + g * (b - a), fc = f(c), fd = f(d);
-    for (int it = 0; it < 50; ++it) {
-      if (fc > fd) b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
-      else a = c, c = d, fc = fd, d = a + g * (b - a), fd = f(d);
-    }
-    best = std::max({best, fc, fd});
+    peaks.push_back(golden(f, lw[i] - 9.0 / n, lw[i] + 9.0 / n, 50));
+    best = std::max(best, peaks.back().second);
   }
-  return best;
+  if (!exact) return std::max(best, at_infinity);
+  double top = 0;
+  for (const auto& [x, h] : peaks)
+    if (h >= best * (1 - 1e-6)) top = std::max(top, golden(exact, x - 1e-3, x + 1e-3, 30).second);
+  return std::max(top, at_infinity);
+}
+// G(j w) = C (j w I - A)^{-1} B + D through the Hessenberg form A = Q H Q^T, reduced once: each
+// frequency is one O(n^2) elimination of the Hessenberg matrix j w I - H (partial pivoting between
+// neighbouring rows), not a dense O(n^3) solve (the closed loops here have 284 states).
+class HessenbergEval {
+ public:
+  explicit HessenbergEval(const StateSpace& g) : D_(g.D.cast<cd>()) {
+    Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd(g.A);
+    H_ = hd.matrixH();
+    const Eigen::MatrixXd Q = hd.matrixQ();
+    QtB_ = (Q.transpose() * g.B).cast<cd>();
+    CQ_ = (g.C * Q).cast<cd>();
+  }
+  Eigen::MatrixXcd operator()(double w) const {
+    const long n = H_.rows();
+    Eigen::MatrixXcd M = -H_.cast<cd>(), X = QtB_;
+    M.diagonal().array() += cd(0.0, w);
+    for (long j = 0; j + 1 < n; ++j) {  // rows j, j+1 are zero left of column j
+      if (std::abs(M(j + 1, j)) > std::abs(M(j, j))) M.row(j).swap(M.row(j + 1)), X.row(j).swap(X.row(j + 1));
+      const cd l = M(j + 1, j) / M(j, j);
+      M.row(j + 1).tail(n - j) -= l * M.row(j).tail(n - j);
+      X.row(j + 1) -= l * X.row(j);
+    }
+    M.triangularView<Eigen::Upper>().solveInPlace(X);
+    return CQ_ * X + D_;
+  }
+
+ private:
+  Eigen::MatrixXd H_;
+  Eigen::MatrixXcd QtB_, CQ_, D_;
+};
+
+double peak_gain(const StateSpace& cl) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> dsv(cl.D);
+  const HessenbergEval g(cl);
+  auto sigma = [&](double w) { return Eigen::JacobiSVD<Eigen::MatrixXcd>(g(w)).singularValues()(0); };
+  // the fast evaluation (to locate the peaks) against StateSpace::eval (a dense solve, for their
+  // heights) at one frequency: they differ by the Hessenberg reduction's rounding on the badly
+  // scaled loops of the design (1.5e-10 at omega = 0.2 on the paper's closed loop)
+  EXPECT_NEAR(sigma(0.2) / control::sigma_max(cl, 0.2), 1.0, 1e-7);
+  return sweep_peak([&](double lw) { return sigma(std::pow(10.0, lw)); },
+                    dsv.singularValues().size() ? dsv.singularValues()(0) : 0.0,
+                    [&](double lw) { return control::sigma_max(cl, std::pow(10.0, lw)); });
+}
+
+// The closed-loop peak gain by direct evaluation.
+double closed_loop_norm(const StateSpace& P, const StateSpace& K, int nmeas, int ncon) {
+  const auto cl = control::lft(P, K, nmeas, ncon);
+  EXPECT_TRUE(control::is_stable(cl));
+  return peak_gain(cl);
+}
+
+// ---- the Reynolds-number options (issue 19, item 6.8) -------------------------------------------
+
+using Eigen::MatrixXcd;
+
+MatrixXcd inv_sqrt(const MatrixXcd& h) {  // h Hermitian positive definite
+  Eigen::SelfAdjointEigenSolver<MatrixXcd> es(h);
+  return es.eigenvectors() * es.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() * es.eigenvectors().adjoint();
+}
+
+// Theorem 1 by hand (validation.hpp, the norm form of eq. (24)): the worst
+// ||W1^{-1} (M G - N) (W3^* W3 + G^* W2^* W2 G)^{-1/2}|| over the data, W1 = diag(q1),
+// W2 = diag(q2) w2(s), W3 = diag(q3) w3(s), M, N the model's normalised left-coprime factors.
+double theorem1_ratio(const control::FrequencyResponse& data, const design::UncertaintyModel& u, const design::Weights& w) {
+  double worst = 0;
+  for (std::size_t q = 0; q < data.omega.size(); ++q) {
+    const cd s(0.0, data.omega[q]);
+    const MatrixXcd& G = data.data[q];
+    const long k = G.rows(), m = G.cols();
+    const MatrixXcd M = u.lcf.M.eval(s), N = u.lcf.N.eval(s);
+    Eigen::VectorXcd w1(k), w2(k), w3(m);
+    for (long i = 0; i < k; ++i) w1(i) = u.q1[std::size_t(i)], w2(i) = u.q2[std::size_t(i)] * w.w2.eval(s)(0, 0);
+    for (long j = 0; j < m; ++j) w3(j) = u.q3[std::size_t(j)] * w.w3.eval(s)(0, 0);
+    const MatrixXcd W2G = w2.asDiagonal() * G;
+    const MatrixXcd Pm = MatrixXcd(w3.cwiseAbs2().asDiagonal()) + W2G.adjoint() * W2G;
+    const MatrixXcd R = w1.cwiseInverse().asDiagonal() * (M * G - N) * inv_sqrt(Pm);
+    worst = std::max(worst, Eigen::JacobiSVD<MatrixXcd>(R).singularValues()(0));
+  }
+  return worst;
+}
+
+// The paper design's model set (22), rebuilt from design.json's weights and the fitted model.
+design::UncertaintyModel paper_uncertainty() {
+  const auto& P = paper();
+  design::UncertaintyModel u;
+  u.lcf = control::normalized_lcf(P.r.fit);
+  u.q1 = P.r.report["weights"]["q1"].get<std::vector<double>>();
+  u.q2 = P.r.report["weights"]["q2"].get<std::vector<double>>();
+  u.q3 = P.r.report["weights"]["q3"].get<std::vector<double>>();
+  return u;
+}
+
+// The design plant and controller (design units: shear / shear_scale), from the physical pair.
+StateSpace design_plant() {
+  const auto& P = paper();
+  StateSpace g = P.r.plant;
+  g.C.bottomRows(P.r.nmeas) /= P.r.shear_scale;
+  g.D.bottomRows(P.r.nmeas) /= P.r.shear_scale;
+  return g;
+}
+
+// Every 4th of the paper's frequencies (80): the robustness tests' grid.
+std::vector<double> robustness_grid() {
+  const auto all = channel::paper_frequencies();
+  std::vector<double> w;
+  for (std::size_t i = 0; i < all.size(); i += 4) w.push_back(all[i]);
+  return w;
+}
+control::FrequencyResponse every_4th(const control::FrequencyResponse& d) {
+  control::FrequencyResponse r;
+  for (std::size_t i = 0; i < d.omega.size(); i += 4) r.omega.push_back(d.omega[i]), r.data.push_back(d.data[i]);
+  return r;
+}
+
+// The channel's data at Re = 12000 and 1e4 on the robustness grid, each computed once.
+const design::ChannelData& data_at(double re) {
+  static std::map<double, design::ChannelData> cache;
+  if (auto it = cache.find(re); it != cache.end()) return it->second;
+  channel::ModelParameters c = paper().chan;
+  c.re = re;
+  return cache.emplace(re, design::channel_data(c, paper().p, robustness_grid(), false)).first->second;
+}
+const design::ChannelData& data_12000() { return data_at(12000); }
+control::FrequencyResponse scaled(const control::FrequencyResponse& d, double s) {
+  control::FrequencyResponse r = d;
+  for (auto& m : r.data) m /= s;
+  return r;
 }
 
 }  // namespace
@@ -205,11 +350,29 @@ TEST(DesignPipeline, GammaVerifiedIndependently) {
   const double gamma = S["gamma"].get<double>();
   EXPECT_TRUE(P.r.guaranteed);
   EXPECT_LE(gamma, P.p.gamma_target * (1 + 1e-6));
-  EXPECT_LT(S["robust_stability_norm"].get<double>(), gamma);
   // the physical plant and controller, closed by lft, recomputed by the Hamiltonian bisection
   const double ref = closed_loop_norm(P.r.plant, P.r.controller, P.r.nmeas, P.r.ncon);
   std::printf("gamma %.8f, bisection on the physical pair %.8f\n", gamma, ref);
   EXPECT_NEAR(ref / gamma, 1.0, 1e-6);
+  // The robust-stability channel z <- w1 and the performance channel z <- [w2 w3 w4] (issue 19,
+  // item 6.2; the earlier check, "below gamma", holds for any sub-block): the closed loop of the
+  // physical pair cut by hand (inputs [w1 (k); w2 (1); w3 (1); w4 (k)], outputs [z1 (k); z2 (m)])
+  // and normed by the sweep, against design.json.
+  const int k = P.p.sensors;
+  const StateSpace cl = control::lft(P.r.plant, P.r.controller, P.r.nmeas, P.r.ncon);
+  ASSERT_EQ(cl.inputs(), 2 * k + 2);
+  ASSERT_EQ(cl.outputs(), k + P.p.pairs);
+  const StateSpace rs(cl.A, cl.B.leftCols(k), cl.C, cl.D.leftCols(k));
+  const StateSpace perf(cl.A, cl.B.rightCols(k + 2), cl.C, cl.D.rightCols(k + 2));
+  const double rs_ref = peak_gain(rs), perf_ref = peak_gain(perf);
+  const double rs_rep = S["robust_stability_norm"].get<double>(), perf_rep = S["performance_norm"].get<double>();
+  std::printf("robust-stability channel: sweep %.10f, design.json %.10f (rel. %.2e); performance channel: sweep %.10f, "
+              "design.json %.10f (rel. %.2e); margin 1/||T_zw1|| %.6f, design.json %.6f\n", rs_ref, rs_rep,
+              rs_ref / rs_rep - 1, perf_ref, perf_rep, perf_ref / perf_rep - 1, 1 / rs_ref,
+              S["robust_stability_margin"].get<double>());
+  EXPECT_NEAR(rs_ref / rs_rep, 1.0, 3e-12);      // measured 5.3e-14, 4.2e-14
+  EXPECT_NEAR(perf_ref / perf_rep, 1.0, 3e-12);  // measured 4.7e-13
+  EXPECT_NEAR(S["robust_stability_margin"].get<double>() * rs_ref, 1.0, 3e-12);
   // rho is the largest feasible to the tolerance: some probe above rho * (1 + tol) failed
   const double rho = S["rho"].get<double>();
   bool failed_above = false;
@@ -378,4 +541,212 @@ TEST(DesignPipeline, ControllersReduceTheShearInTheNonlinearLoop) {
               none / reduced);
   EXPECT_GT(none / full, 100.0);     // reached: 256x
   EXPECT_GT(none / reduced, 100.0);  // reached: 135x (32 states, performance; 277x with the closed-loop method's 39)
+}
+
+// design.robustness.cover_re (issue 19, item 6.8), at the stage that implements it: the uncertainty
+// LMI over two data sets, the design's data at Re = 1e4 and the channel's at Re = 12000 (80
+// frequencies). The paper's model set does not cover the Re = 12000 data (Theorem 1 ratio > 1, by
+// hand); the model set of both sets covers both (ratio <= 1 + 1e-6 on each, by hand), is minimal (the
+// worse set sits on the boundary) and needs a larger W1 than the paper's.
+TEST(DesignPipeline, CoverReCoversTheNeighbourData) {
+  const auto& P = paper();
+  const auto u0 = paper_uncertainty();
+  const auto g0 = every_4th(P.r.mimo_data), g12 = scaled(data_12000().G, P.r.shear_scale);
+  const double r0 = theorem1_ratio(g0, u0, P.r.weights), r12 = theorem1_ratio(g12, u0, P.r.weights);
+  const double full = theorem1_ratio(P.r.mimo_data, u0, P.r.weights);
+  std::printf("paper model set, by hand: Theorem 1 ratio on its data %.10f (design.json %.10f), on the 80-point "
+              "grid %.10f, on the Re = 12000 data %.4f\n", full,
+              P.r.report["validation"]["final_worst_norm_ratio"].get<double>(), r0, r12);
+  const double lib12 = design::model_set_worst_ratio(g12, u0, P.r.weights);
+  std::printf("by hand against the library: %.2e (design data), %.2e (Re = 12000)\n",
+              full / P.r.report["validation"]["final_worst_norm_ratio"].get<double>() - 1, lib12 / r12 - 1);
+  EXPECT_NEAR(full / P.r.report["validation"]["final_worst_norm_ratio"].get<double>(), 1.0, 3e-10);  // measured 2.8e-11
+  EXPECT_NEAR(lib12 / r12, 1.0, 6e-11);                                                              // measured 6.1e-12
+  EXPECT_GT(r12, 1.0);  // the neighbour is outside the paper's model set: covering it changes W1
+  const auto u = design::uncertainty_model({g0, g12}, P.r.fit, P.r.weights, u0.q2, u0.q3, P.p);
+  const double c0 = theorem1_ratio(g0, u, P.r.weights), c12 = theorem1_ratio(g12, u, P.r.weights);
+  double trace0 = 0, trace = 0;
+  for (std::size_t i = 0; i < u.q1.size(); ++i) trace0 += u0.q1[i] * u0.q1[i], trace += u.q1[i] * u.q1[i];
+  std::printf("model set covering both: ratio %.10f (Re = 1e4), %.10f (Re = 12000); trace W1^2 %.4e against the "
+              "paper's %.4e; validation: consistent %d, worst %.10f\n", c0, c12, trace, trace0,
+              int(u.validation.all_consistent), u.validation.worst_norm_ratio);
+  EXPECT_TRUE(u.validation.all_consistent);
+  EXPECT_LE(c0, 1 + 1e-6);
+  EXPECT_LE(c12, 1 + 1e-6);
+  EXPECT_GT(std::max(c0, c12), 1 - 1e-6);  // minimal: the LMI optimum is on the boundary
+  EXPECT_GT(trace, trace0);
+}
+
+// design.robustness.disturbance_re, at the stage that implements it: the disturbance model F(s) of
+// Re = 12000 enters the plant of Fig. 7 as a second disturbance input w2' (through W4, like the
+// nominal one). Against the block algebra, evaluated by hand at five frequencies: y1 <- w2' = W4 (the
+// upstream sensor), y2 <- w2' = W4 F_12000, z1 <- w2' = W2 W4 F_12000; nothing else moves.
+TEST(DesignPipeline, DisturbanceReIsASecondDisturbanceInput) {
+  const auto& P = paper();
+  const auto u0 = paper_uncertainty();
+  const auto d12 = design::disturbance_model(data_12000().pair, P.p, robustness_grid());
+  const auto dist = design::disturbance_model(data_at(1e4).pair, P.p, robustness_grid());
+  auto d = dist;
+  d.F_extra = {d12.F};
+  const double rho = P.r.report["synthesis"]["rho"].get<double>();
+  const StateSpace plain = design::generalized_plant(design::plant_blocks(P.r.fit, u0, dist, P.r.weights, P.p, rho));
+  const StateSpace two = design::generalized_plant(design::plant_blocks(P.r.fit, u0, d, P.r.weights, P.p, rho));
+  const int k = P.p.sensors, m = P.p.pairs;
+  ASSERT_EQ(plain.inputs(), 2 * k + 2 + m);
+  ASSERT_EQ(two.inputs(), 2 * k + 3 + m);  // [w1 (k); w2 (2); w3; w4 (k); u (m)]
+  ASSERT_EQ(two.outputs(), plain.outputs());
+  double worst = 0, others = 0, diff = 0;
+  for (double w : {0.1, 0.17, 0.22, 0.27, 0.35}) {
+    const cd s(0.0, w);
+    const MatrixXcd T = two.eval(s), T0 = plain.eval(s);
+    const cd W4 = rho * P.r.weights.W4.eval(s)(0, 0), w2 = P.r.weights.w2.eval(s)(0, 0);
+    const MatrixXcd F = d12.F.eval(s), F0 = dist.F.eval(s);
+    Eigen::VectorXcd ref(T.rows());  // the column of w2' : [z1 (k); z2 (m); y1; y2 (k)]
+    for (int i = 0; i < k; ++i) ref(i) = u0.q2[std::size_t(i)] * w2 * W4 * F(i, 0);
+    for (int j = 0; j < m; ++j) ref(k + j) = 0.0;
+    ref(k + m) = W4;
+    for (int i = 0; i < k; ++i) ref(k + m + 1 + i) = W4 * F(i, 0);
+    worst = std::max(worst, (T.col(k + 1) - ref).norm() / ref.norm());
+    // every other column as without the second input
+    MatrixXcd rest(T.rows(), T.cols() - 1);
+    rest << T.leftCols(k + 1), T.rightCols(T.cols() - k - 2);
+    others = std::max(others, (rest - T0).norm() / T0.norm());
+    diff = std::max(diff, (F - F0).norm() / F0.norm());
+  }
+  std::printf("second disturbance input against W4 [q2 w2 F; 0; 1; F]: rel. %.2e; other columns changed by %.2e; "
+              "F_12000 differs from F_10000 by up to %.2f\n", worst, others, diff);
+  EXPECT_LT(worst, 3e-14);   // measured 3.2e-15
+  EXPECT_LT(others, 5e-12);  // measured 4.8e-13
+  EXPECT_GT(diff, 0.05);     // the second model is a different one
+}
+
+// design::reynolds_robustness (design.robustness.analyse_re) with the paper's controller at Re = 1e4
+// and 12000 (80 frequencies), against references computed here:
+//   - b(P22, K) of the positive-feedback loop, 1 / sup_w ||[P; I](I - K P)^{-1}[-K, I]|| by a dense
+//     sweep with golden-section refinement (P22: [upstream; sensors] <- pump inputs, design units);
+//   - the chordal distance between P22 and the Re = 12000 data ([upstream; sensors], design units)
+//     at every frequency, and its supremum, the nu-gap (winding 0);
+//   - Theorem 1 by hand on the Re = 12000 data with the paper's model set;
+//   - the rule: certified = (guaranteed and in the model set) or nu-gap < b; at Re = 1e4 the
+//     model set holds the design's own data, the downstream reduction is design.json's.
+TEST(DesignPipeline, ReynoldsRobustnessAgainstIndependentReferences) {
+  const auto& P = paper();
+  const auto u0 = paper_uncertainty();
+  design::DesignParameters p = P.p;
+  p.robustness_re = {1e4, 12000};
+  p.analysis_points = 101;
+  const StateSpace plant = design_plant();
+  const StateSpace K = design::to_design_controller(P.r.controller, P.r.shear_scale);
+  const io::Json J = design::reynolds_robustness(P.chan, p, plant, K, P.r.nmeas, P.r.ncon, P.r.shear_scale,
+                                                 robustness_grid(), false, u0, P.r.weights, P.r.guaranteed);
+  std::printf("%s\n", J.dump(1).c_str());
+  const int nmeas = P.r.nmeas, ncon = P.r.ncon;
+  const StateSpace P22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas), plant.D.bottomRightCorner(nmeas, ncon));
+  // b by a sweep
+  const HessenbergEval p22(P22), kk(K);
+  auto gain = [&](const MatrixXcd& Pj, const MatrixXcd& Kj) {
+    const MatrixXcd S = (MatrixXcd::Identity(ncon, ncon) - Kj * Pj).inverse();
+    MatrixXcd left(nmeas + ncon, ncon), right(ncon, nmeas + ncon);
+    left << Pj, MatrixXcd::Identity(ncon, ncon);
+    right << -Kj, MatrixXcd::Identity(ncon, ncon);
+    return Eigen::JacobiSVD<MatrixXcd>(left * S * right).singularValues()(0);
+  };
+  const double b_ref = 1 / sweep_peak([&](double lw) { return gain(p22(std::pow(10.0, lw)), kk(std::pow(10.0, lw))); },
+                                      gain(P22.D.cast<cd>(), K.D.cast<cd>()), [&](double lw) {
+                                        const cd s(0.0, std::pow(10.0, lw));
+                                        return gain(P22.eval(s), K.eval(s));
+                                      });
+  const double b = J["stability_margin_b"].get<double>();
+  std::printf("b(P22, K): reynolds_robustness %.10f, sweep %.10f (rel. %.2e)\n", b, b_ref, b / b_ref - 1);
+  EXPECT_NEAR(b / b_ref, 1.0, 1e-9);  // measured 8.4e-11
+  // the chordal distance to the Re = 12000 data
+  const auto& d12 = data_12000();
+  const auto& g = d12.geometry;
+  double kmax = 0;
+  for (std::size_t q = 0; q < d12.G.omega.size(); ++q) {
+    MatrixXcd P2(nmeas, ncon);
+    for (int j = 0; j < ncon; ++j) {
+      P2(0, j) = d12.pair.at(int(q), g.upstream - g.pairs[std::size_t(j)]) / P.r.shear_scale;
+      for (int i = 0; i < nmeas - 1; ++i) P2(i + 1, j) = d12.G.data[q](i, j) / P.r.shear_scale;
+    }
+    const MatrixXcd P1 = P22.eval({0.0, d12.G.omega[q]});
+    const MatrixXcd L = inv_sqrt(MatrixXcd::Identity(nmeas, nmeas) + P2 * P2.adjoint());
+    const MatrixXcd R = inv_sqrt(MatrixXcd::Identity(ncon, ncon) + P1.adjoint() * P1);
+    kmax = std::max(kmax, Eigen::JacobiSVD<MatrixXcd>(L * (P2 - P1) * R).singularValues()(0));
+  }
+  const auto& rows = J["reynolds"];
+  ASSERT_EQ(rows.size(), 2u);
+  const auto& r0 = rows[0];
+  const auto& r12 = rows[1];
+  ASSERT_EQ(r12["re"].get<double>(), 12000.0);
+  const double t1 = theorem1_ratio(scaled(d12.G, P.r.shear_scale), u0, P.r.weights);
+  std::printf("Re = 12000: chordal max %.10f by hand, %.10f reported (rel. %.2e); Theorem 1 ratio %.6f by hand, %.6f "
+              "reported (rel. %.2e)\n", kmax, r12["chordal_max"].get<double>(), r12["chordal_max"].get<double>() / kmax - 1,
+              t1, r12["model_set_worst_ratio"].get<double>(), r12["model_set_worst_ratio"].get<double>() / t1 - 1);
+  EXPECT_NEAR(r12["chordal_max"].get<double>() / kmax, 1.0, 1e-13);  // measured 0 (same arithmetic order)
+  EXPECT_EQ(r12["winding"].get<int>(), 0);
+  EXPECT_EQ(r12["nu_gap"].get<double>(), r12["chordal_max"].get<double>());
+  EXPECT_NEAR(r12["model_set_worst_ratio"].get<double>() / t1, 1.0, 6e-11);  // measured 6.1e-12
+  for (const auto& r : rows) {
+    const bool in_set = r["model_set_worst_ratio"].get<double>() <= 1.0;
+    EXPECT_EQ(r["in_model_set"].get<bool>(), in_set);
+    EXPECT_EQ(r["certified_stable"].get<bool>(), (P.r.guaranteed && in_set) || r["nu_gap"].get<double>() < b);
+  }
+  // at the design's Re: its own data, its own model set, its own downstream reduction
+  EXPECT_TRUE(r0["in_model_set"].get<bool>());
+  EXPECT_TRUE(r0["certified_stable"].get<bool>());
+  EXPECT_NEAR(r0["reduction_factor_at_0.22"].get<double>() /
+                  P.r.report["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>(), 1.0, 1e-9);
+  EXPECT_TRUE(J["nominal_certified"].get<bool>());
+}
+
+// The "inside the model set" decision of reynolds_robustness at the edge of the model set: the
+// design accepts the LMI's W1 when Theorem 1's worst ratio is <= 1 + kModelSetRatioTolerance
+// (uncertainty_model corrects W1 only above that) and validates it with the eigenvalue tolerance
+// 1e-7; reynolds_robustness must decide "in_model_set" by the same rule (it compared with 1.0
+// exactly: a design whose LMI landed in (1, 1 + 1e-6] was not certified by its own model set at
+// its own Reynolds number). The paper's model set with W1 shrunk by 5e-7 (measured ratio
+// 1.0000004953; the validation consistent, normalised min eigenvalue -3.4e-10), asked at the
+// design's Re at its worst frequency: the validation and the decision agree. The eigenvalue
+// tolerance is looser in ratio terms: the validation still accepts ratio 1 + 1e-4 and first
+// refuses 1 + 2e-4 (printed below).
+TEST(DesignPipeline, ModelSetDecisionAgreesWithTheValidationAtItsTolerance) {
+  const auto& P = paper();
+  auto u = paper_uncertainty();
+  for (double& q : u.q1) q /= 1 + 5e-7;
+  const double ratio = design::model_set_worst_ratio(P.r.mimo_data, u, P.r.weights);
+  std::vector<StateSpace> w1;
+  for (double q : u.q1) w1.push_back(StateSpace::gain(Eigen::MatrixXd::Constant(1, 1, q)));
+  const auto v = control::validate_consistency(
+      control::evaluate_uncertainty_data(P.r.mimo_data, u.lcf, w1, design::diagonal_weight(P.r.weights.w2, u.q2),
+                                         design::diagonal_weight(P.r.weights.w3, u.q3)),
+      {1e-7});
+  const double w_worst = v.omega[std::size_t(v.worst_index)];
+  design::DesignParameters p = P.p;
+  p.robustness_re = {P.chan.re};
+  p.analysis_points = 5;
+  const io::Json J = design::reynolds_robustness(P.chan, p, design_plant(),
+                                                 design::to_design_controller(P.r.controller, P.r.shear_scale),
+                                                 P.r.nmeas, P.r.ncon, P.r.shear_scale, {w_worst}, false, u,
+                                                 P.r.weights, true);
+  const auto& row = J["reynolds"][0];
+  std::printf("W1 / (1 + 5e-7): worst ratio %.10f at omega %.6f; Theorem 1 validation (tolerance 1e-7): consistent %d, "
+              "worst normalised eigenvalue %.3e; reynolds_robustness at Re = %.0f: ratio %.10f, in_model_set %d\n",
+              ratio, w_worst, int(v.all_consistent),
+              *std::min_element(v.normalized_min_eigenvalue.begin(), v.normalized_min_eigenvalue.end()), P.chan.re,
+              row["model_set_worst_ratio"].get<double>(), int(row["in_model_set"].get<bool>()));
+  // how far the validation's eigenvalue tolerance reaches, in terms of the ratio
+  for (double shrink : {1e-5, 1e-4, 2e-4, 5e-4, 1e-3}) {
+    std::vector<StateSpace> w1s;
+    for (double q : u.q1) w1s.push_back(StateSpace::gain(Eigen::MatrixXd::Constant(1, 1, q * (1 + 5e-7) / (1 + shrink))));
+    const auto vs = control::validate_consistency(
+        control::evaluate_uncertainty_data(P.r.mimo_data, u.lcf, w1s, design::diagonal_weight(P.r.weights.w2, u.q2),
+                                           design::diagonal_weight(P.r.weights.w3, u.q3)),
+        {1e-7});
+    std::printf("  W1 / (1 + %.0e): worst ratio %.6f, validation consistent %d\n", shrink, vs.worst_norm_ratio,
+                int(vs.all_consistent));
+  }
+  EXPECT_GT(ratio, 1.0);
+  EXPECT_LT(ratio, 1 + design::kModelSetRatioTolerance);  // inside the design's acceptance: W1 not corrected
+  EXPECT_EQ(row["in_model_set"].get<bool>(), v.all_consistent);
 }

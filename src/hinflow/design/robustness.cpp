@@ -47,11 +47,12 @@ io::Json reynolds_robustness(const channel::ModelParameters& chan, const DesignP
     control::FrequencyResponse g = d.G;
     for (auto& m : g.data) m /= shear_scale;
     const double ratio = model_set_worst_ratio(g, unc, w);
-    const bool in_set = guaranteed && ratio <= 1.0;
+    const bool inside = ratio <= 1 + kModelSetRatioTolerance;
+    const bool in_set = guaranteed && inside;
     const bool certified = in_set || gap.gap < b;
     io::Json row = {{"re", re},
                     {"model_set_worst_ratio", ratio},
-                    {"in_model_set", ratio <= 1.0},
+                    {"in_model_set", inside},
                     {"nu_gap", gap.gap},
                     {"chordal_max", gap.chordal_max},
                     {"chordal_peak_omega", gap.peak_omega},
@@ -88,7 +89,7 @@ io::Json reynolds_robustness(const channel::ModelParameters& chan, const DesignP
     cert_hi = cs[static_cast<std::size_t>(hi)].first;
   }
   return {{"stability_margin_b", b},
-          {"rule", "stable at Re (on the data) if the model set (22) covers the data at Re (Theorem 1 ratio <= 1, "
+          {"rule", "stable at Re (on the data) if the model set (22) covers the data at Re (Theorem 1 ratio <= 1 + 1e-6, "
                    "with gamma < 1) or nu-gap(nominal model, data at Re) < b(P, K)"},
           {"reynolds", rows},
           {"certified_interval", i0 >= 0 ? io::Json({cert_lo, cert_hi}) : io::Json(nullptr)},

@@ -139,6 +139,10 @@ std::vector<double> control_penalty_scalings(const control::StateSpace& model, c
 
 // ---- 5. uncertainty model -------------------------------------------------------------------------
 
+/// Theorem 1's worst ratio up to 1 + kModelSetRatioTolerance counts as inside the model set (22):
+/// the LMI's W1 is accepted without correction up to it (uncertainty_model), and every "inside the
+/// model set" decision uses it (reynolds_robustness). The LMI solves to ~1e-7 in the ratio.
+inline constexpr double kModelSetRatioTolerance = 1e-6;
 struct UncertaintyModel {
   control::CoprimeFactors lcf;       ///< normalised LCF of the fitted model (design units)
   std::vector<double> q1, q2, q3;    ///< W1 = diag(q1), W2 = diag(q2) w2, W3 = diag(q3) w3

@@ -75,7 +75,7 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
   // DSDP's answer is checked, never trusted: if it violates Theorem 1 somewhere (an inaccurate
   // solve of a badly scaled problem), W1 is enlarged uniformly until the data are consistent.
   double correction = 1.0;
-  if (r.validation.worst_norm_ratio > 1 + 1e-6) {
+  if (r.validation.worst_norm_ratio > 1 + kModelSetRatioTolerance) {
     if (!std::isfinite(r.validation.worst_norm_ratio))
       throw InputError("design: the model set (22) cannot cover the data with these W2, W3 (singular at omega = " +
                        std::to_string(r.validation.omega[r.validation.worst_index]) + ")");
