@@ -1,4 +1,4 @@
-// Against the linear model (issue 4; the complex value, issue 19 item 6.7): the DNS wall-shear
+// Against the linear model (the complex value): the DNS wall-shear
 // response to a small sinusoidal panel-pair input at omega = 0.22 matches G_uz(j omega, x - x0) of
 // the frequency-response engine (channel stage, eqs. (4)–(12), (18)–(20)) in magnitude AND phase
 // for x - x0 in [10 pi, 30 pi]: the complex ratio tau/q of the DNS equals G_uz / pump there, to the

@@ -77,7 +77,7 @@ TEST(DiscreteLoop, ImplicitCouplingIsConsistentWithTheFlow) {
 }
 
 // A controller file in the loop, end to end (tiny grid, short time), checked against two
-// independent references (issue 19, item 6.5: the previous version passed with a disconnected
+// independent references (the previous version passed with a disconnected
 // controller or with permuted channels):
 //   1. the controller and the pumps replayed outside the loop: x' = A x + B y_routed, u = C x + D y,
 //      q' = a q + b u (q = c x_q), integrated by RK4 (20 substeps per step) from the RECORDED sensor

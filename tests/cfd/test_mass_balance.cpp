@@ -1,4 +1,4 @@
-// Mass balance of the wall transpiration (issue 10, item 1; issue 19, item 6.1): the channel's flow
+// Mass balance of the wall transpiration: the channel's flow
 // rate Q(x) = int u' dy (Clenshaw–Curtis quadrature of the u' field written to fields.h5, i.e. of the
 // solver's velocity) at every grid point x must equal the volume flux injected through the lower wall
 // upstream of x, computed independently of the solver's wall data:

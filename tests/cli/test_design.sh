@@ -3,7 +3,7 @@
 #   - the exported plant.mat and controller.mat, loaded in a second tool (Octave with the control
 #     package), closed with lft(P, K, ncon, nmeas) and normed there, give design.json's gamma to 1e-6,
 #     and so does the 32-state reduced controller (controller_32.mat) its gamma_32;
-#   - the units of the exports, numerically (issue 19, item 6.6): the plant's u -> y2 block (plant.mat,
+#   - the units of the exports, numerically: the plant's u -> y2 block (plant.mat,
 #     measurements in physical du/dy, pump inputs u) evaluated at omega = 0.1 ... 0.35 equals the
 #     `hinflow freqresp` responses G_uz(j omega, x_i - x0_j) (pump included) at the sensor-pair offsets
 #     of eq. (21), to the row fits' accuracy (measured 0.5-0.7 % in the growth band); a unit error

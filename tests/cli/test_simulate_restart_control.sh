@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# SIGTERM and --restart of `hinflow simulate` with a controller in the loop (issue 19, item 6.8):
+# SIGTERM and --restart of `hinflow simulate` with a controller in the loop:
 #   1. a state-space controller file (2 states, 2 routed sensors, 2 actuators; sensor_order and
 #      actuator_order permuted, D != 0) driving two panel pairs through their pumps;
 #   2. the proportional law (33) (k = -0.005, zero net flux) on a window of the wall.

@@ -310,7 +310,7 @@ TEST(Robustness, ScalarStabilityMarginAndNuGap) {
   EXPECT_NEAR(b, 1 / std::sqrt(5.0), 1e-15);  // measured < 1e-16
 }
 
-// nu_gap against closed forms (issue 19, item 6.3; the earlier check compared it with the same
+// nu_gap against closed forms (the earlier check compared it with the same
 // pointwise formula on the same grid). For first-order plants P1 = k1/(s + a1), P2 = k2/(s + a2) the
 // chordal distance kappa(w) = |P2 - P1| / sqrt((1 + |P1|^2)(1 + |P2|^2)) has a closed-form supremum:
 //   a) k1 = 2, k2 = 5, a1 = a2 = 1: kappa^2 = 9 x / ((x + 4)(x + 25)), x = 1 + w^2, largest at
@@ -366,7 +366,7 @@ TEST(Robustness, NuGapOfFirstOrderPlantsAgainstClosedForms) {
   EXPECT_EQ(gd.gap, 1.0);
 }
 
-// The descent itself on a problem whose answer is known independently (issue 19, item 6.4; the check
+// The descent itself on a problem whose answer is known independently (the check
 // above only bounds it): a STATIC gain u = d y on the MIT mixed-sensitivity loop. f(d) =
 // ||F_l(P, d)||_inf is a function of one number, whose minimum over the stabilising gains a dense
 // sweep finds (AB13DD at every sample, then golden-section refinement between the best sample's

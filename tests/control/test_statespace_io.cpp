@@ -1,4 +1,4 @@
-// The model exports read back (issue 19, item 6.8): write_statespace_mat / write_statespace_h5 and
+// The model exports read back: write_statespace_mat / write_statespace_h5 and
 // read_statespace (by extension), read_statespace_mat, read_statespace_h5.
 //   - a random model with distinct input, output and state counts (a transposed or reshaped matrix
 //     cannot pass), with the awkward values spliced in (-0, subnormals, 1e-300, 1e300, pi to the last

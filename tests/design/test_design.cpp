@@ -180,7 +180,7 @@ TEST(DesignParameters, PerChannelValuesAndBadInput) {
   bad("[design.weights]\nq2 = -1.0\n", "design.weights.q2");
 }
 
-// downstream_warnings (issue 8): a design that keeps the guarantee but amplifies the shear
+// downstream_warnings: a design that keeps the guarantee but amplifies the shear
 // downstream says so, and names pairs reaching past the last sensor as the cause when there are any.
 TEST(DesignWarnings, AmplificationDownstreamIsReportedWithItsCause) {
   design::DesignParameters p;  // the paper's geometry: sensors 2.3 pi .. 8.3 pi, pairs 0 .. 6 pi
@@ -216,7 +216,7 @@ TEST(DesignWarnings, AmplificationDownstreamIsReportedWithItsCause) {
   EXPECT_NE(w[0].find("the objective weighs the shear at the sensors only (Fig. 7)"), std::string::npos) << w[0];
 }
 
-// unconverged_fits (issue 8 item 5): an unconverged row fit is called harmless only when
+// unconverged_fits: an unconverged row fit is called harmless only when
 // Theorem 1 holds on the data.
 TEST(DesignFits, UnconvergedRowsAreHarmlessOnlyUnderTheorem1) {
   const io::Json fit = {{"rows",

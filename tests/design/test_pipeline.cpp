@@ -157,7 +157,7 @@ double closed_loop_norm(const StateSpace& P, const StateSpace& K, int nmeas, int
   return peak_gain(cl);
 }
 
-// ---- the Reynolds-number options (issue 19, item 6.8) -------------------------------------------
+// ---- the Reynolds-number options -------------------------------------------
 
 using Eigen::MatrixXcd;
 
@@ -354,8 +354,8 @@ TEST(DesignPipeline, GammaVerifiedIndependently) {
   const double ref = closed_loop_norm(P.r.plant, P.r.controller, P.r.nmeas, P.r.ncon);
   std::printf("gamma %.8f, bisection on the physical pair %.8f\n", gamma, ref);
   EXPECT_NEAR(ref / gamma, 1.0, 1e-6);
-  // The robust-stability channel z <- w1 and the performance channel z <- [w2 w3 w4] (issue 19,
-  // item 6.2; the earlier check, "below gamma", holds for any sub-block): the closed loop of the
+  // The robust-stability channel z <- w1 and the performance channel z <- [w2 w3 w4] (
+  // the earlier check, "below gamma", holds for any sub-block): the closed loop of the
   // physical pair cut by hand (inputs [w1 (k); w2 (1); w3 (1); w4 (k)], outputs [z1 (k); z2 (m)])
   // and normed by the sweep, against design.json.
   const int k = P.p.sensors;
@@ -543,7 +543,7 @@ TEST(DesignPipeline, ControllersReduceTheShearInTheNonlinearLoop) {
   EXPECT_GT(none / reduced, 100.0);  // reached: 135x (32 states, performance; 277x with the closed-loop method's 39)
 }
 
-// design.robustness.cover_re (issue 19, item 6.8), at the stage that implements it: the uncertainty
+// design.robustness.cover_re, at the stage that implements it: the uncertainty
 // LMI over two data sets, the design's data at Re = 1e4 and the channel's at Re = 12000 (80
 // frequencies). The paper's model set does not cover the Re = 12000 data (Theorem 1 ratio > 1, by
 // hand); the model set of both sets covers both (ratio <= 1 + 1e-6 on each, by hand), is minimal (the
@@ -703,9 +703,9 @@ TEST(DesignPipeline, ReynoldsRobustnessAgainstIndependentReferences) {
 // The "inside the model set" decision of reynolds_robustness at the edge of the model set: the
 // design accepts the LMI's W1 when Theorem 1's worst ratio is <= 1 + kModelSetRatioTolerance
 // (uncertainty_model corrects W1 only above that) and validates it with the eigenvalue tolerance
-// 1e-7; reynolds_robustness must decide "in_model_set" by the same rule (it compared with 1.0
-// exactly: a design whose LMI landed in (1, 1 + 1e-6] was not certified by its own model set at
-// its own Reynolds number). The paper's model set with W1 shrunk by 5e-7 (measured ratio
+// 1e-7; reynolds_robustness must decide "in_model_set" by the same rule, or a design whose LMI
+// lands in (1, 1 + 1e-6] is not certified by its own model set at its own Reynolds number. The
+// paper's model set with W1 shrunk by 5e-7 (measured ratio
 // 1.0000004953; the validation consistent, normalised min eigenvalue -3.4e-10), asked at the
 // design's Re at its worst frequency: the validation and the decision agree. The eigenvalue
 // tolerance is looser in ratio terms: the validation still accepts ratio 1 + 1e-4 and first
