@@ -70,7 +70,11 @@ def _overrides(overrides: Mapping[str, Any] | None, keywords: Mapping[str, Any])
 
 
 def _config(config):
+    """A path-like as its str (the C++ side takes str paths); anything else as it is."""
     return _os.fspath(config) if isinstance(config, _os.PathLike) else config
+
+
+_source = _config  # models given as .mat/.h5 paths
 
 
 def config(config=None, *, overrides=None, **keywords) -> str:
@@ -160,10 +164,6 @@ def synth(plant, nmeas: int | None = None, ncon: int | None = None, *, gamma_tol
 def hinfnorm(sys) -> dict:
     """{'hinf_norm', 'linf_norm', 'peak_frequency', 'stable', 'order'} (AB13DD), as `hinflow hinfnorm --json`."""
     return _core.hinfnorm(_source(sys))
-
-
-def _source(sys):
-    return _os.fspath(sys) if isinstance(sys, _os.PathLike) else sys
 
 
 def reduce(model, order: int, method: str = "hankel", *, plant=None, nmeas: int | None = None,

@@ -160,6 +160,10 @@ py::array view(const Eigen::MatrixXd& m, py::handle owner) {
   return a;
 }
 
+py::array view(const std::vector<double>& v, py::handle owner) {
+  return py::array_t<double>({v.size()}, {sizeof(double)}, v.data(), owner);
+}
+
 control::StateSpace statespace_from(const py::object& sys) {
   // a StateSpace, anything with A, B, C, D attributes (python-control), or a 4-tuple
   if (py::isinstance<control::StateSpace>(sys)) return sys.cast<control::StateSpace>();
@@ -278,15 +282,9 @@ void bind_channel(py::module_& m) {
   py::class_<channel::FrequencyResponseData>(m, "FrequencyResponse",
                                              "G_uz(j omega_k, x_p - x0): omega (K), x (P), G (K x P, complex)")
       .def_property_readonly("omega",
-                             [](py::object s) {
-                               auto& d = s.cast<channel::FrequencyResponseData&>();
-                               return py::array_t<double>({d.omega.size()}, {sizeof(double)}, d.omega.data(), s);
-                             })
+                             [](py::object s) { return view(s.cast<channel::FrequencyResponseData&>().omega, s); })
       .def_property_readonly("x",
-                             [](py::object s) {
-                               auto& d = s.cast<channel::FrequencyResponseData&>();
-                               return py::array_t<double>({d.x.size()}, {sizeof(double)}, d.x.data(), s);
-                             })
+                             [](py::object s) { return view(s.cast<channel::FrequencyResponseData&>().x, s); })
       .def_property_readonly("G", [](py::object s) {
         auto& d = s.cast<channel::FrequencyResponseData&>();
         using cd = std::complex<double>;

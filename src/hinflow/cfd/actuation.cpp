@@ -105,6 +105,19 @@ void DiscreteLoop::commit(const Eigen::VectorXd& y_next) {
   have_prev_ = true;
 }
 
+Eigen::VectorXd DiscreteLoop::hold(const Eigen::VectorXd& y) {
+  state_ = phi_ * state_ + gam0_ * y;
+  y_prev_ = y;
+  have_prev_ = true;
+  return q();
+}
+
+void DiscreteLoop::rest() {
+  state_.setZero();
+  y_prev_.setZero();
+  have_prev_ = false;
+}
+
 Eigen::VectorXd DiscreteLoop::q() const { return pc_ * state_.tail(m_); }
 
 Eigen::VectorXd DiscreteLoop::pump_input(const Eigen::VectorXd& y) const {

@@ -63,6 +63,10 @@ class DiscreteLoop {
   /// (I - Cq G1 R) q = Cq (Phi z + (G0 - G1) y^n) + Cq G1 y0, returns q^{n+1}; commit(y^{n+1}) after.
   Eigen::VectorXd solve_implicit(const Eigen::VectorXd& yn, const Eigen::VectorXd& y0, const Eigen::MatrixXd& r);
   void commit(const Eigen::VectorXd& y_next);
+  /// Zero-order hold: the input is y over the whole step (z = Phi z + G0 y); returns q^{n+1}.
+  Eigen::VectorXd hold(const Eigen::VectorXd& y);
+  /// Controller and pumps at rest (state and the last sample zero).
+  void rest();
   /// Pump input u at the current state for sensor sample y (for output).
   Eigen::VectorXd pump_input(const Eigen::VectorXd& y) const;
   Eigen::VectorXd q() const;

@@ -45,6 +45,10 @@ std::vector<double> as_std(const Eigen::VectorXd& v) { return {v.data(), v.data(
 ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
     : cfg_(cfg), dns_(cfg.dns), loop_on_(has_controller(cfg)), loop_(loop_controller(cfg), cfg.pump, cfg.dns.dt) {
   const int nx = dns_.nx();
+  if (!cfg_.inflow_alpha_r.empty()) {  // omega chosen so that Re alpha = alpha_r (stability stage)
+    stability::OrrSommerfeld os(cfg_.dns.re, stability::OrrSommerfeldOptions{cfg_.os_n});
+    for (double ar : cfg_.inflow_alpha_r) os_modes_.push_back(os.spatial_mode_for_alpha_r(ar));
+  }
   const std::vector<InflowMode> modes = inflow_modes(cfg_.inflow_phase);
   dns_.set_inflow(modes);
   for (const auto& g : cfg_.actuators) shapes_.push_back(panel_pair_shape(dns_, g));
@@ -69,14 +73,9 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
 }
 
 std::vector<InflowMode> ClosedLoop::inflow_modes(const std::vector<double>& phases) const {
-  // omega chosen so that Re alpha = alpha_r (stability stage)
   std::vector<InflowMode> modes;
-  if (cfg_.inflow_alpha_r.empty()) return modes;
-  stability::OrrSommerfeld os(cfg_.dns.re, stability::OrrSommerfeldOptions{cfg_.os_n});
-  for (std::size_t i = 0; i < cfg_.inflow_alpha_r.size(); ++i) {
-    const auto m = os.spatial_mode_for_alpha_r(cfg_.inflow_alpha_r[i]);
-    modes.push_back(inflow_mode(m, dns_.y(), std::polar(cfg_.inflow_amplitude[i], phases[i])));
-  }
+  for (std::size_t i = 0; i < os_modes_.size(); ++i)
+    modes.push_back(inflow_mode(os_modes_[i], dns_.y(), std::polar(cfg_.inflow_amplitude[i], phases[i])));
   return modes;
 }
 
@@ -126,9 +125,8 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
   // wall condition for t^{n+1} (eq. (29)): the known part first ...
   Eigen::VectorXd g = Eigen::VectorXd::Zero(nx);
   if (cfg_.disturbance_enabled) g += cfg_.disturbance_amplitude * std::sin(cfg_.disturbance_omega * (t + dt)) * dshape_;
-  if (ext_) {  // zero-order hold: the pump input is u_a over the whole step (R = 0: no feedback)
-    const Eigen::VectorXd qa = ext_->solve_implicit(ext_u_, ext_u_, Eigen::MatrixXd::Zero(actuators(), actuators()));
-    ext_->commit(ext_u_);
+  if (ext_) {  // zero-order hold: the pump input is u_a over the whole step
+    const Eigen::VectorXd qa = ext_->hold(ext_u_);
     for (int a = 0; a < actuators(); ++a) g += qa(a) * shapes_[a];
   }
   const bool active = t + 0.5 * dt >= cfg_.control_start;
@@ -172,25 +170,19 @@ void ClosedLoop::set_phases(const std::vector<double>& phases) {
 }
 
 void ClosedLoop::reset(const std::vector<double>* phases) {
+  set_phases(phases ? *phases : cfg_.inflow_phase);
   if (phases == nullptr || phases->empty() || !cfg_.init_with_modes) {
-    set_phases(phases ? *phases : cfg_.inflow_phase);
     dns_.restore(initial_);
   } else {  // the initial field follows the phases
-    set_phases(*phases);  // (checks the count)
-    const std::vector<InflowMode> modes = inflow_modes(*phases);
-    dns_.set_state(mode_field(dns_, modes, 0.0), 0.0);
+    dns_.set_state(mode_field(dns_, inflow_modes(*phases), 0.0), 0.0);
     ChannelDns::State s = dns_.state();
     s.step = 0;
     dns_.restore(s);
   }
-  loop_.state_.setZero();
-  loop_.y_prev_.setZero();
-  loop_.have_prev_ = false;
+  loop_.rest();
   q_ = loop_.q();
   if (ext_) {
-    ext_->state_.setZero();
-    ext_->y_prev_.setZero();
-    ext_->have_prev_ = false;
+    ext_->rest();
     ext_u_.setZero();
   }
 }

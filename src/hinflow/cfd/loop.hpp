@@ -32,6 +32,7 @@
 #include "hinflow/cfd/simulate.hpp"
 #include "hinflow/cfd/solver.hpp"
 #include "hinflow/io/h5.hpp"
+#include "hinflow/stability/orr_sommerfeld.hpp"
 
 namespace hinflow::cfd {
 
@@ -94,6 +95,7 @@ class ClosedLoop {
 
   SimulationConfig cfg_;
   ChannelDns dns_;
+  std::vector<stability::OsMode> os_modes_;  // the inlet modes' Orr-Sommerfeld solutions, solved once
   std::vector<Eigen::VectorXd> shapes_;  // panel-pair wall shapes l(x) of the actuators
   Eigen::VectorXd dshape_;               // the disturbance pair's
   bool loop_on_ = false;

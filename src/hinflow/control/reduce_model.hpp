@@ -29,7 +29,7 @@ bool needs_loop(ReductionMethod m);
 struct ReduceRequest {
   ReductionMethod method = ReductionMethod::Hankel;
   int order = 0;
-  /// The loop the model (a controller u = K y) sits in; plant.states() == 0 and no D: no loop.
+  /// The loop the model (a controller u = K y) sits in, when has_plant.
   StateSpace plant;
   bool has_plant = false;
   int nmeas = 0, ncon = 0;
