@@ -31,6 +31,12 @@ if "$hf" --help | grep -q ' design'; then
   echo "== 3. control: robust H-infinity design (Figs. 6–11)"
   # with the finished controller analysed at other Reynolds numbers (design.json "reynolds_robustness")
   "$hf" design "$cfg" --out "$out/design" --set 'design.robustness.analyse_re=[8000.0, 9000.0, 11000.0, 12000.0]'
+  # the same configuration with the downstream objective (the shear 10 pi and 20 pi past the last sensor
+  # penalised too, rule (e)), side by side with the paper's sensor objective in the shortened runs below
+  echo "== 3b. control: the downstream objective (design.objective = \"downstream\")"
+  "$hf" design "$cfg" --out "$out/design_downstream" --no-figures --set 'design.objective="downstream"' \
+    --set design.paper_weights_check=false --set 'design.reduction.orders=[32]' --set 'design.reduction.methods=["performance"]' \
+    --set design.reduction.smallest_order=false
 fi
 if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ]; then
   echo "== 4. cfd: short nonlinear simulation"
@@ -61,22 +67,29 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
       [ $bad = 0 ]
     }
     K=(--set "cfd.control.file=\"$out/design/controller.mat\"")
+    Kd=(--set "cfd.control.file=\"$out/design_downstream/controller.mat\"")
+    # The design's sensors [sensor 5, sensors 1..4] and two probes that are not fed back, 10 pi and 20 pi past
+    # sensor 4 (design.analysis.probes, the points design.json predicts): the measured reduction there is
+    # tabled beside the prediction by the report (downstream.json). The controller reads the first five.
+    P=(--set "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]"
+       --set "cfd.control.sensor_order=[0, 1, 2, 3, 4]")
+    # --set cfd.output.reference=...: the uncontrolled run (finished before) whose reduction summary.json reports
     # The paper's setting (1536 x 65, dt = 0.025, 60 pi + 8 pi fringe, t = 0..2000: 80 000 steps each),
     # with the sensor series of the whole run (Figs. 13, 16) and wall profiles at t = 500, 1000, 1500, 2000.
     echo "== 4b. cfd: single inlet mode (Figs. 12-13), uncontrolled and with the H-infinity controller, 1536 x 65, t = 0..2000"
-    cfd_start cfd_single_uncontrolled 0 "$here/examples/cfd_single_mode.toml"
-    cfd_start cfd_single_hinf 0 "$here/examples/cfd_controller.toml" "${K[@]}"
+    cfd_start cfd_single_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${P[@]}"
+    cfd_start cfd_single_hinf 0 "$here/examples/cfd_controller.toml" "${K[@]}" "${P[@]}"
     cfd_wait
     echo "== 4c. cfd: five-mode wave packet (Figs. 14-16), uncontrolled and with the H-infinity controller, 1536 x 65, t = 0..2000"
-    cfd_start cfd_packet_uncontrolled 0 "$here/examples/cfd_packet.toml"
-    cfd_start cfd_packet_hinf 0 "$here/examples/cfd_packet.toml" --set 'cfd.control.type="statespace"' "${K[@]}"
+    cfd_start cfd_packet_uncontrolled 0 "$here/examples/cfd_packet.toml" "${P[@]}"
+    cfd_start cfd_packet_hinf 0 "$here/examples/cfd_packet.toml" --set 'cfd.control.type="statespace"' "${K[@]}" "${P[@]}"
     cfd_wait
     # The proportional law (33) in the working sign (k = -0.005, blowing where the shear is high) over the
     # 8 pi of the actuators, sharp window, zero net flux (with its net flux this sign is unstable at every
     # gain: README, nonlinear solver), 1536 x 65, t = 0..2000 (Fig. 17), side by side with the shortened runs
     # of 4d (768 x 49, t = 0..600), which run one after the other.
     echo "== 4d. cfd: proportional law (Fig. 17, 1536 x 65, t = 0..2000); shortened runs (768 x 49, t = 0..600)"
-    cfd_start cfd_single_proportional 0 "$here/examples/cfd_proportional.toml"
+    cfd_start cfd_single_proportional 0 "$here/examples/cfd_proportional.toml" "${P[@]}"
     short=(--set cfd.grid.nx=768 --set cfd.grid.ny=49 --set cfd.t_end=600 --set "cfd.output.wall_times=[300.0,600.0]"
            --set "cfd.output.field_times=[600.0]" --set cfd.output.checkpoint_every=0.0)
     (
@@ -85,11 +98,11 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
       # the shortened single-mode reference, the panel-based proportional variant, and eq. (33) as printed
       # (sign and net flux as in the paper, sharp window [9 pi, 17 pi]) below and above its stability
       # threshold k* ~ 0.0012 (README): k = 0.001 runs to the end, k = 0.005 diverges (exit status 4)
-      cfd_start cfd_short768_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}"; cfd_wait
+      cfd_start cfd_short768_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" "${P[@]}"; cfd_wait
       cfd_start cfd_short768_panelgain 0 "$here/examples/cfd_panel_proportional.toml" "${short[@]}"; cfd_wait
       for k in 0.001 0.005; do
         want=$([ $k = 0.001 ] && echo 0 || echo 4)
-        cfd_start "cfd_short768_printedlaw_k$k" "$want" "$here/examples/cfd_proportional_printed.toml" "${short[@]}" \
+        cfd_start "cfd_short768_printedlaw_k$k" "$want" "$here/examples/cfd_proportional_printed.toml" "${short[@]}" "${P[@]}" \
           --set cfd.control.k=$k; cfd_wait
       done
       # the upstream disturbing pair at x = 20 (Section III-C: its length/spacing and frequency varied),
@@ -109,8 +122,11 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
         geo=(--set cfd.disturbance_pair.omega=$2 --set cfd.disturbance_pair.panel_length=$3 --set cfd.disturbance_pair.spacing=$4
              --set cfd.disturbance_pair.x0=$(/usr/bin/python3 -c "print(20 + $3)") --set cfd.disturbance_pair.amplitude=$5
              --set cfd.divergence.max_shear=10.0)
-        cfd_start "cfd_$1_uncontrolled" 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" "${pair[@]}" "${geo[@]}"; cfd_wait
-        cfd_start "cfd_$1_hinf" 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${pair[@]}" "${geo[@]}" "${K[@]}"; cfd_wait
+        cfd_start "cfd_$1_uncontrolled" 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" "${pair[@]}" "${geo[@]}" "${P[@]}"; cfd_wait
+        cfd_start "cfd_$1_hinf" 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${pair[@]}" "${geo[@]}" "${K[@]}" "${P[@]}" \
+          --set "cfd.output.reference=\"$out/cfd_$1_uncontrolled\""; cfd_wait
+        cfd_start "cfd_$1_hinfdown" 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${pair[@]}" "${geo[@]}" "${Kd[@]}" "${P[@]}" \
+          --set "cfd.output.reference=\"$out/cfd_$1_uncontrolled\""; cfd_wait
       done
     ) &
     shortened=$!
@@ -122,25 +138,38 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
     # the full-order controller (designed at Re = 1e4) at Re = 8000 and 12000 against the
     # uncontrolled flow at the same Re. Two at a time, one thread each.
     echo "== 4e. cfd: reduced controllers; the controller of Re = 1e4 at Re = 8000 and 12000 (768 x 49, t = 0..600)"
-    cfd_start cfd_short768_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}"
-    cfd_start cfd_short768_hinf_reduced24 0 "$here/examples/cfd_controller.toml" "${short[@]}" \
+    cfd_start cfd_short768_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}" "${P[@]}" --set "cfd.output.reference=\"$out/cfd_short768_uncontrolled\""
+    cfd_start cfd_short768_hinf_reduced24 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${P[@]}" --set "cfd.output.reference=\"$out/cfd_short768_uncontrolled\"" \
       --set "cfd.control.file=\"$out/design/controller_24.mat\""
     cfd_wait
     smallest=$(ls "$out"/design/controller_*_smallest_*.mat 2>/dev/null | head -1 || true)
     n=$(basename "${smallest:-x_0}" .mat); n=${n##*_}
-    cfd_start cfd_short768_hinf_reduced32 0 "$here/examples/cfd_controller.toml" "${short[@]}" \
+    cfd_start cfd_short768_hinf_reduced32 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${P[@]}" --set "cfd.output.reference=\"$out/cfd_short768_uncontrolled\"" \
       --set "cfd.control.file=\"$out/design/controller_32.mat\""
     if [ -n "$smallest" ] && [ "$n" != 32 ] && [ "$n" != 24 ]; then
-      cfd_start "cfd_short768_hinf_reduced$n" 0 "$here/examples/cfd_controller.toml" "${short[@]}" \
+      cfd_start "cfd_short768_hinf_reduced$n" 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${P[@]}" --set "cfd.output.reference=\"$out/cfd_short768_uncontrolled\"" \
         --set "cfd.control.file=\"$smallest\""
       cfd_wait
     fi
-    cfd_start cfd_re8000_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" --set cfd.re=8000.0
+    # the downstream objective's controller, single inlet mode and wave packet (shortened setting)
+    cfd_start cfd_short768_hinfdown 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${Kd[@]}" "${P[@]}" \
+      --set "cfd.output.reference=\"$out/cfd_short768_uncontrolled\""
+    cfd_start cfd_short768packet_uncontrolled 0 "$here/examples/cfd_packet.toml" "${short[@]}" "${P[@]}"
     cfd_wait
-    cfd_start cfd_re8000_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}" --set cfd.re=8000.0
-    cfd_start cfd_re12000_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" --set cfd.re=12000.0
+    for c in hinf hinfdown; do
+      kf=$([ $c = hinf ] && echo design || echo design_downstream)
+      cfd_start "cfd_short768packet_$c" 0 "$here/examples/cfd_packet.toml" "${short[@]}" "${P[@]}" --set 'cfd.control.type="statespace"' \
+        --set "cfd.control.file=\"$out/$kf/controller.mat\"" --set "cfd.output.reference=\"$out/cfd_short768packet_uncontrolled\""
+    done
     cfd_wait
-    cfd_start cfd_re12000_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}" --set cfd.re=12000.0
+    cfd_start cfd_re8000_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" "${P[@]}" --set cfd.re=8000.0
+    cfd_wait
+    cfd_start cfd_re8000_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}" "${P[@]}" --set cfd.re=8000.0 \
+      --set "cfd.output.reference=\"$out/cfd_re8000_uncontrolled\""
+    cfd_start cfd_re12000_uncontrolled 0 "$here/examples/cfd_single_mode.toml" "${short[@]}" "${P[@]}" --set cfd.re=12000.0
+    cfd_wait
+    cfd_start cfd_re12000_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}" "${P[@]}" --set cfd.re=12000.0 \
+      --set "cfd.output.reference=\"$out/cfd_re12000_uncontrolled\""
     cfd_wait
   fi
 fi

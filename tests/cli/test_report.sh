@@ -34,6 +34,20 @@ assert abs(got - want) <= 5e-3 * want, (got, want)  # 3 significant digits
 assert want > 1.5, ("the proportional law should reduce the downstream shear", want)
 assert "configuration\": \"[cfd]" not in md, "summary.md repeats the configuration string"
 print(f"report: reduction {got} (recomputed {want:.3f})")
+# downstream.json: the same pair, every sensor, reference / run of the summaries (rms and per omega);
+# no linear prediction for a proportional law
+pm = json.load(open(d + "/downstream.json"))
+assert [r["run"] for r in pm["runs"]] == ["cfd_case_prop"], pm["runs"]
+r = pm["runs"][0]
+assert r["reference"] == "cfd_case_uncontrolled" and r["prediction"].startswith("none"), r["prediction"]
+assert r["omega"] == u["forcing_omega"] and len(r["probes"]) == len(u["sensor_x"])
+for i, p in enumerate(r["probes"]):
+    assert p["x"] == u["sensor_x"][i] and "predicted" not in p
+    assert abs(p["measured_rms"] / (u["sensor_rms_last_quarter"][i] / c["sensor_rms_last_quarter"][i]) - 1) < 1e-12
+    a_u, a_c = u["sensor_amplitude_last_quarter"][i][0], c["sensor_amplitude_last_quarter"][i][0]
+    assert abs(p["measured"][0] / (a_u / a_c) - 1) < 1e-12
+assert "Prediction against measurement" in md
+print("report: downstream.json pairs the runs and holds the measured reductions")
 PY
 set +e
 mkdir -p "$T/empty"; "$HF" report "$T/empty" 2> "$T/err"; rc=$?

@@ -6,6 +6,7 @@
 // at random frequencies (printed seed), the closed loop recomputed by lft in both unit systems.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -127,6 +128,56 @@ TEST(DesignPlant, MatchesBlockAlgebraAtRandomFrequencies) {
   }
 }
 
+// The downstream objective (rule (e)): nf unmeasured rows join z1, fed by G_far and by the far
+// outputs of F, weighted by q_far w2(s); no w1 or noise enters them and the measurements are the
+// sensor-only plant's.
+TEST(DesignPlant, FarRowsMatchBlockAlgebraAtRandomFrequencies) {
+  const unsigned seed = 20261223;
+  std::printf("[seed] %u\n", seed);
+  std::mt19937 rng(seed);
+  const int k = 3, m = 2, nf = 2;
+  auto b = random_blocks(rng, k, m);
+  b.F = random_stable(7, 1, k + nf, rng);
+  b.G_far = random_stable(5, m, nf, rng);
+  b.q_far = {0.7, 1.9};
+  const auto P = design::generalized_plant(b);
+  EXPECT_EQ(P.states(), 6 + 5 + 7 + 2 + (k + nf) * 3 + m * 2);
+  EXPECT_EQ(P.inputs(), k + 1 + 1 + k + m);
+  EXPECT_EQ(P.outputs(), k + nf + m + 1 + k);
+  std::uniform_real_distribution<double> U(-2, 1);
+  for (int t = 0; t < 5; ++t) {
+    const cd s(0.0, std::pow(10.0, U(rng)));
+    Eigen::MatrixXcd Ps = P.eval(s), G = b.G.eval(s), MW = b.Minv_W1.eval(s), F = b.F.eval(s), Gf = b.G_far.eval(s);
+    const cd W4 = b.W4.eval(s)(0, 0), w2 = b.w2.eval(s)(0, 0), w3 = b.w3.eval(s)(0, 0);
+    Eigen::MatrixXcd R = Eigen::MatrixXcd::Zero(P.outputs(), P.inputs());
+    // inputs [w1 (k) | w2 | w3 | w4 (k) | u (m)], outputs [z1 (k + nf) | z2 (m) | y1 | y2 (k)]
+    const int iw2 = k, iw3 = k + 1, iw4 = k + 2, iu = 2 * k + 2, oz2 = k + nf, oy1 = k + nf + m;
+    const Eigen::VectorXcd f_w2 = F.col(0) * W4;
+    for (int i = 0; i < k; ++i) {
+      const cd W2 = b.q2[static_cast<std::size_t>(i)] * w2;
+      R.block(i, 0, 1, k) = W2 * MW.row(i);
+      R(i, iw2) = W2 * f_w2(i);
+      R.block(i, iu, 1, m) = W2 * G.row(i);
+    }
+    for (int f = 0; f < nf; ++f) {
+      const cd W2 = b.q_far[static_cast<std::size_t>(f)] * w2;
+      R(k + f, iw2) = W2 * f_w2(k + f);
+      R.block(k + f, iu, 1, m) = W2 * Gf.row(f);
+    }
+    for (int j = 0; j < m; ++j) R(oz2 + j, iu + j) = b.q3[static_cast<std::size_t>(j)] * w3;
+    R(oy1, iw2) = W4;
+    R(oy1, iw3) = b.w5;
+    R.block(oy1 + 1, 0, k, k) = MW;
+    R.block(oy1 + 1, iw2, k, 1) = f_w2.head(k);
+    R.block(oy1 + 1, iw4, k, k) = b.w6 * Eigen::MatrixXd::Identity(k, k);
+    R.block(oy1 + 1, iu, k, m) = G;
+    EXPECT_LT((Ps - R).norm() / R.norm(), 1e-10) << "omega " << s.imag();  // reached: ~1e-15
+  }
+  // a disturbance model without the far outputs is refused
+  b.F = random_stable(5, 1, k, rng);
+  EXPECT_THROW(design::generalized_plant(b), std::invalid_argument);
+}
+
 TEST(DesignPlant, PhysicalUnitsKeepTheClosedLoop) {
   // The exported plant measures physical shear (design y times shear_scale), the exported
   // controller takes physical shear: lft of the pair is the design's closed loop.
@@ -178,6 +229,20 @@ TEST(DesignParameters, PerChannelValuesAndBadInput) {
   bad("[design]\nsensors = 3\nrow_orders = [8, 10]\n", "design.row_orders");
   bad("[design]\ngamma_target = 1.2\n", "design.gamma_target");
   bad("[design.weights]\nq2 = -1.0\n", "design.weights.q2");
+  // the downstream objective: points as lengths, whole multiples of 2 pi
+  auto c3 = io::Config::from_string("[design]\nobjective = \"downstream\"\nobjective_points = [\"4pi\", \"30pi\"]\n");
+  const auto p3 = design::read_design_parameters(c3);
+  EXPECT_EQ(p3.objective, design::Objective::Downstream);
+  EXPECT_EQ(p3.objective_points, (std::vector<double>{4 * M_PI, 30 * M_PI}));
+  EXPECT_EQ(p2.objective, design::Objective::Sensors);
+  EXPECT_EQ(p2.objective_points, (std::vector<double>{10 * M_PI, 20 * M_PI}));
+  EXPECT_EQ(p2.objective_weight, 1.0);
+  EXPECT_EQ(design::objective_name(design::parse_objective("downstream")), "downstream");
+  bad("[design]\nobjective = \"far\"\n", "design.objective");
+  bad("[design]\nobjective = \"downstream\"\nobjective_points = [\"3pi\"]\n", "design.objective_points");
+  bad("[design]\nobjective_points = [\"ten pi\"]\n", "design.objective_points");
+  bad("[design]\nobjective = \"downstream\"\nobjective_points = []\n", "design.objective_points");
+  bad("[design]\nobjective_weight = 0.0\n", "design.objective_weight");
 }
 
 // downstream_warnings: a design that keeps the guarantee but amplifies the shear
@@ -234,4 +299,103 @@ TEST(DesignFits, UnconvergedRowsAreHarmlessOnlyUnderTheorem1) {
   EXPECT_FALSE(j["unconverged_covered_by_theorem_1"].get<bool>());
   EXPECT_NE(j["unconverged_note"].get<std::string>().find("not covered"), std::string::npos);
   EXPECT_TRUE(design::unconverged_fits({{"rows", {{{"row", 1}, {"converged", true}}}}}, val).empty());
+}
+
+namespace {
+
+// Every 4th of the paper's frequencies (80), as the pipeline's robustness tests.
+std::vector<double> every_4th_frequency() {
+  const auto all = channel::paper_frequencies();
+  std::vector<double> w;
+  for (std::size_t i = 0; i < all.size(); i += 4) w.push_back(all[i]);
+  return w;
+}
+
+}  // namespace
+
+// The downstream objective on the paper's geometry (80 frequencies, the control penalty of rule (b)
+// on the paper configuration given, no reduction, one far point 10 pi past the last sensor, where
+// the analysis measures the reduction): the far row of the design plant is the channel's
+// far-point response through the fit and the extended cascade of eq. (26), the guarantee holds,
+// and the shear at the far point is reduced at least as much over the growth band as by the
+// sensors-only design of the same configuration.
+TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
+  channel::ModelParameters chan;
+  design::DesignParameters p;
+  p.control_penalty = {5.623413251903491e-05};  // rule (b)'s c on the paper configuration (design.json)
+  p.rho_tolerance = 0.05;
+  p.reduced_orders = {};
+  p.smallest_order = false;
+  p.check_paper_weights = false;
+  p.objective_points = {10 * M_PI};
+  p.analysis_downstream = 10 * M_PI;
+  const auto omega = every_4th_frequency();
+  const auto sensors = design::run_design(chan, p, omega, false);
+  p.objective = design::Objective::Downstream;
+  const auto down = design::run_design(chan, p, omega, false);
+  ASSERT_TRUE(sensors.guaranteed) << sensors.status;
+  ASSERT_TRUE(down.guaranteed) << down.status;
+  const int k = p.sensors, m = p.pairs, nf = 1, nmeas = k + 1;
+  const auto& obj = down.report["objective"];
+  std::printf("%s\n", obj.dump(1).c_str());
+  EXPECT_EQ(sensors.report["objective"]["z1_rows"].get<int>(), k);
+  EXPECT_EQ(obj["z1_rows"].get<int>(), k + nf);
+  EXPECT_EQ(down.plant.outputs(), k + nf + m + nmeas);
+  EXPECT_EQ(sensors.plant.outputs(), k + m + nmeas);
+  EXPECT_EQ(down.plant.inputs(), sensors.plant.inputs());
+
+  // The far rows z1_f <- u, divided by q_f w2, against the channel's response at x_k + d_f
+  // (design units), with the error of the fit (relative_error_in over the error band).
+  const auto data = design::channel_data(chan, p, omega, false);
+  const double s = down.shear_scale, rho = down.report["synthesis"]["rho"].get<double>();
+  const int iw2 = k, iu = down.plant.inputs() - m;
+  const double last = data.geometry.sensors.back();
+  for (int f = 0; f < nf; ++f) {
+    const auto& pt = obj["points"][static_cast<std::size_t>(f)];
+    const double d = pt["distance_past_last_sensor"].get<double>(), q = pt["q"].get<double>();
+    const int stages = pt["F2pi_stages_past_upstream_sensor"].get<int>();
+    EXPECT_NEAR(d, 10 * M_PI * (f + 1), 1e-12);
+    EXPECT_EQ(stages, 1 + k + 5 * (f + 1));
+    double num2 = 0, den2 = 0, dist_err = 0;
+    for (std::size_t i = 0; i < omega.size(); ++i) {
+      const cd jw(0.0, omega[i]);
+      const Eigen::MatrixXcd P = down.plant.eval(jw);
+      const cd w2 = down.weights.w2.eval(jw)(0, 0), W4 = down.weights.W4.eval(jw)(0, 0);
+      // disturbance row: q_f w2 F_f rho W4 with F_f = F_2pi^stages (the fitted F_2pi)
+      const cd Ff = std::pow(down.f2pi_fit.eval(jw)(0, 0), stages);
+      if (omega[i] >= down.analysis.report["growth_band"][0].get<double>() &&
+          omega[i] <= down.analysis.report["growth_band"][1].get<double>())  // where |F_2pi| > 1
+        dist_err = std::max(dist_err, std::abs(P(k + f, iw2) / (q * w2 * rho * W4) - Ff) / std::abs(Ff));
+      if (omega[i] < p.error_band_lo || omega[i] > p.error_band_hi) continue;
+      for (int j = 0; j < m; ++j) {
+        const cd g = data.pair.at(static_cast<int>(i), last + d - data.geometry.pairs[static_cast<std::size_t>(j)]) / s;
+        num2 += std::norm(P(k + f, iu + j) / (q * w2) - g);
+        den2 += std::norm(g);
+      }
+    }
+    const double err = std::sqrt(num2 / den2), reported = pt["fit_relative_error_in_band"].get<double>();
+    std::printf("far point %d: fit error in band %.6g (reported %.6g), disturbance row error in the growth band %.3g\n", f + 1, err,
+                reported, dist_err);
+    EXPECT_NEAR(err, reported, 1e-6 * reported);  // the same quantity recomputed from the plant: reached ~1e-12
+    EXPECT_LT(err, 0.1);                          // reached: 0.0175 (order 18, the automatic rule's 0.03 met)
+    EXPECT_LT(dist_err, 2e-13);                   // reached: 1.6e-14
+    // rule (e): q_f = q2_k ||G_k(j w_c)|| / ||G_f(j w_c)|| of the fitted rows (objective_weight 1)
+    const double wc = obj["growth_band_centre"].get<double>();
+    const Eigen::MatrixXcd Pc = down.plant.eval({0.0, wc});
+    const double gk = down.fit.eval({0.0, wc}).row(k - 1).norm();
+    const double gf = (Pc.block(k + f, iu, 1, m) / (q * down.weights.w2.eval({0.0, wc})(0, 0))).norm();
+    EXPECT_NEAR(q, gk / gf, 1e-9 * q);  // reached: ~1e-15
+  }
+  // the measurements and the robust-stability channel are the sensor rows' (model set (22) unchanged)
+  EXPECT_EQ(down.report["weights"]["q1"], sensors.report["weights"]["q1"]);
+
+  const auto& a_s = sensors.report["closed_loop_analysis"];
+  const auto& a_d = down.report["closed_loop_analysis"];
+  const double min_s = a_s["reduction_factor_min_in_growth_band"].get<double>();
+  const double min_d = a_d["reduction_factor_min_in_growth_band"].get<double>();
+  std::printf("gamma %.6f / %.6f, rho %.5g / %.5g, reduction at 0.22 %.4g / %.4g, min in band %.4g / %.4g\n",
+              sensors.report["synthesis"]["gamma"].get<double>(), down.report["synthesis"]["gamma"].get<double>(),
+              sensors.report["synthesis"]["rho"].get<double>(), rho, a_s["reduction_factor_at_0.22"].get<double>(),
+              a_d["reduction_factor_at_0.22"].get<double>(), min_s, min_d);
+  EXPECT_GE(min_d, min_s);  // measured: 9.34 (downstream) against 5.69 (sensors); at 0.22: 51.4 against 44.2
 }

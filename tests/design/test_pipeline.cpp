@@ -30,6 +30,7 @@
 #include <unistd.h>
 
 #include "hinflow/cfd/simulate.hpp"
+#include "hinflow/io/json.hpp"
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
 #include "hinflow/control/validation.hpp"
@@ -541,6 +542,57 @@ TEST(DesignPipeline, ControllersReduceTheShearInTheNonlinearLoop) {
               none / reduced);
   EXPECT_GT(none / full, 100.0);     // reached: 256x
   EXPECT_GT(none / reduced, 100.0);  // reached: 135x (32 states, performance; 277x with the closed-loop method's 39)
+}
+
+// One measure, computed by both codes: the reduction uncontrolled / controlled at the sensors and
+// at two probes that are not fed back (10 pi and 20 pi past sensor 4), predicted by the design's
+// closed-loop analysis (design.json "closed_loop_analysis.probes", linear, interpolated at the inlet
+// mode's omega) and measured in the nonlinear loop (cfd::measured_reduction: the amplitude at that
+// omega over the last quarter), at the main job's shortened setting (768 x 49, t = 600).
+TEST(DesignPipeline, PredictedReductionIsMeasuredInTheNonlinearLoop) {
+  const auto& P = paper();
+  auto run = [&](const std::string& example, const std::string& name, const std::string& reference) {
+    io::Config cfg = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/" + example);
+    for (const char* s : {"cfd.grid.nx=768", "cfd.grid.ny=49", "cfd.t_end=600.0", "cfd.threads=2",
+                          "cfd.output.wall_times=[600.0]", "cfd.output.field_times=[]", "cfd.output.checkpoint_every=0.0",
+                          "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]"})
+      cfg.set(s);
+    if (!reference.empty()) {
+      cfg.set("cfd.control.file=\"" + (P.dir / "controller.mat").string() + "\"");
+      cfg.set("cfd.output.reference=\"" + reference + "\"");
+    }
+    cfd::RunOptions opt;
+    opt.out_dir = (P.dir / name).string();
+    opt.progress = false;
+    const auto res = cfd::run_simulation(cfd::read_simulation_config(cfg), opt, cfg.resolved_toml());
+    EXPECT_FALSE(res.diverged) << name << ": " << res.message;
+    return opt.out_dir;
+  };
+  const std::string open = run("cfd_single_mode.toml", "probes_open", "");
+  const std::string closed = run("cfd_controller.toml", "probes_closed", open);
+  const io::Json summary = io::read_json(closed + "/summary.json");
+  const auto m = summary.at("/reduction_against_reference/measured"_json_pointer);
+  const auto xs = m.at("x").get<std::vector<double>>();
+  const double omega = m.at("omega")[0].get<double>();
+  const double x0 = 71.83627878423159;  // cfd.actuators.x0[0] of the example
+  const auto& points = P.r.report.at("/closed_loop_analysis/probes/points"_json_pointer);
+  ASSERT_EQ(points.size(), xs.size());  // [upstream, 1..4] and the two probes, in the same order
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const auto& pt = points[i];
+    ASSERT_NEAR(pt.at("x").get<double>(), xs[i] - x0, 1e-3) << pt.at("name");
+    const auto w = pt.at("omega").get<std::vector<double>>(), f = pt.at("reduction").get<std::vector<double>>();
+    const auto q = std::size_t(std::upper_bound(w.begin(), w.end(), omega) - w.begin());
+    ASSERT_TRUE(q > 0 && q < w.size());
+    const double predicted = f[q - 1] + (f[q] - f[q - 1]) * (omega - w[q - 1]) / (w[q] - w[q - 1]);
+    const double measured = m.at("per_omega")[i][0].get<double>();
+    std::printf("  %-20s x - x0 = %6.2f: predicted %7.2f, measured %7.2f (ratio %.3f)%s\n",
+                pt.at("name").get<std::string>().c_str(), xs[i] - x0, predicted, measured, measured / predicted,
+                pt.at("fed_back").get<bool>() ? "" : "  not fed back");
+    // The probes past the actuators see the TS wave alone: the linear model holds to 1.6 % there
+    // (measured ratios 1.016 at +10 pi, 1.007 at +20 pi). At the sensors between the panels the
+    // DNS resolves the panel edges with 2-3 points (measured ratios 0.89-1.10).
+    EXPECT_NEAR(measured / predicted, 1.0, pt.at("fed_back").get<bool>() ? 0.2 : 0.05) << pt.at("name");
+  }
 }
 
 // design.robustness.cover_re, at the stage that implements it: the uncertainty

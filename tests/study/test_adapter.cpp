@@ -25,7 +25,10 @@ io::Json report_today(double gamma, bool stable) {
                   {"order": 24, "method": "performance", "primary": true, "gamma": "inf"},
                   {"order": 32, "method": "performance_smallest", "primary": true, "gamma": 0.985}],
     "closed_loop_analysis": {"reduction_factor_at_0.22": 43.5, "reduction_factor_min_in_growth_band": 9.0,
-                             "reduction_factor_max_in_growth_band": 80.0, "peak_control_effort": 0.0236},
+                             "reduction_factor_max_in_growth_band": 80.0, "peak_control_effort": 0.0236,
+                             "probes": {"points": [{"name": "sensor 4", "reduction_min_in_growth_band": 6.4},
+                                                   {"name": "last sensor + 20 pi", "reduction_min_in_growth_band": 5.8,
+                                                    "reduction_band_rms_flat_spectrum": 44.0}]}},
     "seconds_total": 12.5})");
 }
 }  // namespace
@@ -41,6 +44,8 @@ TEST(StudyAdapter, ReadsTodaysDesignJson) {
   EXPECT_EQ(n.reduction_022, 43.5);
   EXPECT_EQ(n.reduction_band_min, 9.0);
   EXPECT_EQ(n.reduction_band_max, 80.0);
+  EXPECT_EQ(n.far_reduction_band_min, 5.8);  // the most downstream probe, not the first point
+  EXPECT_EQ(n.far_reduction_band_rms, 44.0);
   EXPECT_EQ(n.theorem1_ratio, 0.9999999);
   EXPECT_EQ(n.model_order, 46);
   EXPECT_EQ(n.plant_order, 142);

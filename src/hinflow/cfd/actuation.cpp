@@ -6,6 +6,7 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "hinflow/channel/model.hpp"
 #include "hinflow/io/error.hpp"
 
 namespace hinflow::cfd {
@@ -21,13 +22,22 @@ double ramp(double a) {
 Eigen::VectorXd panel_pair_shape(const ChannelDns& dns, const PanelPairGeometry& g) {
   require(g.panel_length > 0, "cfd.actuators.panel_length: must be positive");
   require(g.single || g.spacing >= g.panel_length, "cfd.actuators.spacing: must be >= panel_length");
+  require(g.edge_width >= 0 && g.edge_width <= g.panel_length, "cfd.actuators.edge_width: must lie in [0, panel_length]");
   Eigen::VectorXd l(dns.nx());
   const double a1 = g.x0 - g.panel_length, b1 = g.x0;  // eq. (20): dl/dx = +1 on [x0 - pi/2, x0]
   const double a2 = a1 + g.spacing, b2 = b1 + g.spacing;  // dl/dx = -1 on [x0 + pi/2, x0 + pi]
+  const double e = g.edge_width;
+  auto ramp_integral = [e](double x, double edge) { return channel::panel_ramp_integral(x, edge, e); };
   for (int i = 0; i < dns.nx(); ++i) {
     const double x = dns.x()(i);
-    double v = std::clamp(x, a1, b1) - a1;
-    if (!g.single) v -= std::clamp(x, a2, b2) - a2;
+    double v;
+    if (e == 0) {  // eq. (20) exactly
+      v = std::clamp(x, a1, b1) - a1;
+      if (!g.single) v -= std::clamp(x, a2, b2) - a2;
+    } else {
+      v = ramp_integral(x, a1) - ramp_integral(x, b1);
+      if (!g.single) v -= ramp_integral(x, a2) - ramp_integral(x, b2);
+    }
     l(i) = v;
   }
   close_in_fringe(dns, l);

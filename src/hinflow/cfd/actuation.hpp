@@ -36,6 +36,10 @@ struct PanelPairGeometry {
   double panel_length = 3.14159265358979323846 / 2;  ///< eq. (20): pi/2
   double spacing = 3.14159265358979323846;         ///< start-to-start distance of the panels, eq. (20): pi
   bool single = false;  ///< true: one panel [x0 - panel_length, x0], nonzero mass flux
+  /// 0: eq. (20), dl/dx a top hat on each panel (kinks in l, the wall streamfunction). > 0: each
+  /// edge of the top hat spread over this width, centred on the edge, by the C2 step
+  /// S(t) = t - sin(2 pi t) / (2 pi) (the panel's flux and centre unchanged).
+  double edge_width = 0;
 };
 
 /// l(x_i) on the solver's grid (eq. (20) integrated from l(0) = 0).

@@ -72,6 +72,21 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
   initial_ = dns_.state();
 }
 
+std::vector<double> ClosedLoop::forcing_omega() const {
+  std::vector<double> w;
+  for (std::size_t i = 0; i < os_modes_.size(); ++i)
+    if (cfg_.inflow_amplitude[i] != 0) w.push_back(os_modes_[i].omega.real());
+  if (cfg_.disturbance_enabled && cfg_.disturbance_amplitude != 0) w.push_back(cfg_.disturbance_omega);
+  return w;
+}
+
+std::vector<bool> ClosedLoop::fed_back() const {
+  std::vector<bool> f(cfg_.sensor_x.size(), false);
+  if (cfg_.control == ControlType::StateSpace || cfg_.control == ControlType::Gain)
+    for (int i : cfg_.sensor_order) f[static_cast<std::size_t>(i)] = true;
+  return f;
+}
+
 std::vector<InflowMode> ClosedLoop::inflow_modes(const std::vector<double>& phases) const {
   std::vector<InflowMode> modes;
   for (std::size_t i = 0; i < os_modes_.size(); ++i)

@@ -55,6 +55,11 @@ class ClosedLoop {
   long step_count() const { return dns_.step_count(); }
   int sensors() const { return int(cfg_.sensor_x.size()); }
   int actuators() const { return int(cfg_.actuators.size()); }
+  /// The frequencies the flow is forced at: the inlet modes' omega (those of nonzero amplitude)
+  /// and the disturbing pair's, in that order (probes.hpp).
+  std::vector<double> forcing_omega() const;
+  /// Per sensor: read by the controller (statespace/gain: listed in cfd.control.sensor_order).
+  std::vector<bool> fed_back() const;
   /// True when a state-space controller or a static gain runs inside.
   bool controller_inside() const { return loop_on_; }
 

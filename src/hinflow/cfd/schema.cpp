@@ -44,12 +44,18 @@ const io::Section& config_section() {
     s.length("disturbance_pair.panel_length", "pi/2", "panel length, eq. (20)").above(0);
     s.length("disturbance_pair.spacing", "pi", "start-to-start distance of the two panels (>= panel_length)");
     s.boolean("disturbance_pair.single", false, "true: one panel, nonzero mass flux (returned inside the fringe)");
+    s.length("disturbance_pair.edge_width", "0", "0: sharp panel edges (eq. (20)); > 0: each edge of dl/dx spread over this width (C2)")
+        .at_least(0);
 
     s.table("actuators", "actuator panel pairs (eq. (20)), each driven through a pump (18)-(19)");
     s.numbers("actuators.x0", {}, "x0 of each pair (end of its first panel)");
     s.length("actuators.panel_length", "pi/2", "panel length").above(0);
     s.length("actuators.spacing", "pi", "start-to-start distance of the two panels (>= panel_length)");
     s.boolean("actuators.single", false, "true: single panels (nonzero mass flux)");
+    s.length("actuators.edge_width", "0",
+             "0: sharp panel edges (eq. (20)); > 0: each edge of dl/dx spread over this width, centred on it (C2 step; flux "
+             "unchanged): a profile the grid resolves, the same as channel.panel_edge_width of the design's model")
+        .at_least(0);
 
     s.table("pump", "eqs. (18)-(19): x_p' = a x_p + b u, q = c x_p (paper: -1, 100, 1)");
     s.number("pump.a", -1.0, "pole of the pump (a stable pump)").below(0);
@@ -84,6 +90,9 @@ const io::Section& config_section() {
     s.computed("output.field_times", KeyType::NumberList, "[cfd.t_end]",
                "field snapshots (fields.h5 + fields.xmf for ParaView)");
     s.number("output.checkpoint_every", 0.0, "checkpoint interval (time); 0: only the final state").at_least(0);
+    s.string("output.reference", "", {},
+             "an uncontrolled run's --out folder, finished, with the same forcing and sensors: summary.json then holds the "
+             "measured reduction (reference / this run) at every sensor, rms and per forcing omega; \"\": none");
 
     s.table("divergence", "when a run counts as diverged (exit status 4, last checkpoint kept)");
     s.number("divergence.max_shear", 2.0, "|wall shear perturbation| above this (the mean shear is 2) counts as divergence")

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "hinflow/cfd/loop.hpp"
+#include "hinflow/cfd/probes.hpp"
 #include "hinflow/cfd/schema.hpp"
 #include "hinflow/io/atomic.hpp"
 #include "hinflow/io/error.hpp"
@@ -32,6 +33,8 @@ PanelPairGeometry read_geometry(io::SectionReader& r, const std::string& p, doub
   g.spacing = r.number(p + ".spacing");
   g.single = r.flag(p + ".single");
   if (!g.single && g.spacing < g.panel_length) r.invalid(p + ".spacing", "must be >= panel_length");
+  g.edge_width = r.number(p + ".edge_width");
+  if (g.edge_width > g.panel_length) r.invalid(p + ".edge_width", "must not exceed panel_length");
   return g;
 }
 
@@ -207,6 +210,9 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
   s.wall_times = c.numbers("output.wall_times", {s.t_end});
   s.field_times = c.numbers("output.field_times", {s.t_end});
   s.checkpoint_every = c.number("output.checkpoint_every");
+  s.reference = c.string("output.reference");
+  if (!s.reference.empty() && !std::filesystem::exists(std::filesystem::path(s.reference) / "summary.json"))
+    c.invalid("output.reference", "'" + s.reference + "' holds no summary.json (the uncontrolled run's --out folder)");
   s.max_shear = c.number("divergence.max_shear");
   auto& e = s.env;
   e.steps_per_action = c.integer("env.steps_per_action");
@@ -382,10 +388,20 @@ void last_quarter(const Series& ser, int ns, RunResult& res) {
     for (std::size_t i = from; i < nt; ++i) acc += ser.y[i * ns + s] * ser.y[i * ns + s];
     res.sensor_rms[s] = std::sqrt(acc / double(nt - from));
   }
+  res.sensor_amplitude = forced_amplitudes(ser.t, ser.y, ns, res.forcing_omega, from);
   for (std::size_t i = from; i < nt && i < ser.vmax.size(); ++i) {
     res.max_wall_velocity = std::max(res.max_wall_velocity, ser.vmax[i]);
     res.max_wall_shear = std::max(res.max_wall_shear, ser.taumax[i]);
   }
+}
+
+// cfd.output.reference, before the run: forced at the same frequencies, with some of its sensors.
+void check_reference(const SimulationConfig& cfg, const std::vector<double>& omega) {
+  const io::Json ref = io::read_json(cfg.reference + "/summary.json");
+  io::Json stub = {{"forcing_omega", omega}, {"sensor_x", cfg.sensor_x},
+                   {"sensor_rms_last_quarter", std::vector<double>(cfg.sensor_x.size(), 1.0)},
+                   {"sensor_amplitude_last_quarter", std::vector<std::vector<double>>(cfg.sensor_x.size(), std::vector<double>(omega.size(), 1.0))}};
+  measured_reduction(ref, stub, "cfd.output.reference '" + cfg.reference + "'");
 }
 
 std::string status_of(const RunResult& res) { return res.diverged ? "diverged" : res.interrupted ? "interrupted" : "ok"; }
@@ -435,6 +451,19 @@ void write_summary(const std::string& dir, const SimulationConfig& cfg, const Ru
   j["ms_per_step"] = res.ms_per_step;
   j["sensor_x"] = cfg.sensor_x;
   j["sensor_rms_last_quarter"] = res.sensor_rms;
+  j["sensor_fed_back"] = res.fed_back;
+  j["forcing_omega"] = res.forcing_omega;
+  io::Json amp = io::Json::array();
+  for (Eigen::Index i = 0; i < res.sensor_amplitude.rows(); ++i) {
+    std::vector<double> row(static_cast<std::size_t>(res.sensor_amplitude.cols()));
+    for (Eigen::Index f = 0; f < res.sensor_amplitude.cols(); ++f) row[static_cast<std::size_t>(f)] = res.sensor_amplitude(i, f);
+    amp.push_back(row);
+  }
+  j["sensor_amplitude_last_quarter"] = amp;
+  if (!cfg.reference.empty() && !res.diverged)
+    j["reduction_against_reference"] = {{"reference", cfg.reference},
+                                        {"measured", measured_reduction(io::read_json(cfg.reference + "/summary.json"), j,
+                                                                        "cfd.output.reference").json()}};
   j["max_abs_wall_velocity_last_quarter"] = res.max_wall_velocity;
   j["max_abs_wall_shear_last_quarter"] = res.max_wall_shear;
   io::add_provenance(j, toml);
@@ -452,6 +481,9 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   if (!opt.restart.empty()) rec.read_checkpoint(opt.restart, loop);
 
   RunResult res;
+  res.forcing_omega = loop.forcing_omega();
+  res.fed_back = loop.fed_back();
+  if (!cfg.reference.empty()) check_reference(cfg, res.forcing_omega);
   const long first = loop.step_count();
   const auto t0 = std::chrono::steady_clock::now();
   integrate(loop, rec, opt, ckpt, toml, res);

@@ -15,7 +15,8 @@
 //   OUT/checkpoint.h5  complete state (solver, controller, time series so far); restart with
 //                      RunOptions::restart continues bit-identically
 //   OUT/summary.json   status, timings, sensor rms and max |v_w|, max |tau| (x < L) over the
-//                      last quarter of the run
+//                      last quarter of the run; the amplitude at each forcing omega per sensor
+//                      and, with cfd.output.reference, the reduction against it (probes.hpp)
 // Errors
 //   InputError for configuration problems (names the key) and for an output folder that cannot
 //   be created or written (checked before the solver is set up); divergence is not an exception:
@@ -74,6 +75,9 @@ struct SimulationConfig {
   int series_every = 10;
   std::vector<double> wall_times, field_times;
   double checkpoint_every = 0;  // 0: only at the end
+  /// An uncontrolled run's folder (cfd.output.reference): summary.json then holds the measured
+  /// reduction against it per sensor (probes.hpp). "": none.
+  std::string reference;
   double max_shear = 2.0;       // divergence: |shear perturbation| above this (mean shear is 2)
   EnvOptions env;
 };
@@ -97,6 +101,9 @@ struct RunResult {
   long steps = 0;
   double wall_seconds = 0, ms_per_step = 0;
   std::vector<double> sensor_rms;  ///< rms of each sensor shear over the last quarter of the run
+  std::vector<double> forcing_omega;  ///< ClosedLoop::forcing_omega
+  Eigen::MatrixXd sensor_amplitude;   ///< sensors x forcing_omega, last quarter (probes.hpp)
+  std::vector<bool> fed_back;         ///< per sensor: read by the controller
   double max_wall_velocity = 0;    ///< max |v_w| over x < L and the last quarter of the run (series samples)
   double max_wall_shear = 0;       ///< max |wall shear perturbation| over x < L, same samples
 };

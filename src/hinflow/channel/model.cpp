@@ -45,6 +45,8 @@ void ModelParameters::validate() const {
   if (actuator != "pair" && actuator != "single") bad("channel.actuator", "must be \"pair\" or \"single\", got \"" + actuator + "\"");
   if (!(panel_length > 0)) bad("channel.panel_length", "must be positive");
   if (!(panel_gap >= 0)) bad("channel.panel_gap", "must be non-negative");
+  if (!(panel_edge_width >= 0 && panel_edge_width <= panel_length))
+    bad("channel.panel_edge_width", "must lie in [0, channel.panel_length]");
   if (lifting != "cubic" && lifting != "quartic") bad("channel.lifting", "must be \"cubic\" or \"quartic\", got \"" + lifting + "\"");
   if (!(pump.Bp != 0) || !(pump.Cp != 0)) bad("channel.pump", "Bp and Cp must be nonzero");
   if (!(pump.Ap < 0)) bad("channel.pump.Ap", "the pump must be stable (Ap < 0)");
@@ -70,6 +72,7 @@ ModelParameters read_model_parameters(io::Config& cfg) {
   p.actuator = r.string("actuator");
   p.panel_length = r.number("panel_length");
   p.panel_gap = r.number("panel_gap");
+  p.panel_edge_width = r.number("panel_edge_width");
   p.lifting = r.string("lifting");
   p.pump.Ap = r.number("pump.Ap");
   p.pump.Bp = r.number("pump.Bp");
@@ -227,11 +230,24 @@ double ChannelModel::actuator_far_value() const {
   return v;
 }
 
+double panel_ramp_integral(double x, double edge, double width) {
+  if (width == 0) return std::max(x - edge, 0.0);
+  const double t = (x - edge) / width + 0.5;
+  if (t <= 0) return 0.0;
+  if (t >= 1) return x - edge;
+  return width * (0.5 * t * t + (std::cos(2 * M_PI * t) - 1) / (4 * M_PI * M_PI));
+}
+
 double ChannelModel::l(int n) const {
-  const double xv = grid_.x(n);
+  const double xv = grid_.x(n), e = p_.panel_edge_width;
   bool past_all = true;
   double v = 0.0;
   for (const auto& p : panels_) {
+    if (e > 0) {
+      if (xv < p.end + 0.5 * e) past_all = false;
+      v += p.slope * (panel_ramp_integral(xv, p.begin, e) - panel_ramp_integral(xv, p.end, e));
+      continue;
+    }
     if (xv < p.end) past_all = false;
     if (xv <= p.begin) continue;
     v += p.slope * (std::min(xv, p.end) - p.begin);

@@ -51,6 +51,12 @@ struct PanelInterval {
   double slope;       ///< dl/dx on [begin, end] (eq. (20): +1 then -1 for a pair)
 };
 
+/// int_{-inf}^x of a unit step of dl/dx at `edge`: max(x - edge, 0) for width 0; for width > 0
+/// the step spread over [edge - width/2, edge + width/2] by the C2 ramp S(t) = t - sin(2 pi t)/(2 pi),
+/// t = (x - edge)/width + 1/2 in [0, 1]: width I(t), I(t) = t^2/2 + (cos 2 pi t - 1)/(4 pi^2). A panel
+/// [a, b] of slope s gives l(x) = s (R(x, a) - R(x, b)): its flux and centre do not depend on width.
+double panel_ramp_integral(double x, double edge, double width);
+
 struct Pump {
   double Ap = -1.0, Bp = 100.0, Cp = 1.0;  ///< eqs. (18)–(19)
   cd transfer(cd s) const { return Cp * Bp / (s - Ap); }
@@ -68,6 +74,9 @@ struct ModelParameters {
   std::string actuator = "pair";    ///< "pair" (eq. (20), zero net flux) or "single"
   double panel_length = M_PI / 2;   ///< length of one panel
   double panel_gap = M_PI / 2;      ///< gap between the two panels of a pair (centres pi apart)
+  /// 0: eq. (20), dl/dx a top hat on each panel. > 0: each edge spread over this width, centred on
+  /// it (panel_ramp_integral); the same profile as cfd.actuators.edge_width in the nonlinear solver.
+  double panel_edge_width = 0;
   std::string lifting = "cubic";    ///< lifting function f(y): "cubic" or "quartic"
   Pump pump;
   int quadrature_points = 0;        ///< 0: M + 10 Gauss–Legendre points

@@ -21,6 +21,10 @@ const io::Section& model_section() {
              "\"pair\": eq. (20), zero net mass flux; \"single\": one panel [x0 - L, x0]");
     s.length("panel_length", "pi/2", "length L of one panel").above(0);
     s.length("panel_gap", "pi/2", "gap between the two panels of a pair (centres pi apart)").at_least(0);
+    s.length("panel_edge_width", "0",
+             "0: sharp panel edges (eq. (20)); > 0: each edge of dl/dx spread over this width, centred on it (C2 step, "
+             "flux unchanged): the profile of cfd.actuators.edge_width")
+        .at_least(0);
     s.string("lifting", "cubic", {"cubic", "quartic"},
              "lifting f(y) of eqs. (4)-(5): cubic (2 - 3y + y^3)/4 or quartic (cubic + (1 - y^2)^2/2)");
     s.integer("quadrature_points", 0, "Gauss-Legendre points for the Galerkin integrals; 0: M + 10 (exact)").at_least(0);

@@ -2,6 +2,9 @@
 // stages.hpp.
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "hinflow/io/error.hpp"
 
 #include "hinflow/design/design.hpp"
 
@@ -9,6 +12,84 @@ namespace hinflow::design {
 
 using Eigen::MatrixXcd;
 using cd = std::complex<double>;
+
+namespace {
+
+/// int_lo^hi f(omega) d omega for f sampled at w (ascending), f linear between the samples.
+double band_integral(const std::vector<double>& w, const std::vector<double>& f, double lo, double hi) {
+  double acc = 0;
+  for (std::size_t q = 0; q + 1 < w.size(); ++q) {
+    const double a = std::max(lo, w[q]), b = std::min(hi, w[q + 1]);
+    if (!(b > a)) continue;
+    auto at = [&](double v) { return f[q] + (f[q + 1] - f[q]) * (v - w[q]) / (w[q + 1] - w[q]); };
+    acc += 0.5 * (at(a) + at(b)) * (b - a);
+  }
+  return acc;
+}
+
+/// The sensors [upstream, 1..k] and the unmeasured probes p.analysis_probes past the last sensor,
+/// each on the analysis grid r.x.
+std::vector<ProbeReduction> probe_reductions(const ClosedLoopAnalysis& r, const Geometry& g, const DesignParameters& p,
+                                             const GrowthBand& band) {
+  std::vector<ProbeReduction> out;
+  const auto ys = g.measured();
+  for (std::size_t i = 0; i < ys.size(); ++i)
+    out.push_back({i == 0 ? "upstream sensor" : "sensor " + std::to_string(i), ys[i], true, {}, 0, 0, 0});
+  for (double d : p.analysis_probes)
+    out.push_back({"last sensor + " + number_text(d / M_PI, 4) + " pi", g.sensors.back() + d, false, {}, 0, 0, 0});
+  const auto& wa = r.omega;
+  for (auto& pr : out) {
+    const auto it = std::min_element(r.x.begin(), r.x.end(), [&](double a, double b) {
+      return std::abs(a - pr.x) < std::abs(b - pr.x);
+    });
+    const auto i = static_cast<Eigen::Index>(it - r.x.begin());
+    if (it == r.x.end() || std::abs(*it - pr.x) > 1e-6)
+      throw InputError("design.analysis.probes: the probe at x - x0 = " + number_text(pr.x, 6) +
+                       " is not on the analysis grid (multiples of 5 channel.delta from the sensors)");
+    std::vector<double> eu, ec;
+    pr.min_in_band = std::numeric_limits<double>::infinity();
+    for (std::size_t q = 0; q < wa.size(); ++q) {
+      const double au = std::abs(r.Zu(static_cast<Eigen::Index>(q), i)), ac = std::abs(r.Zc(static_cast<Eigen::Index>(q), i));
+      pr.reduction.push_back(au / ac);
+      eu.push_back(au * au);
+      ec.push_back(ac * ac);
+      if (wa[q] >= band.lo && wa[q] <= band.hi && au / ac < pr.min_in_band) {
+        pr.min_in_band = au / ac;
+        pr.omega_of_min = wa[q];
+      }
+    }
+    pr.band_rms = std::sqrt(band_integral(wa, eu, band.lo, band.hi) / band_integral(wa, ec, band.lo, band.hi));
+  }
+  return out;
+}
+
+io::Json probes_json(const ClosedLoopAnalysis& r, const GrowthBand& band) {
+  io::Json list = io::Json::array();
+  for (const auto& pr : r.probes) {
+    io::Json w = io::Json::array(), f = io::Json::array();
+    for (std::size_t q = 0; q < r.omega.size(); ++q)
+      if (r.omega[q] >= r.listed_lo - 1e-12 && r.omega[q] <= r.listed_hi + 1e-12) {
+        w.push_back(r.omega[q]);
+        f.push_back(pr.reduction[q]);
+      }
+    list.push_back({{"name", pr.name},
+                    {"x", pr.x},
+                    {"fed_back", pr.fed_back},
+                    {"reduction_min_in_growth_band", pr.min_in_band},
+                    {"omega_of_min", pr.omega_of_min},
+                    {"reduction_band_rms_flat_spectrum", pr.band_rms},
+                    {"omega", w},
+                    {"reduction", f}});
+  }
+  return {{"quantity", "|shear uncontrolled| / |shear controlled| for a TS wave from far upstream (the disturbing "
+                       "pair at analysis.disturbance_pair), per omega; x relative to x0 of pair 1"},
+          {"growth_band", {band.lo, band.hi}},
+          {"listed_band", {r.listed_lo, r.listed_hi}},
+          {"listed_band_rule", "the growth band widened by half its width on each side, within the analysis range"},
+          {"points", list}};
+}
+
+}  // namespace
 
 PairResponse analysis_response(const channel::ModelParameters& chan, const Geometry& g, const DesignParameters& p,
                                bool progress) {
@@ -75,6 +156,9 @@ ClosedLoopAnalysis closed_loop_analysis(const PairResponse& pa, const Geometry& 
     r.reduction_min = std::min(r.reduction_min, f);
     r.reduction_max = std::max(r.reduction_max, f);
   }
+  r.probes = probe_reductions(r, g, p, band);
+  r.listed_lo = std::max(wa.front(), band.lo - 0.5 * (band.hi - band.lo));
+  r.listed_hi = std::min(wa.back(), band.hi + 0.5 * (band.hi - band.lo));
   r.report = {{"reduction_factor_at_0.22", r.reduction_022},
               {"reduction_factor_at_growth_peak", r.reduction_peak},
               {"growth_peak_omega", wa[static_cast<std::size_t>(ipk)]},
@@ -83,7 +167,8 @@ ClosedLoopAnalysis closed_loop_analysis(const PairResponse& pa, const Geometry& 
               {"reduction_factor_max_in_growth_band", r.reduction_max},
               {"peak_control_effort", r.peak_effort},
               {"disturbance_pair", p.disturbance_pair},
-              {"downstream_x", r.downstream_x}};
+              {"downstream_x", r.downstream_x},
+              {"probes", probes_json(r, band)}};
   if (!keep_fields) {
     r.Zu.resize(0, 0);
     r.Zc.resize(0, 0);

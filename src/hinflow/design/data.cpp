@@ -15,13 +15,14 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
 
-// The disturbance model F(s) of eq. (26): a cascade of copies of F_2pi with taps after the
-// first_tap-th .. stage (sensors 1..k are 2, 3, ... steps of 2 pi downstream of the upstream one).
-StateSpace cascade(const StateSpace& f, int first_tap, int taps) {
-  const int n = f.states(), stages = first_tap + taps - 1;
+// The disturbance model F(s) of eq. (26): a cascade of copies of F_2pi with a tap after each of
+// the given stage counts (increasing or not): row r is the shear after taps[r] copies of F_2pi.
+StateSpace cascade_taps(const StateSpace& f, const std::vector<int>& taps) {
+  const int n = f.states(), stages = *std::max_element(taps.begin(), taps.end());
+  const int nt = static_cast<int>(taps.size());
   MatrixXd A = MatrixXd::Zero(n * stages, n * stages), B = MatrixXd::Zero(n * stages, 1);
-  MatrixXd C = MatrixXd::Zero(taps, n * stages), D = MatrixXd::Zero(taps, 1);
-  MatrixXd Cs = MatrixXd::Zero(1, n * stages);  // s_{i-1} = Cs x + Ds z, s_0 = z
+  MatrixXd C = MatrixXd::Zero(nt, n * stages), D = MatrixXd::Zero(nt, 1);
+  MatrixXd Cs = MatrixXd::Zero(1, n * stages);
   double Ds = 1.0;
   const double d = f.D(0, 0);
   for (int i = 0; i < stages; ++i) {
@@ -32,12 +33,21 @@ StateSpace cascade(const StateSpace& f, int first_tap, int taps) {
     Cn.block(0, i * n, 1, n) += f.C;
     Cs = Cn;
     Ds *= d;
-    if (i + 1 >= first_tap) {
-      C.row(i + 1 - first_tap) = Cs;
-      D(i + 1 - first_tap, 0) = Ds;
-    }
+    for (int r = 0; r < nt; ++r)
+      if (taps[static_cast<std::size_t>(r)] == i + 1) {
+        C.row(r) = Cs;
+        D(r, 0) = Ds;
+      }
   }
   return {A, B, C, D};
+}
+
+// eq. (26) for the sensors: taps after the first_tap-th .. stage (sensors 1..k are 2, 3, ... steps
+// of 2 pi downstream of the upstream one).
+StateSpace cascade(const StateSpace& f, int first_tap, int taps) {
+  std::vector<int> t;
+  for (int i = 0; i < taps; ++i) t.push_back(first_tap + i);
+  return cascade_taps(f, t);
 }
 
 double round_to_grid(double x, double step) { return std::round(x / step) * step; }
@@ -61,6 +71,8 @@ Geometry design_geometry(const DesignParameters& p) {
   const double far = g.pairs.back();
   g.xi_lo = std::min({g.upstream - far, g.sensors.front() - far, g.analysis_lo - far, p.disturbance_x});
   g.xi_hi = std::max({last, p.disturbance_x + 2 * M_PI, g.analysis_hi - p.disturbance_pair});
+  if (p.objective == Objective::Downstream)  // the far points of rule (e), from pair 1
+    for (double d : p.objective_points) g.xi_hi = std::max(g.xi_hi, last + d);
   return g;
 }
 
@@ -155,6 +167,21 @@ DisturbanceModel disturbance_model(const PairResponse& pair, const DesignParamet
   r.fit = control::fit_siso(omega, r.f2pi, std::vector<double>(omega.size(), 1.0), p.disturbance_order, r.fit_lo,
                             r.fit_hi);
   r.F = cascade(r.fit.model, 2, p.sensors);  // eq. (26)
+  if (p.objective == Objective::Downstream) {
+    // Rule (e): a point d past the last sensor is d / 2pi further F_2pi stages down the cascade.
+    std::vector<int> taps;
+    for (int i = 0; i < p.sensors; ++i) taps.push_back(2 + i);
+    for (double d : p.objective_points) {
+      const double n = d / (2 * M_PI);
+      if (!(n > 0.5) || std::abs(n - std::round(n)) > 1e-9 * n)
+        throw InputError("design.objective_points: each point must be a positive whole multiple of 2 pi past the last "
+                         "sensor (a whole number of F_2pi stages of eq. (26)), got " + number_text(d / M_PI, 6) + " pi");
+      r.far.distance.push_back(d);
+      r.far.stages.push_back(1 + p.sensors + static_cast<int>(std::lround(n)));
+      taps.push_back(r.far.stages.back());
+    }
+    r.far.F = cascade_taps(r.fit.model, taps);
+  }
   double fpeak = 0, fpeak_w = 0;
   for (std::size_t q = 0; q < omega.size(); ++q)
     if (std::abs(r.f2pi[q]) > fpeak && omega[q] >= r.fit_lo && omega[q] <= r.fit_hi)

@@ -26,6 +26,31 @@ control::FrequencyResponse scaled(const control::FrequencyResponse& g, double s)
   return r;
 }
 
+// The far points' rows of the downstream objective (rule (e)): pairs -> shear at x_k + d_f, in
+// design units like the sensor rows (eq. (21) at the far points).
+control::FrequencyResponse far_point_data(const ChannelData& d, const DisturbanceModel::FarPoints& far, double s) {
+  const auto& g = d.geometry;
+  const int m = static_cast<int>(g.pairs.size()), nf = static_cast<int>(far.distance.size());
+  for (double dist : far.distance) {
+    const double pos = dist / d.pair.step;
+    if (std::abs(pos - std::round(pos)) > 1e-6)
+      throw InputError("design.objective_points: " + number_text(dist / M_PI, 6) +
+                       " pi is not on the output grid of the data (multiples of 5 channel.delta = " +
+                       number_text(d.pair.step / M_PI, 6) + " pi)");
+  }
+  control::FrequencyResponse r;
+  r.omega = d.G.omega;
+  for (std::size_t q = 0; q < r.omega.size(); ++q) {
+    MatrixXcd y(nf, m);
+    for (int f = 0; f < nf; ++f)
+      for (int j = 0; j < m; ++j)
+        y(f, j) = d.pair.at(static_cast<int>(q), g.sensors.back() + far.distance[static_cast<std::size_t>(f)] -
+                                                     g.pairs[static_cast<std::size_t>(j)]) / s;
+    r.data.push_back(y);
+  }
+  return r;
+}
+
 io::Json loop_json(const LoopNorms& n) {
   auto num = [](double x) { return std::isfinite(x) ? io::Json(x) : io::Json("inf"); };
   return {{"gamma", num(n.total)},
@@ -49,14 +74,18 @@ std::vector<std::string> downstream_warnings(const ClosedLoopAnalysis& a, const 
   int past = 0;
   for (double x0 : g.pairs) past += x0 + reach > last_sensor ? 1 : 0;
   const std::string why =
-      past > 0 ? std::to_string(past) + " of the " + std::to_string(g.pairs.size()) + " pairs reach" +
+      p.objective == Objective::Downstream
+          ? std::string("the downstream objective penalises the shear at design.objective_points past the last sensor, "
+                        "but not enough here: a larger design.objective_weight, more sensors or fewer pairs")
+      : past > 0 ? std::to_string(past) + " of the " + std::to_string(g.pairs.size()) + " pairs reach" +
                      (past == 1 ? "es" : "") + " past the last sensor (x - x0 = " + pi(last_sensor) +
                      "; a pair's panels end " + pi(reach) +
                      " after its x0), where the objective, which weighs the shear at the sensors only, does not see "
-                     "what they do downstream: add sensors past the last pair (design.sensors, design.sensor_spacing) "
-                     "or use fewer pairs"
-               : "the objective weighs the shear at the sensors only (Fig. 7): more sensors, a smaller "
-                 "design.sensor_spacing or a sensor nearer the last pair bring the downstream shear into it";
+                     "what they do downstream: penalise the shear there (design.objective = \"downstream\"), add "
+                     "sensors past the last pair (design.sensors, design.sensor_spacing) or use fewer pairs"
+               : "the objective weighs the shear at the sensors only (Fig. 7): design.objective = \"downstream\" "
+                 "penalises it past the last sensor too; more sensors, a smaller design.sensor_spacing or a sensor "
+                 "nearer the last pair bring it into the measured rows";
   if (a.reduction_022 < 1.0)
     out.push_back("the controller amplifies the shear downstream (x - x0 = " + pi(a.downstream_x) + ", " +
                   pi(p.analysis_downstream) + " past the last sensor) " + fmt(1.0 / a.reduction_022) +
@@ -245,7 +274,7 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   DisturbanceModel dist = disturbance_model(data.pair, p, omega);
   for (double re : p.disturbance_re) {
     const DisturbanceModel e = disturbance_model(data_at(re).pair, p, omega);
-    dist.F_extra.push_back(e.F);
+    dist.F_extra.push_back(e.far.empty() ? e.F : e.far.F);
     dist.extra_report.push_back({{"re", re}, {"report", e.report}});
   }
   J["disturbance"] = dist.report;
@@ -254,6 +283,24 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   say("3/9 rational fits of the rows");
   const RowFits fits = fit_rows(sets.front(), p);
   J["fit"] = fits.report;
+  // Rule (e): the far points' rows, fitted like the sensor rows (automatic orders), and their weights.
+  RowFits far_fits;
+  if (!dist.far.empty()) {
+    DesignParameters pf = p;
+    pf.row_orders.clear();
+    pf.warm_start_poles.clear();
+    far_fits = fit_rows(far_point_data(data, dist.far, s), pf);
+    dist.far.G = far_fits.fit.model;
+    const auto q2k = per_channel(p.q2, k, "q2");
+    const MatrixXcd Gc = fits.fit.model.eval({0.0, dist.band_centre});
+    const MatrixXcd Fc = far_fits.fit.model.eval({0.0, dist.band_centre});
+    const double ref = q2k[static_cast<std::size_t>(k - 1)] * Gc.row(k - 1).norm();
+    dist.far.q.clear();
+    for (int f = 0; f < Fc.rows(); ++f) dist.far.q.push_back(p.objective_weight * ref / Fc.row(f).norm());
+  }
+  // The printed weights are checked on the paper's objective, the shear at the sensors.
+  DisturbanceModel dist_sensors = dist;
+  dist_sensors.far = {};
 
   // The printed-weights diagnostic needs only the data, the fits and the disturbance model and
   // takes about as long as the stages below on one core (its 12 readings and up to 12 syntheses):
@@ -265,9 +312,9 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   std::future<io::Json> printed;
   if (p.check_paper_weights) {
     if (progress) std::fprintf(stderr, "design: the printed weights in several readings of their units (Theorem 1), beside the stages below\n");
-    printed = std::async(std::launch::async, [&data, &fits, &dist, &p, re = chan.re] {
+    printed = std::async(std::launch::async, [&data, &fits, &dist_sensors, &p, re = chan.re] {
       const auto t0 = clock::now();
-      io::Json j = paper_weights_check(data, fits, dist, p, re, true);
+      io::Json j = paper_weights_check(data, fits, dist_sensors, p, re, true);
       j["seconds"] = std::chrono::duration<double>(clock::now() - t0).count();
       return j;
     });
@@ -307,14 +354,43 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   res.status = perf.status;
   res.nmeas = nmeas;
   res.ncon = ncon;
+  const int order_F = (dist.far.empty() ? dist.F : dist.far.F).states(), order_far = dist.far.G.states();
+  const int nf = static_cast<int>(dist.far.distance.size());
   J["plant"] = {{"order", perf.plant.states()},
                 {"order_model", fits.fit.model.states()},
-                {"order_disturbance", dist.F.states()},
-                {"order_weights", perf.plant.states() - fits.fit.model.states() - dist.F.states()},
+                {"order_disturbance", order_F},
+                {"order_weights", perf.plant.states() - fits.fit.model.states() - order_F - order_far},
                 {"inputs", perf.plant.inputs()},
                 {"outputs", perf.plant.outputs()},
+                {"z1_rows", k + nf},
                 {"nmeas", nmeas},
                 {"ncon", ncon}};
+  J["objective"] = {{"kind", objective_name(p.objective)}, {"z1_rows", k + nf}, {"plant_order", perf.plant.states()}};
+  if (!dist.far.empty()) {
+    io::Json pts = io::Json::array();
+    const double last = data.geometry.sensors.back();
+    for (int f = 0; f < nf; ++f) {
+      const auto fz = static_cast<std::size_t>(f);
+      const auto& row = far_fits.fit.rows[fz];
+      pts.push_back({{"distance_past_last_sensor", dist.far.distance[fz]},
+                     {"distance_past_last_sensor_over_pi", dist.far.distance[fz] / M_PI},
+                     {"x", last + dist.far.distance[fz]},
+                     {"F2pi_stages_past_upstream_sensor", dist.far.stages[fz]},
+                     {"q", dist.far.q[fz]},
+                     {"q_rule", dist.far.q[fz] / p.objective_weight},
+                     {"fit_order", far_fits.orders[fz]},
+                     {"fit_relative_error_in_band", row.relative_error_in(p.error_band_lo, p.error_band_hi)},
+                     {"fit_converged", row.converged}});
+    }
+    J["objective"].update({{"rule", "rule (e) of design.hpp: q_f = objective_weight * q2_k ||G_k(j w_c)|| / "
+                                    "||G_f(j w_c)|| (fitted row norms at the growth band centre w_c)"},
+                           {"objective_weight", p.objective_weight},
+                           {"growth_band_centre", dist.band_centre},
+                           {"points", pts},
+                           {"order_far_rows", order_far},
+                           {"order_disturbance", order_F},
+                           {"far_fit", far_fits.report}});
+  }
   res.plant = to_physical_plant(perf.plant, nmeas, s);
   res.controller = to_physical_controller(perf.hinf.controller, s);
 
@@ -351,6 +427,8 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
         e["reduction_factor_at_0.22"] = a.reduction_022;
         e["reduction_factor_at_growth_peak"] = a.reduction_peak;
         e["peak_control_effort"] = a.peak_effort;
+        e["file"] = controller_file_name(r) + ".mat";
+        e["probes"] = a.report["probes"];
       }
     }
     jred.push_back(e);

@@ -27,6 +27,21 @@
 //   d) Weight placement (rule): the printed shapes w2, w3, W4 and the disturbance-fit band are for
 //      the growth band [0.17, 0.27] of Re = 1e4; for another configuration their frequency axis is
 //      scaled by band_centre / band_reference, the growth band found from the data (|F_2pi| > 1).
+//   e) Downstream objective (rule, DesignParameters::objective = downstream): z1 also penalises the
+//      shear at unmeasured points x_f = x_k + d_f past the last sensor x_k (objective_points, whole
+//      multiples of 2 pi): z1_f = q_f w2(s) y_f, y_f = G_f u + F_f W4 w2, with G_f the rational fit of
+//      the pairs -> shear at x_f (fit_rows, automatic order; design units like the sensor rows) and
+//      F_f eq. (26) continued by d_f / 2pi further F_2pi stages (a point between two stages would need
+//      a fractional power of F_2pi, which has no rational realisation: such points are rejected).
+//      Weight: q_f = objective_weight * q2_k ||G_k(j w_c)|| / ||G_f(j w_c)|| (row norms of the fitted
+//      models at the growth band centre w_c, where w2 = 1): at objective_weight = 1 one unit of control
+//      moves the weighted shear of every far row as much as that of the last sensor's row, so a far row
+//      neither dominates z1 by the spatial growth of the wave between x_k and x_f nor vanishes beside
+//      it; objective_weight scales every far row relative to the sensor rows. The far rows are not
+//      measured and carry no uncertainty input: the model set (22) and W1 stay those of the sensor
+//      rows, and since the channel w1 -> [z1 sensors; z2] is a sub-block of the channel w1 -> z that
+//      gamma bounds, gamma < 1 still guarantees robust stability. The control penalty (rule b) keeps
+//      its reference, the weighted shear at the sensors.
 // Readings of the printed text (garbled in extraction)
 //   - (24): the off-diagonal blocks are (M G - N) and its conjugate transpose (validation.hpp).
 //   - w3(s) = 5.12e5 W4(s)^{-3}: a 12th-order band-stop, as the text says W3 must be.
@@ -49,6 +64,12 @@
 
 namespace hinflow::design {
 
+/// What z1 of Fig. 7 penalises: the shear at the k sensors (the paper), or also at unmeasured
+/// points downstream of the last sensor (rule (e)).
+enum class Objective { Sensors, Downstream };
+Objective parse_objective(const std::string& name);  ///< "sensors" | "downstream"; InputError naming design.objective
+std::string objective_name(Objective o);
+
 struct DesignParameters {
   // ---- geometry, eq. (21) and Section II-C
   int sensors = 4;                       ///< k: shear sensors whose shear is penalised
@@ -57,6 +78,13 @@ struct DesignParameters {
   double pair_spacing = 2 * M_PI;        ///< delta_p
   double first_sensor = 2.3 * M_PI;      ///< x of eq. (21): sensor 1 relative to x0 of pair 1
   double upstream_sensor = 4 * M_PI;     ///< the extra sensor, this far upstream of sensor 1
+  // ---- objective (z1 of Fig. 7, rule (e))
+  Objective objective = Objective::Sensors;
+  /// Objective::Downstream: distances past the last sensor of the penalised unmeasured points
+  /// (positive whole multiples of 2 pi, on the data's output grid).
+  std::vector<double> objective_points = {10 * M_PI, 20 * M_PI};
+  /// The far rows' weight relative to rule (e)'s: q_f = objective_weight * q2_k ||G_k|| / ||G_f|| at w_c.
+  double objective_weight = 1.0;
   // ---- row fits (Section II-B)
   /// One order per row, or empty: automatic (smallest even order in [order_min, order_max] with a
   /// relative error in the error band <= fit_tolerance). Default: the paper's 8, 10, 12, 16 for
@@ -127,6 +155,9 @@ struct DesignParameters {
   double analysis_lo = 0.1, analysis_hi = 0.35;
   int analysis_points = 101;
   double analysis_downstream = 20 * M_PI;  ///< Fig. 11 and the reduction factor: this far after the last sensor
+  /// Unmeasured probes of the analysis, this far past the last sensor (design.json
+  /// "closed_loop_analysis.probes", beside the sensors); each at most analysis_downstream + 10 pi.
+  std::vector<double> analysis_probes = {10 * M_PI, 20 * M_PI};
   // ---- robustness to the Reynolds number (optional)
   /// Further Reynolds numbers whose data the model set must also cover (Theorem 1 on all).
   std::vector<double> cover_re;
@@ -190,6 +221,10 @@ std::vector<std::string> downstream_warnings(const ClosedLoopAnalysis& analysis,
 /// Runs the stages; writes nothing. progress: print stage names to stderr.
 DesignResult run_design(const channel::ModelParameters& channel, const DesignParameters& p,
                         const std::vector<double>& omega, bool progress = true);
+
+/// The file name (without extension) write_design gives a reduced controller: the primary
+/// method's by order alone (controller_32), the others by method and order.
+std::string controller_file_name(const ReducedController& r);
 
 /// Writes plant/controller(.mat, .h5), design.json, closedloop.h5, design_data.h5 to dir.
 void write_design(const std::string& dir, const DesignResult& r, const std::string& resolved_toml);

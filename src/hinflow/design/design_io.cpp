@@ -52,6 +52,12 @@ std::vector<double> magnitudes(const control::StateSpace& g, const std::vector<d
 
 }  // namespace
 
+std::string controller_file_name(const ReducedController& red) {
+  // the primary method's controllers by order alone (the main job and the study read them so)
+  const bool bare = red.primary && red.method.find("_smallest") == std::string::npos;
+  return bare ? "controller_" + std::to_string(red.order) : "controller_" + red.method + "_" + std::to_string(red.order);
+}
+
 void write_design(const std::string& dir, const DesignResult& r, const std::string& toml) {
   io::ensure_directory(dir);
   const std::string d = (fs::path(dir) / "").string();
@@ -74,11 +80,7 @@ void write_design(const std::string& dir, const DesignResult& r, const std::stri
     ModelFile f = kf;
     f.description = "reduced controller (" + red.method + ", " + std::to_string(red.order) + " states), u = K y";
     f.scalars = {{"gamma", red.norms.total}};
-    // the primary method's controllers by order alone (the main job and the study read them so)
-    const bool bare = red.primary && red.method.find("_smallest") == std::string::npos;
-    const std::string name = bare ? "controller_" + std::to_string(red.order)
-                                  : "controller_" + red.method + "_" + std::to_string(red.order);
-    write_model(d + name, to_physical_controller(red.controller, r.shear_scale), toml, f);
+    write_model(d + controller_file_name(red), to_physical_controller(red.controller, r.shear_scale), toml, f);
   }
   io::Json j = r.report;
   io::add_provenance(j, toml);
@@ -129,6 +131,22 @@ void write_design(const std::string& dir, const DesignResult& r, const std::stri
     w.write("U", a.U);
     w.write("sensors", r.sensors);
     w.write("pair_centres", r.panel_centres);
+    // the probes of design.json "closed_loop_analysis.probes" at every analysis omega
+    Eigen::MatrixXd red(static_cast<Eigen::Index>(a.probes.size()), static_cast<Eigen::Index>(a.omega.size()));
+    std::vector<double> px, fed;
+    std::string names;
+    for (std::size_t i = 0; i < a.probes.size(); ++i) {
+      for (std::size_t q = 0; q < a.omega.size(); ++q) red(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(q)) = a.probes[i].reduction[q];
+      px.push_back(a.probes[i].x);
+      fed.push_back(a.probes[i].fed_back ? 1.0 : 0.0);
+      names += (i ? ";" : "") + a.probes[i].name;
+    }
+    if (!a.probes.empty()) {
+      w.write("probes/x", px);
+      w.write("probes/fed_back", fed);
+      w.write("probes/reduction", red);
+      w.attr("probes/x", "names", names);
+    }
     w.attr("/", "description",
            "shear at x (relative to x0 of pair 1) for a panel-pair disturbance upstream, without and with the "
            "full-order controller; U: pump inputs of the pairs; sensors: [upstream, 1..k]");

@@ -4,7 +4,36 @@
 #include "hinflow/design/schema.hpp"
 #include "hinflow/io/error.hpp"
 
+#include <cmath>
+
 namespace hinflow::design {
+
+Objective parse_objective(const std::string& name) {
+  if (name == "sensors") return Objective::Sensors;
+  if (name == "downstream") return Objective::Downstream;
+  throw InputError("design.objective: unknown objective '" + name + "' (expected sensors or downstream)");
+}
+
+std::string objective_name(Objective o) {
+  switch (o) {
+    case Objective::Sensors: return "sensors";
+    case Objective::Downstream: return "downstream";
+  }
+  return "?";
+}
+
+namespace {
+/// A list of lengths written as strings ("10pi", "pi/2", "31.4"); InputError naming the key.
+std::vector<double> lengths(io::SectionReader& r, const char* key) {
+  std::vector<double> out;
+  for (const auto& t : r.strings(key)) {
+    const auto d = io::parse_pi_expression(t);
+    if (!d) r.invalid(key, "not a length: \"" + t + "\" (write e.g. \"10pi\")");
+    out.push_back(*d);
+  }
+  return out;
+}
+}  // namespace
 
 DesignParameters read_design_parameters(io::Config& cfg) {
   io::SectionReader r(cfg, config_section());  // types, defaults and ranges: schema.cpp
@@ -16,6 +45,18 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.pair_spacing = r.number("pair_spacing");
   p.first_sensor = r.number("first_sensor");
   p.upstream_sensor = r.number("upstream_sensor");
+  p.objective = parse_objective(r.string("objective"));
+  p.objective_points.clear();
+  for (double d : lengths(r, "objective_points")) {
+    const double n = d / (2 * M_PI);
+    if (!(n > 0.5) || std::abs(n - std::round(n)) > 1e-9 * n)
+      r.invalid("objective_points", "each point must be a positive whole multiple of 2 pi (a whole number of F_2pi "
+                                    "stages of eq. (26)), got " + number_text(d / M_PI, 6) + " pi");
+    p.objective_points.push_back(std::round(n) * 2 * M_PI);
+  }
+  if (p.objective == Objective::Downstream && p.objective_points.empty())
+    r.invalid("objective_points", "the downstream objective needs at least one point");
+  p.objective_weight = r.number("objective_weight");
   // Row orders: one per sensor, one for every row, or "auto"; the paper's list is the default
   // for k = 4 only, "auto" for any other k.
   {
@@ -65,6 +106,10 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   if (!(p.analysis_hi > p.analysis_lo)) r.invalid("analysis.omega_hi", "need 0 < omega_lo < omega_hi");
   p.analysis_points = r.integer("analysis.points");
   p.analysis_downstream = r.number("analysis.downstream");
+  p.analysis_probes = lengths(r, "analysis.probes");
+  for (double d : p.analysis_probes)
+    if (!(d > 0) || d > p.analysis_downstream + 10 * M_PI + 1e-9)
+      r.invalid("analysis.probes", "each probe in (0, analysis.downstream + 10 pi] past the last sensor (the analysis range)");
   p.cover_re = r.numbers("robustness.cover_re");
   p.disturbance_re = r.numbers("robustness.disturbance_re");
   p.robustness_re = r.numbers("robustness.analyse_re");

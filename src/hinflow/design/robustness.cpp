@@ -63,6 +63,7 @@ io::Json reynolds_robustness(const channel::ModelParameters& chan, const DesignP
       const PairResponse pa = analysis_response(c, d.geometry, p, progress);
       const auto a = closed_loop_analysis(pa, d.geometry, p, Kphys, dm.band(), false);
       row["reduction_factor_at_0.22"] = a.reduction_022;
+      row["probes"] = a.report["probes"];
       row["reduction_factor_at_growth_peak"] = a.reduction_peak;
       row["growth_peak_omega"] = dm.peak_omega;
       row["reduction_factor_min_in_growth_band"] = a.reduction_min;

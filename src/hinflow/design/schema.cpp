@@ -15,6 +15,17 @@ const io::Section& config_section() {
     s.length("pair_spacing", "2pi", "delta_p: distance between neighbouring panel pairs").above(0);
     s.length("first_sensor", "2.3pi", "x of eq. (21): sensor 1 relative to x0 of pair 1 (multiples of 5 delta)");
     s.length("upstream_sensor", "4pi", "the extra sensor, this far upstream of sensor 1 (Section II-C)").above(0);
+    s.string("objective", "sensors", {"sensors", "downstream"},
+             "what z1 of Fig. 7 penalises: the shear at the sensors (the paper), or also at unmeasured points "
+             "downstream of the last sensor (rule (e) of design.hpp)");
+    s.strings("objective_points", {"10pi", "20pi"},
+              "objective = \"downstream\": distances past the last sensor of the penalised unmeasured points, "
+              "each a positive whole multiple of 2pi (whole F_2pi stages of eq. (26)) on the output grid (5 delta)");
+    s.number("objective_weight", 1.0,
+             "objective = \"downstream\": the far rows' weight relative to rule (e)'s, q_f = objective_weight "
+             "q2_k ||G_k(j w_c)|| / ||G_f(j w_c)|| (1: a unit of control moves each far row's weighted shear as much "
+             "as the last sensor's)")
+        .above(0);
     s.auto_per_channel_integers("row_orders", {8, 10, 12, 16}, "design.sensors",
                                 "orders of the row fits; \"auto\" (the default for design.sensors != 4): the "
                                 "smallest that reaches fit.tolerance")
@@ -94,6 +105,9 @@ const io::Section& config_section() {
     s.integer("analysis.points", 101, "frequencies of the analysis").at_least(2);
     s.length("analysis.downstream", "20pi",
              "Fig. 11 and the reduction factor: this far downstream of the last sensor");
+    s.strings("analysis.probes", {"10pi", "20pi"},
+              "unmeasured probes, distances past the last sensor (lengths, e.g. \"10pi\"; multiples of 5 channel.delta, "
+              "each at most analysis.downstream + 10 pi): design.json lists the reduction there and at every sensor per omega");
 
     s.table("robustness", "robustness to the Reynolds number (optional)");
     s.numbers("robustness.cover_re", {},

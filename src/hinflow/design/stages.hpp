@@ -98,6 +98,17 @@ struct DisturbanceModel {
   GrowthBand band() const { return {band_lo, band_hi, peak_omega}; }
   double fit_lo = 0, fit_hi = 0;           ///< fitting range actually used (shifted with the band)
   io::Json report;
+  /// The unmeasured points of the downstream objective (rule (e) of design.hpp); empty for the
+  /// sensors objective. disturbance_model sets distance, stages and F; run_design sets G and q
+  /// after the row fits, so that every plant of the design (plant_blocks) penalises them.
+  struct FarPoints {
+    std::vector<double> distance;  ///< past the last sensor (whole multiples of 2 pi)
+    std::vector<int> stages;       ///< F_2pi stages between the upstream sensor and each point
+    control::StateSpace F;         ///< eq. (26) with further taps: upstream shear -> [sensors 1..k; far points]
+    control::StateSpace G;         ///< pump inputs -> shear at the far points (row fits, design units)
+    std::vector<double> q;         ///< z1_f = q_f w2(s) y_f
+    bool empty() const { return distance.empty(); }
+  } far;
 };
 /// Purpose  Stage 2: F_2pi far downstream, its growth band, the fit on the band and F(s).
 /// Errors   InputError when the data show no spatial growth (|F_2pi| <= 1 everywhere: the
@@ -168,9 +179,11 @@ double model_set_worst_ratio(const control::FrequencyResponse& data, const Uncer
 // ---- 6. generalised plant -------------------------------------------------------------------------
 
 /// The generalised plant of Fig. 7. Inputs [w1 (k); w2 (1 + extra models); w3; w4 (k); u (m)], outputs
-/// [z1 = W2 y (k); z2 = W3 u (m); y1; y2 (k)]. W1, W2, W3 diagonal: W1 = diag(q1),
+/// [z1 = W2 y (k + nf); z2 = W3 u (m); y1; y2 (k)]. W1, W2, W3 diagonal: W1 = diag(q1),
 /// W2 = diag(q2) w2(s), W3 = diag(q3) w3(s); W4 includes the performance weighting rho and
-/// w5 = rho W5, w6 = rho W6.
+/// w5 = rho W5, w6 = rho W6. nf = G_far.outputs() unmeasured rows of the downstream objective
+/// (rule (e) of design.hpp; 0 for the sensors objective): z1_f = q_far_f w2(s) (G_far u + F_f W4 w2),
+/// F then has k + nf outputs (sensors, then far points), every model of F_extra too.
 struct PlantBlocks {
   control::StateSpace G;        ///< fitted model, k x m
   control::StateSpace Minv_W1;  ///< M^{-1} W1 (same A as G)
@@ -181,6 +194,8 @@ struct PlantBlocks {
   control::StateSpace W4, w2, w3;
   std::vector<double> q1, q2, q3;
   double w5 = 0, w6 = 0;
+  control::StateSpace G_far;   ///< pump inputs -> far-point shear, nf x m (empty: no far rows)
+  std::vector<double> q_far;   ///< nf weights of the far rows
 };
 control::StateSpace generalized_plant(const PlantBlocks& b);
 /// The blocks of the design at performance weighting rho (W4, W5, W6 multiplied by rho).
@@ -274,6 +289,22 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
 
 // ---- 9. closed-loop analysis ----------------------------------------------------------------------
 
+/// The reduction |Zu| / |Zc| at one probe of the closed-loop analysis, at every analysis omega.
+/// The probes are the sensors ([upstream, 1..k], fed back) and the unmeasured points
+/// DesignParameters::analysis_probes past the last sensor: the same points that `hinflow simulate`
+/// records when they are listed in cfd.sensors.x (report: downstream.hpp).
+struct ProbeReduction {
+  std::string name;               ///< "upstream sensor", "sensor i", "last sensor + 10 pi", ...
+  double x = 0;                   ///< relative to x0 of pair 1
+  bool fed_back = false;          ///< a sensor of the controller
+  std::vector<double> reduction;  ///< per omega of ClosedLoopAnalysis::omega
+  double min_in_band = 0;         ///< worst over the growth band
+  double omega_of_min = 0;
+  /// rms ratio for a flat-spectrum input over the growth band: sqrt(int |Zu|^2 / int |Zc|^2)
+  /// (trapezoidal rule on the analysis grid, the band's ends interpolated).
+  double band_rms = 0;
+};
+
 struct ClosedLoopAnalysis {
   std::vector<double> omega, x;   ///< x relative to x0 of pair 1
   Eigen::MatrixXcd Zu, Zc, U;     ///< uncontrolled / controlled shear (omega x x), pump inputs (omega x m)
@@ -282,6 +313,11 @@ struct ClosedLoopAnalysis {
   double reduction_min = 0, reduction_max = 0;  ///< over the growth band
   double downstream_x = 0;
   double peak_effort = 0;         ///< max over omega of max_j |q_j| / |shear at the upstream sensor|
+  std::vector<ProbeReduction> probes;
+  /// The frequencies design.json lists the probes' reductions at: the growth band widened by half
+  /// its width on each side (clipped to the analysis range), so that the band's edges and what
+  /// lies just outside them (where a packet still carries energy) are seen.
+  double listed_lo = 0, listed_hi = 0;
   io::Json report;
 };
 /// Purpose  Stage 9: shear along the channel for a panel-pair disturbance upstream, without and

@@ -9,5 +9,5 @@ else()  # headers only so far
 endif()
 add_library(hinflow::report ALIAS hinflow_report)
 target_include_directories(hinflow_report ${scope} ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(hinflow_report ${scope} hinflow_options hinflow::channel hinflow::io fmt::fmt)
+target_link_libraries(hinflow_report ${scope} hinflow_options hinflow::cfd hinflow::channel hinflow::io fmt::fmt)
 target_compile_definitions(hinflow_report ${scope} HINFLOW_DEFAULT_PLOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/plots")

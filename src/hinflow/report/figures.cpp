@@ -87,6 +87,20 @@ const std::vector<Known>& known() {
        "the rms curves levelling off once the start-up transient has passed; with control, their level "
        "against the dashed uncontrolled one is the reduction factor of the closed-loop table (rms over the "
        "last quarter of the run)."},
+      // plot_downstream.py
+      {"downstream_reduction.png",
+       "Prediction against measurement: the reduction factor uncontrolled / controlled of the wall shear against ω at "
+       "every sensor and probe of the design (one panel each, x − x0 from the first pair), the design's linear "
+       "prediction |Zu|/|Zc| (line) and the nonlinear runs with the full-order controller at the design's Re "
+       "(markers: amplitude at each forcing ω over the last quarter); the growth band shaded, dotted: no reduction.",
+       "the markers on the line where the linear model holds, and the worst point of the line inside the shaded "
+       "band, which is what an arbitrary TS content in the band gets."},
+      {"downstream_wall_shear.png",
+       "The wall shear perturbation along x at the last stored time, uncontrolled (grey) and controlled (blue), on a "
+       "log axis: thin, the shear itself; thick, its envelope (maximum over one TS wavelength 2π); vertical lines: "
+       "the fed-back sensors (solid) and the probes (dashed).",
+       "the controlled envelope dropping past the actuators and then growing again at the TS rate, parallel to the "
+       "uncontrolled one: the gap between the two is the reduction downstream."},
       // plot_study.py
       {"study_gamma.png",
        "Design study: the verified γ of every grid point against each grid parameter (one panel per grid "

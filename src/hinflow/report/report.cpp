@@ -18,6 +18,7 @@
 #include "hinflow/io/json.hpp"
 #include "hinflow/io/version.hpp"
 #include "hinflow/report/document.hpp"
+#include "hinflow/report/downstream.hpp"
 #include "hinflow/report/figures.hpp"
 
 namespace fs = std::filesystem;
@@ -31,15 +32,7 @@ std::string quote(const std::string& s) {
   return q + "'";
 }
 
-io::Json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) throw InputError("cannot read '" + p.string() + "'");
-  try {
-    return io::Json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError("'" + p.string() + "' is not valid JSON: " + e.what());
-  }
-}
+io::Json read_json(const fs::path& p) { return io::read_json(p.string()); }
 
 /// The values as an output stream writes them (summary.md's number format).
 template <class... T>
@@ -196,6 +189,59 @@ void run_plot(const std::string& script, const std::vector<std::string>& args) {
   int rc = std::system(cmd.c_str());
   if (rc != 0) throw InputError("plotting script " + script + " failed (status " + std::to_string(rc) + ")");
 }
+
+namespace {
+
+/// "Prediction against measurement": downstream.json, its tables and plot_downstream.py's figures.
+void add_prediction_section(Document& body, const fs::path& dir, ReportResult& res, std::set<std::string>& shown) {
+  const io::Json pm = prediction_against_measurement(dir);
+  if (pm.at("runs").empty()) return;
+  io::write_json((dir / "downstream.json").string(), pm);
+  body.heading(2) << "Prediction against measurement (nonlinear runs)";
+  body.paragraph() << "The same quantity from both codes: the reduction factor uncontrolled / controlled of the wall shear "
+                      "at each sensor and probe (cfd.sensors.x; probes are not fed back), measured in the nonlinear runs "
+                      "(rms and the amplitude at each forcing omega over the last quarter) and predicted by the design's "
+                      "closed-loop analysis at the same x − x0 and omega; the predicted rms weighs the prediction per omega "
+                      "with the uncontrolled run's measured amplitudes. From "
+                   << file_link(dir, dir / "downstream.json") << ".";
+  auto cell = [](const io::Json& v) { return v.is_number() ? fmt::format("{:.3g}", v.get<double>()) : std::string("–"); };
+  // overview: the three most downstream points of every run (sensor 4 and the two probes in the main job)
+  auto& ov = body.table({"run", "controller, Re", "most downstream points: measured / predicted rms reduction"});
+  for (const auto& r : pm.at("runs")) {
+    const auto& ps = r.at("probes");
+    std::string cells;
+    for (std::size_t i = ps.size() > 3 ? ps.size() - 3 : 0; i < ps.size(); ++i)
+      cells += fmt::format("{}{} (x = {:.1f}): {} / {}", cells.empty() ? "" : "; ", ps[i].at("name").get<std::string>(),
+                           ps[i].at("x").get<double>(), cell(ps[i].at("measured_rms")),
+                           ps[i].contains("predicted_rms") ? cell(ps[i].at("predicted_rms")) : "–");
+    ov.rows.push_back({"`" + r.at("run").get<std::string>() + "`",
+                       r.at("controller").get<std::string>() + fmt::format(", {:g}", r.at("re").get<double>()), cells});
+  }
+  for (const auto& r : pm.at("runs")) {
+    body.heading(3) << "`" << r.at("run").get<std::string>() << "` against `" << r.at("reference").get<std::string>() << "`";
+    body.paragraph() << "Controller " << r.at("controller").get<std::string>() << ", Re = " << r.at("re").get<double>()
+                     << "; prediction: " << r.at("prediction").get<std::string>() << ".";
+    const auto w = r.at("omega").get<std::vector<double>>();
+    auto& t = body.table({"point", "x", "x − x0", "fed back", "measured rms", "predicted rms",
+                          "per omega: measured / predicted"});
+    for (const auto& p : r.at("probes")) {
+      std::string per;
+      for (std::size_t k = 0; k < w.size(); ++k)
+        per += fmt::format("{}ω = {:.4f}: {} / {}", k ? "; " : "", w[k], cell(p.at("measured")[k]),
+                           p.contains("predicted") ? cell(p.at("predicted")[k]) : std::string("–"));
+      t.rows.push_back({p.at("name").get<std::string>(), fmt::format("{:.2f}", p.at("x").get<double>()),
+                        fmt::format("{:.2f}", p.at("x_minus_x0").get<double>()), p.at("fed_back").get<bool>() ? "yes" : "no",
+                        cell(p.at("measured_rms")), p.contains("predicted_rms") ? cell(p.at("predicted_rms")) : "–", per});
+    }
+  }
+  run_plot("plot_downstream.py", {dir.string()});
+  std::vector<fs::path> figs;
+  for (const char* f : {"downstream_reduction.png", "downstream_wall_shear.png"})
+    if (fs::exists(dir / f)) figs.push_back(dir / f), res.figures.push_back((dir / f).string());
+  add_figures(body, dir, figs, "From " + file_link(dir, dir / "downstream.json") + ".", shown);
+}
+
+}  // namespace
 
 ReportResult make_report(const std::string& dir_in) {
   fs::path dir(dir_in);
@@ -362,64 +408,54 @@ ReportResult make_report(const std::string& dir_in) {
   // ---- closed loop against open loop: cfd_<case>_uncontrolled vs cfd_<case>_<controller> ----
   {
     Document::Table tab;
-    std::vector<fs::path> runs;
-    for (auto& e : fs::directory_iterator(dir))
-      if (e.is_directory() && fs::exists(e.path() / "summary.json")) runs.push_back(e.path());
-    std::sort(runs.begin(), runs.end());
-    const std::string suffix = "_uncontrolled";
     auto num = [](const io::Json& j, const char* key) {  // "–" for summaries written before the key existed
       return j.contains(key) ? fmt::format("{:.2e}", j.at(key).get<double>()) : std::string("–");
     };
-    for (const auto& u : runs) {
-      const std::string un = u.filename().string();
-      if (un.rfind("cfd_", 0) != 0 || un.size() <= suffix.size() || un.substr(un.size() - suffix.size()) != suffix) continue;
-      const std::string prefix = un.substr(0, un.size() - suffix.size() + 1);
+    for (const auto& [u, c] : run_pairs(dir)) {
       const auto ju = read_json(u / "summary.json");
       if (ju.value("status", "") != "ok") continue;
       const auto ru = ju.at("sensor_rms_last_quarter").get<std::vector<double>>();
       const auto xs = ju.at("sensor_x").get<std::vector<double>>();
-      for (const auto& c : runs) {
-        const std::string cn = c.filename().string();
-        if (cn == un || cn.rfind(prefix, 0) != 0) continue;
-        const std::string runs_cell = "`" + cn + "` vs `" + un + "`";
-        const auto jc = read_json(c / "summary.json");
-        if (jc.value("status", "") != "ok") {
-          tab.rows.push_back({runs_cell, jc.value("status", "?"), "", "", ""});
-          continue;
-        }
-        const auto rc = jc.at("sensor_rms_last_quarter").get<std::vector<double>>();
-        const auto xc = jc.at("sensor_x").get<std::vector<double>>();
-        // sensors common to both runs (same x); the most downstream one is reported separately
-        std::vector<std::pair<std::size_t, std::size_t>> common;  // (index in open loop, in closed loop)
-        for (std::size_t i = 0; i < xs.size() && i < ru.size(); ++i)
-          for (std::size_t q = 0; q < xc.size() && q < rc.size(); ++q)
-            if (std::abs(xs[i] - xc[q]) < 1e-6) common.emplace_back(i, q);
-        if (common.empty()) continue;
-        std::size_t last = 0;
-        for (std::size_t i = 1; i < common.size(); ++i)
-          if (xs[common[i].first] > xs[common[last].first]) last = i;
-        auto factor = [&](const std::pair<std::size_t, std::size_t>& p) {
-          return rc[p.second] > 0 ? ru[p.first] / rc[p.second] : 0.0;
-        };
-        std::ostringstream fac;
-        for (std::size_t i = 0; i < common.size(); ++i)
-          fac << (i ? ", " : "") << fmt::format("{:.3g} (x = {:.1f})", factor(common[i]), xs[common[i].first]);
-        tab.rows.push_back({runs_cell,
-                            fmt::format("{:.3g}", factor(common[last])) + " (x = " +
-                                fmt::format("{:.2f}", xs[common[last].first]) + ")",
-                            fac.str(), num(jc, "max_abs_wall_velocity_last_quarter"),
-                            num(ju, "max_abs_wall_shear_last_quarter") + " → " + num(jc, "max_abs_wall_shear_last_quarter")});
+      const std::string runs_cell = "`" + c.filename().string() + "` vs `" + u.filename().string() + "`";
+      const auto jc = read_json(c / "summary.json");
+      if (jc.value("status", "") != "ok") {
+        tab.rows.push_back({runs_cell, jc.value("status", "?"), "", "", ""});
+        continue;
       }
+      const auto rc = jc.at("sensor_rms_last_quarter").get<std::vector<double>>();
+      const auto xc = jc.at("sensor_x").get<std::vector<double>>();
+      // sensors common to both runs (same x); the most downstream one is reported separately
+      std::vector<std::pair<std::size_t, std::size_t>> common;  // (index in open loop, in closed loop)
+      for (std::size_t i = 0; i < xs.size() && i < ru.size(); ++i)
+        for (std::size_t q = 0; q < xc.size() && q < rc.size(); ++q)
+          if (std::abs(xs[i] - xc[q]) < 1e-6) common.emplace_back(i, q);
+      if (common.empty()) continue;
+      std::size_t last = 0;
+      for (std::size_t i = 1; i < common.size(); ++i)
+        if (xs[common[i].first] > xs[common[last].first]) last = i;
+      auto factor = [&](const std::pair<std::size_t, std::size_t>& p) {
+        return rc[p.second] > 0 ? ru[p.first] / rc[p.second] : 0.0;
+      };
+      std::ostringstream fac;
+      for (std::size_t i = 0; i < common.size(); ++i)
+        fac << (i ? ", " : "") << fmt::format("{:.3g} (x = {:.1f})", factor(common[i]), xs[common[i].first]);
+      tab.rows.push_back({runs_cell,
+                          fmt::format("{:.3g}", factor(common[last])) + " (x = " +
+                              fmt::format("{:.2f}", xs[common[last].first]) + ")",
+                          fac.str(), num(jc, "max_abs_wall_velocity_last_quarter"),
+                          num(ju, "max_abs_wall_shear_last_quarter") + " → " + num(jc, "max_abs_wall_shear_last_quarter")});
     }
     if (!tab.rows.empty()) {
       body.heading(2) << "Closed loop against open loop (nonlinear runs)";
       body.paragraph() << "Reduction factor = rms of the sensor shear over the last quarter of the run, uncontrolled / controlled "
-                          "(at the sensors both runs have); max |v_w| and max |wall shear| over x < L, same interval.";
+                          "(at the sensors both runs have, probes past the last fed-back sensor included); max |v_w| and "
+                          "max |wall shear| over x < L, same interval.";
       body.table({"runs", "reduction at the most downstream sensor", "all sensors", "max abs v_w",
                   "max abs shear, open → closed"})
           .rows = tab.rows;
     }
   }
+  add_prediction_section(body, dir, res, shown);
 
   // ---- cfd (runs in name order) ---------------------------------------------------------
   std::vector<fs::directory_entry> cfd_runs;

@@ -40,6 +40,10 @@ DesignNumbers design_numbers(const io::Json& j) {
   n.reduction_band_min = number(j, {"/closed_loop_analysis/reduction_factor_min_in_growth_band"});
   n.reduction_band_max = number(j, {"/closed_loop_analysis/reduction_factor_max_in_growth_band"});
   n.peak_control = number(j, {"/closed_loop_analysis/peak_control_effort", "/closed_loop_analysis/max_control"});
+  if (const auto* pts = at(j, "/closed_loop_analysis/probes/points"); pts && pts->is_array() && !pts->empty()) {
+    n.far_reduction_band_min = number(pts->back(), {"/reduction_min_in_growth_band"});
+    n.far_reduction_band_rms = number(pts->back(), {"/reduction_band_rms_flat_spectrum"});
+  }
   n.model_order = number(j, {"/fit/model_order"});
   n.plant_order = number(j, {"/plant/order"});
   n.controller_order = number(j, {"/synthesis/controller_order"});

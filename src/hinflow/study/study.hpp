@@ -159,6 +159,9 @@ struct DesignNumbers {
   std::string warnings;  ///< design.json "warnings" joined by "; " (guarantee kept, downstream amplified)
   double gamma = NAN, rho = NAN, rs_norm = NAN, closed_loop_abscissa = NAN, theorem1_ratio = NAN;
   double reduction_022 = NAN, reduction_band_min = NAN, reduction_band_max = NAN, peak_control = NAN;
+  /// the most downstream probe of the closed-loop analysis (design.analysis.probes): worst over the
+  /// growth band, and the rms ratio for a flat-spectrum input over the band
+  double far_reduction_band_min = NAN, far_reduction_band_rms = NAN;
   double model_order = NAN, plant_order = NAN, controller_order = NAN, fits_converged = NAN, seconds = NAN;
   bool closed_loop_stable = false;
   /// "32 32:hankel 24 32:performance_smallest" (order, and the method where it is not the

@@ -33,6 +33,8 @@ const std::vector<Column>& result_columns() {
       {"reduction_022", "/design/reduction_022", false},
       {"reduction_band_min", "/design/reduction_band_min", false},
       {"reduction_band_max", "/design/reduction_band_max", false},
+      {"far_reduction_band_min", "/design/far_reduction_band_min", false},
+      {"far_reduction_band_rms", "/design/far_reduction_band_rms", false},
       {"peak_control", "/design/peak_control", false},
       {"model_order", "/design/model_order", false},
       {"plant_order", "/design/plant_order", false},
