@@ -4,12 +4,12 @@
 // Ny = 65 Chebyshev points, dt = 0.025 (the paper's), a single inlet TS mode (amplitude 1e-4).
 // Measured in the same run, each configuration `repeats` times in turn (the machine is shared, so
 // single timings vary by 2x; the minimum is the least disturbed one, the median the typical one):
-//   * reference: the step of commit 8d211fc (StepKernel::Reference: Eigen's FFT, Eigen GEMMs),
-//     the baseline of issue 10, with 1 and 2 OpenMP threads;
+//   * reference: the first step kernel (StepKernel::Reference: Eigen's FFT, Eigen GEMMs), the
+//     baseline, with 1 and 2 OpenMP threads;
 //   * fast: StepKernel::Fast (FFTW, BLAS, fused per-line transforms; src/hinflow/cfd/solver_fast.cpp),
 //     1 and 2 threads, and two independent runs side by side with 1 thread each (what the main job
 //     does with two simulations);
-//   * optionally the older baseline of issue 4, one sparse direct LU of all implicit systems
+//   * optionally the older baseline, one sparse direct LU of all implicit systems
 //     (cfd.implicit_solve = "sparse_lu"), 2 threads.
 // Prints ms per step (wall; CPU time of the process beside it), the projected wall time of
 // t = 0..2000 (80 000 steps), the speed-ups fast / reference, the thread efficiency
@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
     cfd::DnsOptions ob = o;
     ob.implicit = cfd::ImplicitSolve::SparseLu;
     const Timing s = run(ob, mode, sparse_steps, 2);
-    std::printf("older baseline, sparse LU (issue 4), 2 threads: set-up (incl. factorisation) %.2f s, %.3f ms/step, "
+    std::printf("older baseline, sparse LU, 2 threads: set-up (incl. factorisation) %.2f s, %.3f ms/step, "
                 "t = 0..2000: %.1f min; fast (2 threads) is %.1fx faster\n",
                 s.setup_s, s.ms_per_step, s.ms_per_step * 8e4 / 6e4, s.ms_per_step / fast2.median());
   }

@@ -1,4 +1,4 @@
-// bench_proportional — where the proportional law (33) loses stability, and why (issue 10, item 2).
+// bench_proportional — where the proportional law (33) loses stability, and why.
 //
 // The law v_w = -k du'/dy(x, -1) on the sharp window x in [9 pi, 17 pi] of the paper's channel
 // (60 pi + 8 pi fringe, Re = 1e4), with its net mass flux as printed unless "zero flux" is said.

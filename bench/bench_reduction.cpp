@@ -1,5 +1,5 @@
 // bench_reduction — how far the paper design's controller reduces while it keeps the closed-loop
-// H-infinity level (issue 9, item 1: targets gamma_32 <= 1.02 gamma_full and gamma_24 < 1).
+// H-infinity level (targets gamma_32 <= 1.02 gamma_full and gamma_24 < 1).
 //
 // On a design's generalised plant and controller (hinflow design writes both; physical units, the
 // closed loop is unit-invariant), each closed-loop gamma verified with AB13DD after a pole check:

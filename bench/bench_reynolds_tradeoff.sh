@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bench_reynolds_tradeoff — one controller for Re in [8000, 12000]: what a certificate over the
-# interval costs at the design point (issue 9, item 2).
+# interval costs at the design point.
 #
 # Four designs of the paper configuration (Re = 1e4), each analysed at Re = 8000, 9000, 11000,
 # 12000 (design.robustness.analyse_re):

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bench_synth_octave — hinflow's gamma-optimal synthesis against Octave's hinfsyn (octave-control,
-# SLICOT SB10AD gamma iteration inside) on the same plant, timed in the same run (issue 8, "Speed").
+# SLICOT SB10AD gamma iteration inside) on the same plant, timed in the same run.
 # Usage: bench/bench_synth_octave.sh HINFLOW PLANT.mat [tolerance=1e-4]
 #   PLANT.mat: a generalised plant as hinflow design writes it (A, B, C, D, nmeas, ncon), e.g.
 #   results/design/plant.mat (the paper's, order 142).

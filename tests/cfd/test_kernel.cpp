@@ -1,6 +1,6 @@
 // The fast step (StepKernel::Fast: FFTW, BLAS, fused per-line transforms; solver_fast.cpp) against
-// the reference step (StepKernel::Reference: the step of commit 8d211fc, Eigen's FFT), the second
-// method of the same discretisation (issue 10, item 4: "<= 1e-10 relative after 100 steps").
+// the reference step (StepKernel::Reference: the first step kernel, Eigen's FFT), the second
+// method of the same discretisation (required: <= 1e-10 relative after 100 steps).
 //
 // Case: a fringe channel (16 pi + 8 pi, 192 x 33) with an inlet Orr–Sommerfeld mode of finite
 // amplitude (1e-2, the nonlinear terms and the fringe forcing act), a moving lower wall driven
@@ -68,7 +68,7 @@ TEST(StepKernel, FastMatchesReferenceAfter100Steps) {
   std::printf("fast vs reference after 100 steps: psi_hat %.3e, zeta_hat^{n-1} %.3e, N_hat^{n-1} %.3e (relative)\n", dp,
               dz, dn);
   EXPECT_GT(scale, 1e-3);  // a finite-amplitude state, not trivially zero
-  // Issue 10 asks for <= 1e-10. Measured (this case, deterministic): psi_hat 4.8e-14, zeta_hat 1.6e-13,
+  // Required: <= 1e-10. Measured (this case, deterministic): psi_hat 4.8e-14, zeta_hat 1.6e-13,
   // N_hat 8.7e-12 (the explicit terms are small differences lambda (zeta_in - zeta) in the fringe, so their
   // relative round-off is larger). Each bound sits within 10x of its measured value.
   EXPECT_LT(dp, 3e-13);

@@ -1,4 +1,4 @@
-// Large-amplitude disturbances (issue 4, item 2; paper Section III-C: the upstream panel pair
+// Large-amplitude disturbances (paper Section III-C: the upstream panel pair
 // driven "several orders of magnitude" harder, up to a shear perturbation above 25 % of the
 // mean wall shear dU/dy(-1) = 2).
 //

@@ -1,4 +1,4 @@
-// The stability of the proportional law (33) (issue 10, item 2), checked by two independent methods.
+// The stability of the proportional law (33) , checked by two independent methods.
 //
 // 1. The printed sign (k > 0: suction where the shear perturbation is positive), net mass flux,
 //    sharp window [9 pi, 17 pi]: unstable above k* ~ 0.0012 through a mode at the downstream end of

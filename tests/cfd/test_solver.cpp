@@ -148,7 +148,7 @@ TEST(ChannelDns, SpaceConvergenceInY) {
 // alpha = 1 mode, Re = 7500) generates harmonics through the nonlinear terms; the state at t = 10
 // on Nx = 8, 14, 20 points (2, 4, 6 retained harmonics after the 2/3 rule) against Nx = 48. The
 // error falls by far more than a 4th-order method would give (factor 1.75^4 = 9.4 from 8 to 14,
-// 1.43^4 = 4.2 from 14 to 20). Asserted: observed order > 4 (issue 4: at least 4th order in
+// 1.43^4 = 4.2 from 14 to 20). Asserted: observed order > 4 (required: at least 4th order in
 // space) and rising with Nx (the spectral signature; measured 5.2, then 6.8). Compared: the retained coefficients divided
 // by Nx (the solver's FFT is unnormalised) and the harmonics the coarse grid drops.
 TEST(ChannelDns, SpaceConvergenceInX) {

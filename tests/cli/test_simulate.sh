@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end tests of `hinflow simulate` (issue 4):
+# End-to-end tests of `hinflow simulate`:
 #   1. the short example runs and writes simulation.h5, fields.h5/.xmf, checkpoint.h5, summary.json
 #      with provenance;
 #   2. checkpoint/restart: 0..T/2 then --restart to T equals a straight 0..T run BIT-FOR-BIT

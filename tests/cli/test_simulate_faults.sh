@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Faults of `hinflow simulate` (issue 11), with real signals:
+# Faults of `hinflow simulate`, with real signals:
 #   1. SIGTERM and SIGINT during a run: the run stops between two time steps, writes its checkpoint
 #      and every output so far (summary.json status "interrupted"), exits 143 / 130 with a message
 #      naming the checkpoint; --restart from that checkpoint to the end equals a straight run

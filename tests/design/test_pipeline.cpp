@@ -403,7 +403,7 @@ TEST(DesignPipeline, ExportedFilesCloseTheLoopAtGamma) {
   }
 }
 
-// Issue 9 item 1 on the paper configuration: the 32-state controller of the primary method
+// On the paper configuration: the 32-state controller of the primary method
 // (performance: the parametrisation's weights, gamma_p by the documented ladder rule) keeps
 // gamma_32 <= 1.02 gamma_full and < 1; the smallest order with gamma < 1 is at most 32. Every
 // level tried is reported, and the one kept is the best of them. (gamma_32 from the exported
@@ -499,7 +499,7 @@ TEST(DesignPipeline, DisturbanceModelPredictsTheShearInTime) {
   EXPECT_LT(rel, 0.01);  // reached: 1.3e-3 (the 4th-order fit's error on the band, 1.6e-3)
 }
 
-// Issue 9 item 3: the controllers this pipeline designs, in a coarse but real nonlinear loop.
+// The controllers this pipeline designs, in a coarse but real nonlinear loop.
 // examples/cfd_controller.toml (single inlet mode alpha_r = 1, Re = 1e4, sensors [5, 1..4],
 // four actuator pairs) at 384 x 33 to t = 300 (the paper: 1536 x 65 to t = 2000, in the main job):
 // rms shear at the most downstream sensor over the last quarter, uncontrolled against the

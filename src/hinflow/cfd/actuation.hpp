@@ -129,7 +129,7 @@ Eigen::VectorXd proportional_wall(const ChannelDns& dns, const ProportionalLaw& 
 /// step's exact wall response to the law's own wall value, one matrix per step kind), so
 /// tau = (I - R)^{-1} tau0 and the law's wall value is added by superposition.
 /// Errors: InputError ("cfd.control.x_start/x_end") when no grid point lies in the window.
-/// Linear growth rate of the closed loop flow + law (issue 10, item 2): from random noise of amplitude
+/// Linear growth rate of the closed loop flow + law: from random noise of amplitude
 /// 1e-12 in psi' (seed given), no inlet disturbance, the nonlinear terms negligible; the rate is the
 /// least-squares slope of ln max_x |tau| over the second half of the run, which ends at t_end or when
 /// max |tau| exceeds 1e-4 (still linear). x_peak: where max |tau| sits at the end.

@@ -54,7 +54,7 @@ std::vector<double> read_or_empty(const io::H5Reader& r, const std::string& name
   return r.exists(name) ? r.read(name) : std::vector<double>{};
 }
 
-// The output folder must exist and take files BEFORE the long work starts (issue 11): one message
+// The output folder must exist and take files BEFORE the long work starts: one message
 // naming it, exit status 2. Hidden temporaries that a killed run of ours left behind (outputs are
 // written under ".NAME.tmp.PID" and renamed when complete) are removed when their process is gone.
 void prepare_output_folder(const std::string& dir) {

@@ -71,7 +71,7 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
 #ifdef _OPENMP
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
 #endif
-  if (opt_.implicit == ImplicitSolve::SparseLu) opt_.kernel = StepKernel::Reference;  // the baseline of issue 4
+  if (opt_.implicit == ImplicitSolve::SparseLu) opt_.kernel = StepKernel::Reference;  // the baseline
   nx_ = opt.nx;
   ny_ = opt.ny;
   nk_ = nx_ / 2 + 1;

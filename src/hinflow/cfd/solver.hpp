@@ -80,7 +80,7 @@ struct FringeOptions {
 /// How the implicit (psi, zeta) systems of a step are solved.
 ///   Precomputed: per Fourier mode and y-parity, the inverse S_k is formed once; a step costs one
 ///                small matrix-vector product per mode (the default, see the file comment).
-///   SparseLu:    the BASELINE of issue 4 ("a sparse direct solve per step"): all modes' coupled
+///   SparseLu:    the baseline ("a sparse direct solve per step"): all modes' coupled
 ///                collocation systems are assembled into one sparse matrix, factorised once by a
 ///                general sparse direct LU (Eigen's supernodal SparseLU, COLAMD ordering), and
 ///                every step is one forward/back substitution with that factorisation. Same
@@ -96,7 +96,7 @@ enum class ImplicitSolve { Precomputed, SparseLu };
 ///              grid line y_j (the data of one line stays in cache), per-mode solves by BLAS
 ///              zgemv; one OpenMP region per step over blocks of modes / grid lines with a fixed
 ///              partition, so the answer does not depend on the number of threads (the default).
-///   Reference: the step of commit 8d211fc (Eigen's FFT module, Eigen GEMMs, physical-space
+///   Reference: the first step kernel (Eigen's FFT module, Eigen GEMMs, physical-space
 ///              zeta_y), kept unchanged as the baseline that bench/bench_cfd.cpp times the fast
 ///              step against in the same run, and as the second method of the equivalence test.
 ///              Also used by ImplicitSolve::SparseLu.

@@ -1,7 +1,7 @@
 // hinflow::cfd::ChannelDns::FastKernel — the fast time step (StepKernel::Fast, the default).
 //
-// Same discretisation and the same arithmetic as the reference step of solver.cpp (the step of
-// commit 8d211fc); what changes is how it is computed (issue 10, item 4):
+// Same discretisation and the same arithmetic as the reference step of solver.cpp; what changes is
+// how it is computed:
 //   * FFTW 3 real-to-complex / complex-to-real plans for the x-transforms (Eigen's unsupported
 //     FFT module before), planned with FFTW_ESTIMATE so that the plan, and hence every bit of
 //     the answer, is the same in every process (a restarted run must continue bit-identically;

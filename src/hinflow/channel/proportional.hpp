@@ -1,6 +1,6 @@
 #pragma once
 // hinflow::channel — closed-loop eigenvalues of the linear channel model with the point-wise
-// proportional law (33) of the paper (issue 10, item 2).
+// proportional law (33) of the paper.
 //
 // Purpose
 //   The paper's proportional controller v_w(x, t) = -k du'/dy(x, -1, t) on a window [x_s, x_e]

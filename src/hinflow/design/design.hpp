@@ -14,7 +14,7 @@
 //        subject to Lambda_i(S1) >= 0 at every frequency of every data set (Theorem 1, eq. (24)).
 //      The paper also lets S2, S3 vary with the box eps <= S <= I; that problem is invariant under
 //      (c S1, S2/c, S3/c) (lmi.hpp), so its optimum always lies on the box or the floor eps and is
-//      decided by the cost weights and eps, not by the data (measured at commit 8d211fc: gamma 1.36,
+//      decided by the cost weights and eps, not by the data (CHANGELOG.md, "Robust design": gamma 1.36,
 //      0.945, 0.77 for eps = 1e-8, 1e-10, 1e-12). W2 is also the performance weight (z1 = W2 y) and
 //      W3 the control penalty (z2 = W3 u), so they are fixed by the rules below, and the smallest W1
 //      that keeps the data consistent is unique and interior: neither eps nor the box is active

@@ -1,7 +1,6 @@
 // design_numbers(): the one place where a study reads a design's report (design.json).
 //
-// The design stage is being reworked (issue 8 items 1-5, 7): when design.json changes, adjust
-// the JSON pointers below and nothing else. Each entry lists the pointers tried in order;
+// When design.json changes, adjust the JSON pointers below and nothing else. Each entry lists the pointers tried in order;
 // the first that holds a number wins, none gives NaN (so a renamed entry shows up as an empty
 // column, never as a wrong number or a crash).
 #include <cmath>

@@ -68,7 +68,7 @@
 //
 // References
 //   Baramov, Tutty & Rogers, IEEE TCST 12(1), 2004 (the design of each point: Sections II-B to
-//   III-C); issue 8 item 6 of this project.
+//   III-C).
 #include <functional>
 #include <string>
 #include <vector>
