@@ -25,7 +25,7 @@ std::optional<io::Json> prediction_block(const io::Json& design, const std::stri
       source = "design.json closed_loop_analysis.probes";
       return design.at("/closed_loop_analysis/probes"_json_pointer);
     }
-    for (const auto& r : design.value("reynolds_robustness", io::Json::object()).value("rows", io::Json::array()))
+    for (const auto& r : design.value("reynolds_robustness", io::Json::object()).value("reynolds", io::Json::array()))
       if (r.contains("probes") && std::abs(r.at("re").get<double>() - re) <= 1e-9 * re) {
         source = "design.json reynolds_robustness (Re = " + number_text(re, 6) + ")";
         return r.at("probes");

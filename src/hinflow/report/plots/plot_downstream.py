@@ -59,7 +59,11 @@ def reduction_figure(res, pm, rev):
     keep = [i for i, n in enumerate(names) if n != "upstream sensor"]
     ncol = 3
     nrow = (len(keep) + ncol - 1) // ncol
-    fig, axes = plt.subplots(nrow, ncol, figsize=(12, 3.4 * nrow), squeeze=False)
+    fig, grid = plt.subplots(nrow + 1, ncol, figsize=(12, 3.4 * nrow + 1.8), squeeze=False,
+                             gridspec_kw={"height_ratios": [1.0] * nrow + [0.5]})
+    for a in grid[-1]:
+        a.axis("off")
+    axes = grid[:-1]
     markers = "osD^v<>ph*"
     for a, i in zip(axes.flat, keep):
         a.axvspan(band[0], band[1], color="0.92", zorder=0)
@@ -85,7 +89,8 @@ def reduction_figure(res, pm, rev):
     for a in axes.flat:
         for hh, ll in zip(*a.get_legend_handles_labels()):
             seen.setdefault(ll, hh)
-    axes.flat[0].legend(list(seen.values()), list(seen.keys()), loc="upper left", fontsize=6)
+    # in the blank bottom row (a figure legend: tight_layout leaves it out)
+    fig.legend(list(seen.values()), list(seen.keys()), loc="lower center", fontsize=6.5, ncol=5, frameon=False)
     fig.suptitle("Downstream reduction: linear prediction (lines) and nonlinear runs (markers, the same colour per design); "
                  "growth band shaded", fontsize=10)
     save(fig, os.path.join(res, "downstream_reduction.png"), rev)
