@@ -50,6 +50,13 @@ double interpolate(const std::vector<double>& w, const std::vector<double>& f, d
 
 io::Json number_or_null(double v) { return std::isfinite(v) ? io::Json(v) : io::Json(nullptr); }
 
+/// The controller file relative to the results folder when it lies inside it (design_downstream/controller.mat).
+std::string controller_name(const std::string& file, const fs::path& results) {
+  const fs::path f = fs::absolute(file).lexically_normal(), r = fs::absolute(results).lexically_normal();
+  const fs::path rel = f.lexically_relative(r);
+  return !rel.empty() && *rel.begin() != ".." ? rel.generic_string() : f.filename().string();
+}
+
 io::Json compare(const fs::path& ref_dir, const fs::path& run_dir) {
   const io::Json ref = io::read_json((ref_dir / "summary.json").string());
   const io::Json run = io::read_json((run_dir / "summary.json").string());
@@ -106,7 +113,7 @@ io::Json compare(const fs::path& ref_dir, const fs::path& run_dir) {
   }
   return {{"run", run_dir.filename().string()},
           {"reference", ref_dir.filename().string()},
-          {"controller", type == "statespace" ? fs::path(file).filename().string() : type},
+          {"controller", type == "statespace" ? controller_name(file, run_dir.parent_path()) : type},
           {"design", block ? fs::absolute(fs::path(file).parent_path()).lexically_normal().string() : std::string()},
           {"re", re},
           {"prediction", source},
