@@ -574,7 +574,10 @@ TEST(DesignPipeline, PredictedReductionIsMeasuredInTheNonlinearLoop) {
   const auto m = summary.at("/reduction_against_reference/measured"_json_pointer);
   const auto xs = m.at("x").get<std::vector<double>>();
   const double omega = m.at("omega")[0].get<double>();
-  const double x0 = 71.83627878423159;  // cfd.actuators.x0[0] of the example
+  // x - x0 of the design: from the first actuator pair of the run's configuration
+  const double x0 = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/cfd_controller.toml")
+                        .get("cfd.actuators.x0", std::vector<double>{})
+                        .at(0);
   const auto& points = P.r.report.at("/closed_loop_analysis/probes/points"_json_pointer);
   ASSERT_EQ(points.size(), xs.size());  // [upstream, 1..4] and the two probes, in the same order
   for (std::size_t i = 0; i < xs.size(); ++i) {

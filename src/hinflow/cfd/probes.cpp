@@ -38,17 +38,21 @@ io::Json MeasuredReduction::json() const {
           {"x", x},
           {"fed_back", fb},
           {"rms", rms},
+          {"forced_rms", forced_rms},
           {"omega", omega},
           {"per_omega", per_omega}};
 }
 
-MeasuredReduction measured_reduction(const io::Json& ref, const io::Json& run, const std::string& what) {
-  auto list = [&](const io::Json& j, const char* key) {
-    if (!j.contains(key)) throw InputError(what + ": its summary.json has no \"" + key + "\" (written by an older hinflow?)");
-    return j.at(key).get<std::vector<double>>();
-  };
-  MeasuredReduction m;
-  const auto wr = list(ref, "forcing_omega"), wc = list(run, "forcing_omega");
+namespace {
+std::vector<double> list(const io::Json& j, const char* key, const std::string& what) {
+  if (!j.contains(key)) throw InputError(what + ": its summary.json has no \"" + key + "\" (written by an older hinflow?)");
+  return j.at(key).get<std::vector<double>>();
+}
+}  // namespace
+
+void require_comparable(const io::Json& ref, const std::vector<double>& wc, const std::vector<double>& xc,
+                        const std::string& what) {
+  const auto wr = list(ref, "forcing_omega", what);
   bool same = wr.size() == wc.size();
   for (std::size_t f = 0; same && f < wr.size(); ++f) same = std::abs(wr[f] - wc[f]) <= 1e-9 * (1 + std::abs(wr[f]));
   if (!same) {
@@ -60,9 +64,20 @@ MeasuredReduction measured_reduction(const io::Json& ref, const io::Json& run, c
     throw InputError(what + ": the reference is forced at other frequencies (omega " + text(wr) + " against " + text(wc) +
                      " here): a reduction compares runs with the same disturbance");
   }
-  m.omega = wc;
-  const auto xr = list(ref, "sensor_x"), xc = list(run, "sensor_x");
-  const auto rr = list(ref, "sensor_rms_last_quarter"), rc = list(run, "sensor_rms_last_quarter");
+  const auto xr = list(ref, "sensor_x", what);
+  for (double a : xr)
+    for (double b : xc)
+      if (std::abs(a - b) <= 1e-6) return;
+  throw InputError(what + ": the reference has none of this run's sensor positions (cfd.sensors.x)");
+}
+
+MeasuredReduction measured_reduction(const io::Json& ref, const io::Json& run, const std::string& what) {
+  MeasuredReduction m;
+  m.omega = list(run, "forcing_omega", what);
+  const auto xc = list(run, "sensor_x", what);
+  require_comparable(ref, m.omega, xc, what);
+  const auto xr = list(ref, "sensor_x", what);
+  const auto rr = list(ref, "sensor_rms_last_quarter", what), rc = list(run, "sensor_rms_last_quarter", what);
   const auto ar = ref.at("sensor_amplitude_last_quarter").get<std::vector<std::vector<double>>>();
   const auto ac = run.at("sensor_amplitude_last_quarter").get<std::vector<std::vector<double>>>();
   const auto fed = run.value("sensor_fed_back", std::vector<bool>(xc.size(), false));
@@ -73,10 +88,15 @@ MeasuredReduction measured_reduction(const io::Json& ref, const io::Json& run, c
       m.fed_back.push_back(q < fed.size() && fed[q]);
       m.rms.push_back(rc[q] > 0 ? rr[i] / rc[q] : INFINITY);
       std::vector<double> f;
-      for (std::size_t k = 0; k < m.omega.size(); ++k) f.push_back(ac[q][k] > 0 ? ar[i][k] / ac[q][k] : INFINITY);
+      double eu = 0, ec = 0;
+      for (std::size_t k = 0; k < m.omega.size(); ++k) {
+        f.push_back(ac[q][k] > 0 ? ar[i][k] / ac[q][k] : INFINITY);
+        eu += ar[i][k] * ar[i][k];
+        ec += ac[q][k] * ac[q][k];
+      }
       m.per_omega.push_back(f);
+      m.forced_rms.push_back(ec > 0 ? std::sqrt(eu / ec) : INFINITY);
     }
-  if (m.x.empty()) throw InputError(what + ": the reference has none of this run's sensor positions (cfd.sensors.x)");
   return m;
 }
 

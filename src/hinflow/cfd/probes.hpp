@@ -34,11 +34,19 @@ struct MeasuredReduction {
   std::vector<double> rms;                 ///< rms reference / rms run
   std::vector<double> omega;               ///< forcing frequencies
   std::vector<std::vector<double>> per_omega;  ///< [sensor][omega]: |A| reference / |A| run
+  /// sqrt(sum_f |A_ref,f|^2 / sum_f |A_run,f|^2): the rms ratio of the forced content alone, the
+  /// quantity a linear prediction per omega weighted by the reference's amplitudes predicts
+  std::vector<double> forced_rms;
   io::Json json() const;
 };
 
-/// From two summary.json objects (the reference: uncontrolled). InputError naming `what` when
-/// their forcing frequencies differ or they share no sensor position.
+/// InputError naming `what` unless the reference summary.json is forced at `omega` and has at
+/// least one of the positions `sensor_x` (what measured_reduction needs; simulate checks it before
+/// a run with cfd.output.reference).
+void require_comparable(const io::Json& reference, const std::vector<double>& omega, const std::vector<double>& sensor_x,
+                        const std::string& what);
+
+/// From two summary.json objects (the reference: uncontrolled); require_comparable first.
 MeasuredReduction measured_reduction(const io::Json& reference, const io::Json& run, const std::string& what);
 
 }  // namespace hinflow::cfd

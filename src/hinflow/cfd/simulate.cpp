@@ -395,15 +395,6 @@ void last_quarter(const Series& ser, int ns, RunResult& res) {
   }
 }
 
-// cfd.output.reference, before the run: forced at the same frequencies, with some of its sensors.
-void check_reference(const SimulationConfig& cfg, const std::vector<double>& omega) {
-  const io::Json ref = io::read_json(cfg.reference + "/summary.json");
-  io::Json stub = {{"forcing_omega", omega}, {"sensor_x", cfg.sensor_x},
-                   {"sensor_rms_last_quarter", std::vector<double>(cfg.sensor_x.size(), 1.0)},
-                   {"sensor_amplitude_last_quarter", std::vector<std::vector<double>>(cfg.sensor_x.size(), std::vector<double>(omega.size(), 1.0))}};
-  measured_reduction(ref, stub, "cfd.output.reference '" + cfg.reference + "'");
-}
-
 std::string status_of(const RunResult& res) { return res.diverged ? "diverged" : res.interrupted ? "interrupted" : "ok"; }
 
 void write_simulation_h5(const std::string& dir, const ClosedLoop& loop, const Series& ser, const RunResult& res,
@@ -483,7 +474,9 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   RunResult res;
   res.forcing_omega = loop.forcing_omega();
   res.fed_back = loop.fed_back();
-  if (!cfg.reference.empty()) check_reference(cfg, res.forcing_omega);
+  if (!cfg.reference.empty())  // before the run: forced at the same frequencies, with some of its sensors
+    require_comparable(io::read_json(cfg.reference + "/summary.json"), res.forcing_omega, cfg.sensor_x,
+                       "cfd.output.reference '" + cfg.reference + "'");
   const long first = loop.step_count();
   const auto t0 = std::chrono::steady_clock::now();
   integrate(loop, rec, opt, ckpt, toml, res);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 
 #include "hinflow/cfd/probes.hpp"
@@ -57,7 +58,10 @@ std::string controller_name(const std::string& file, const fs::path& results) {
   return !rel.empty() && *rel.begin() != ".." ? rel.generic_string() : f.filename().string();
 }
 
-io::Json compare(const fs::path& ref_dir, const fs::path& run_dir) {
+/// design.json files by path, each read once for all the runs of its controllers.
+using DesignCache = std::map<std::string, io::Json>;
+
+io::Json compare(const fs::path& ref_dir, const fs::path& run_dir, DesignCache& designs) {
   const io::Json ref = io::read_json((ref_dir / "summary.json").string());
   const io::Json run = io::read_json((run_dir / "summary.json").string());
   const auto m = cfd::measured_reduction(ref, run, run_dir.filename().string() + " against " + ref_dir.filename().string());
@@ -70,8 +74,10 @@ io::Json compare(const fs::path& ref_dir, const fs::path& run_dir) {
   std::optional<io::Json> block;
   std::string source = "none (no design.json beside the controller)";
   if (type == "statespace" && !file.empty() && fs::exists(fs::path(file).parent_path() / "design.json")) {
-    const io::Json design = io::read_json((fs::path(file).parent_path() / "design.json").string());
-    block = prediction_block(design, fs::path(file).filename().string(), re, source);
+    const std::string path = (fs::path(file).parent_path() / "design.json").string();
+    auto it = designs.find(path);
+    if (it == designs.end()) it = designs.emplace(path, io::read_json(path)).first;
+    block = prediction_block(it->second, fs::path(file).filename().string(), re, source);
     if (!block) source = "none (design.json has no analysis of " + fs::path(file).filename().string() + " at this Re)";
   } else if (type != "statespace") {
     source = "none (controller type " + type + ": no linear design)";
@@ -81,7 +87,11 @@ io::Json compare(const fs::path& ref_dir, const fs::path& run_dir) {
   io::Json probes = io::Json::array();
   for (std::size_t i = 0; i < m.x.size(); ++i) {
     const double xr = m.x[i] - xref;
-    io::Json p = {{"x", m.x[i]}, {"x_minus_x0", xr}, {"fed_back", bool(m.fed_back[i])}, {"measured_rms", number_or_null(m.rms[i])}};
+    io::Json p = {{"x", m.x[i]},
+                  {"x_minus_x0", xr},
+                  {"fed_back", bool(m.fed_back[i])},
+                  {"measured_rms", number_or_null(m.rms[i])},
+                  {"measured_forced_rms", number_or_null(m.forced_rms[i])}};
     io::Json mo = io::Json::array();
     for (double v : m.per_omega[i]) mo.push_back(number_or_null(v));
     p["measured"] = mo;
@@ -144,11 +154,12 @@ std::vector<std::pair<fs::path, fs::path>> run_pairs(const fs::path& dir) {
 
 io::Json prediction_against_measurement(const fs::path& dir) {
   io::Json runs = io::Json::array();
+  DesignCache designs;
   for (const auto& [u, c] : run_pairs(dir)) {
     const io::Json ju = io::read_json((u / "summary.json").string()), jc = io::read_json((c / "summary.json").string());
     if (ju.value("status", "") != "ok" || jc.value("status", "") != "ok") continue;
     if (!ju.contains("forcing_omega") || !jc.contains("forcing_omega")) continue;
-    runs.push_back(compare(u, c));
+    runs.push_back(compare(u, c, designs));
   }
   return {{"quantity", "reduction factor = uncontrolled / controlled wall shear, rms and per forcing omega over the last "
                        "quarter of the runs (measured) and |Zu| / |Zc| of the design's closed-loop analysis at the same x "

@@ -13,7 +13,9 @@
 //              full-order controller at the design's Re, the "reynolds_robustness" row at another
 //              Re, the "reduction" entry whose "file" is the controller's for a reduced one. The
 //              predicted rms uses the uncontrolled run's measured amplitudes: rms_pred =
-//              sqrt(sum_f A_f^2) / sqrt(sum_f (A_f / R(omega_f))^2), the same quantity as measured.
+//              sqrt(sum_f A_f^2) / sqrt(sum_f (A_f / R(omega_f))^2), the quantity measured_forced_rms
+//              measures (the forced content alone; measured_rms is the whole signal's ratio, mean
+//              and harmonics included).
 // Writes dir/downstream.json (what the tables and figure show) and adds the section.
 #include <filesystem>
 #include <string>

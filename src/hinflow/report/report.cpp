@@ -206,13 +206,14 @@ void add_prediction_section(Document& body, const fs::path& dir, ReportResult& r
                    << file_link(dir, dir / "downstream.json") << ".";
   auto cell = [](const io::Json& v) { return v.is_number() ? fmt::format("{:.3g}", v.get<double>()) : std::string("–"); };
   // overview: the three most downstream points of every run (sensor 4 and the two probes in the main job)
-  auto& ov = body.table({"run", "controller, Re", "most downstream points: measured / predicted rms reduction"});
+  auto& ov = body.table({"run", "controller, Re",
+                         "most downstream points: measured / predicted reduction of the forced content (rms over the forcing omegas)"});
   for (const auto& r : pm.at("runs")) {
     const auto& ps = r.at("probes");
     std::string cells;
     for (std::size_t i = ps.size() > 3 ? ps.size() - 3 : 0; i < ps.size(); ++i)
       cells += fmt::format("{}{} (x = {:.1f}): {} / {}", cells.empty() ? "" : "; ", ps[i].at("name").get<std::string>(),
-                           ps[i].at("x").get<double>(), cell(ps[i].at("measured_rms")),
+                           ps[i].at("x").get<double>(), cell(ps[i].at("measured_forced_rms")),
                            ps[i].contains("predicted_rms") ? cell(ps[i].at("predicted_rms")) : "–");
     ov.rows.push_back({"`" + r.at("run").get<std::string>() + "`",
                        r.at("controller").get<std::string>() + fmt::format(", {:g}", r.at("re").get<double>()), cells});
@@ -222,8 +223,8 @@ void add_prediction_section(Document& body, const fs::path& dir, ReportResult& r
     body.paragraph() << "Controller " << r.at("controller").get<std::string>() << ", Re = " << r.at("re").get<double>()
                      << "; prediction: " << r.at("prediction").get<std::string>() << ".";
     const auto w = r.at("omega").get<std::vector<double>>();
-    auto& t = body.table({"point", "x", "x − x0", "fed back", "measured rms", "predicted rms",
-                          "per omega: measured / predicted"});
+    auto& t = body.table({"point", "x", "x − x0", "fed back", "measured rms (whole signal)", "measured, forced content",
+                          "predicted, forced content", "per omega: measured / predicted"});
     for (const auto& p : r.at("probes")) {
       std::string per;
       for (std::size_t k = 0; k < w.size(); ++k)
@@ -231,7 +232,8 @@ void add_prediction_section(Document& body, const fs::path& dir, ReportResult& r
                            p.contains("predicted") ? cell(p.at("predicted")[k]) : std::string("–"));
       t.rows.push_back({p.at("name").get<std::string>(), fmt::format("{:.2f}", p.at("x").get<double>()),
                         fmt::format("{:.2f}", p.at("x_minus_x0").get<double>()), p.at("fed_back").get<bool>() ? "yes" : "no",
-                        cell(p.at("measured_rms")), p.contains("predicted_rms") ? cell(p.at("predicted_rms")) : "–", per});
+                        cell(p.at("measured_rms")), cell(p.at("measured_forced_rms")),
+                        p.contains("predicted_rms") ? cell(p.at("predicted_rms")) : "–", per});
     }
   }
   run_plot("plot_downstream.py", {dir.string()});

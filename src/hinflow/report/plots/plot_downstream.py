@@ -40,7 +40,7 @@ def reduction_figure(res, pm, rev):
     for r in runs:
         if r["design"] not in designs:
             designs.append(r["design"])
-    curves = {}
+    curves, bands = {}, {}
     for d in designs:
         cl = os.path.join(d, "closedloop.h5")
         if not os.path.exists(cl):
@@ -52,10 +52,11 @@ def reduction_figure(res, pm, rev):
             names = (names.decode() if isinstance(names, bytes) else str(names)).split(";")
             curves[d] = (f["omega"][()], f["probes/x"][()], f["probes/reduction"][()], names)
         with open(os.path.join(d, "design.json")) as fh:
-            band = json.load(fh)["closed_loop_analysis"]["probes"]["growth_band"]
+            bands[d] = json.load(fh)["closed_loop_analysis"]["probes"]["growth_band"]
     if not curves:
         return
     omega, px, _, names = next(iter(curves.values()))
+    band = next(iter(bands.values()))  # shaded: the first design's growth band (one configuration per folder)
     keep = [i for i, n in enumerate(names) if n != "upstream sensor"]
     ncol = 3
     nrow = (len(keep) + ncol - 1) // ncol
