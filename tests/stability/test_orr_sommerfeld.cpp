@@ -130,23 +130,36 @@ TEST(OrrSommerfeldTemporal, EigenfunctionSolvesOdeAndBcs) {
   EXPECT_LT(std::abs(w.imag()), 4e-15 * std::abs(w));  // measured 3.9e-16
   // TS mode: phi even in y
   EXPECT_LT(even, 1e-12);   // measured 1.9e-13
-  const unsigned seed = std::random_device{}();
-  std::printf("EigenfunctionSolvesOdeAndBcs: seed %u\n", seed);
-  std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  // The residual is checked on a dense grid of 2001 points, so that its worst value does not
+  // depend on where random points fall (20 random points gave 8e-11..6e-10 from run to run,
+  // the larger ones near a wall), and at 20 random points besides (seed printed).
   const cdouble a = m.alpha, om = m.omega, i(0, 1);
-  double worst = 0;
-  for (int k = 0; k < 20; ++k) {
-    const double y = uni(gen), U = 1 - y * y, Upp = -2;
+  const auto residual = [&](double y) {
+    const double U = 1 - y * y, Upp = -2;
     const cdouble p0 = m.phi(y, 0), p2 = m.phi(y, 2), p4 = m.phi(y, 4);
     const cdouble visc = (p4 - 2.0 * a * a * p2 + a * a * a * a * p0) / re;
     const cdouble conv = i * (a * U - om) * (p2 - a * a * p0);
     const cdouble res = visc - conv + i * a * Upp * p0;
     const double scale = std::abs(visc) + std::abs(conv) + std::abs(a * Upp * p0);
-    worst = std::max(worst, std::abs(res) / scale);
+    return std::abs(res) / scale;
+  };
+  double interior = 0, whole = 0;  // |y| <= 0.99, and the whole grid including the walls
+  for (int k = 0; k <= 2000; ++k) {
+    const double y = -1.0 + k / 1000.0, r = residual(y);
+    whole = std::max(whole, r);
+    if (std::abs(y) <= 0.99) interior = std::max(interior, r);
   }
-  std::printf("ODE (32) residual at 20 random points, relative to its terms: %.1e\n", worst);
-  EXPECT_LT(worst, 5e-10);  // measured 8.2e-11 (random points, seed printed)
+  const unsigned seed = std::random_device{}();
+  std::printf("EigenfunctionSolvesOdeAndBcs: seed %u\n", seed);
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  double random = 0;
+  for (int k = 0; k < 20; ++k) random = std::max(random, residual(uni(gen)));
+  std::printf("ODE (32) residual relative to its terms on 2001 grid points: %.1e for |y| <= 0.99, %.1e with "
+              "the walls; %.1e at 20 random points\n", interior, whole, random);
+  EXPECT_LT(interior, 5e-9);  // measured 5.9e-10, near |y| = 0.99
+  EXPECT_LT(whole, 1e-7);   // measured 1.4e-8, at y = -1 (the fourth derivative's largest error)
+  EXPECT_LT(random, 1e-7);  // bounded by the whole grid's value
 }
 
 // REFERENCES.md self-check: omega(alpha = 1) fed as a complex frequency returns alpha = 1.
