@@ -254,9 +254,11 @@ TEST(PerformanceReduction, FullOrderIsTheCentralControllerAndTheQOfEveryOrderIsA
 }
 
 // MIT mixed-sensitivity problem (REFERENCES.md): optimal full-order gamma 0.92343.
-static StateSpace mit_plant() {
+// gain: the plant's static gain numerator (8000 in the published problem; other values for the
+// multi-model tests, a plant whose gain is uncertain)
+static StateSpace mit_plant(double gain = 8000.0) {
   const MatrixXd A = (MatrixXd(3, 3) << 0, 1, 0, 0, 0, 1, -40.0, -404.0, -40.1).finished();
-  const StateSpace g(A, (MatrixXd(3, 1) << 0, 0, 1).finished(), (MatrixXd(1, 3) << 8000.0, 0, 0).finished(),
+  const StateSpace g(A, (MatrixXd(3, 1) << 0, 0, 1).finished(), (MatrixXd(1, 3) << gain, 0, 0).finished(),
                      MatrixXd::Zero(1, 1));
   const StateSpace ws((MatrixXd(1, 1) << -1e-3).finished(), MatrixXd::Ones(1, 1),
                       (MatrixXd(1, 1) << 10.0 - 1e-3 / 1.5).finished(), (MatrixXd(1, 1) << 1.0 / 1.5).finished());
@@ -404,4 +406,51 @@ TEST(RefineController, StaticGainDescentFindsTheSweepOptimum) {
   EXPECT_NEAR(res.gamma / f_star, 1.0, 9e-11);  // measured 9.8e-12
   EXPECT_GE(res.gamma, f_star * (1 - 1e-12));    // no gain beats the sweep's optimum
   EXPECT_NEAR(f(d_ref), res.gamma, 1e-9 * res.gamma);  // the reported gamma is the loop's
+}
+
+// The multi-model descent on a problem whose answer is known independently: one STATIC gain
+// u = d y for three MIT loops whose plant gain is 6000, 8000 and 11000. The objective
+// max_i ||F_l(P_i, d)||_inf is a function of one number; a dense sweep of it over the gains that
+// stabilise all three loops (AB13DD on each) plus golden-section refinement gives the minimax
+// optimum. The descent, started from a gain far from it, must arrive there, report each plant's
+// verified norm, and differ from the optimum of the nominal plant alone (so the set is used).
+TEST(RefineController, MultiModelStaticGainFindsTheSweepMinimaxOptimum) {
+  const std::vector<StateSpace> plants{mit_plant(6000), mit_plant(8000), mit_plant(11000)};
+  auto each = [&](double d, int i) { return closed_loop(plants[i], StateSpace::gain(MatrixXd::Constant(1, 1, d)), 1, 1); };
+  auto f = [&](double d) { return std::max({each(d, 0), each(d, 1), each(d, 2)}); };
+  double best_d = 0, best_f = std::numeric_limits<double>::infinity();
+  int samples = 0;
+  for (double d = 0.002; d < 2.5; d += 0.002, ++samples)
+    if (const double v = f(d); v < best_f) best_f = v, best_d = d;
+  double a = best_d - 0.002, b = best_d + 0.002;
+  const double gr = (std::sqrt(5.0) - 1) / 2;
+  double c = b - gr * (b - a), e = a + gr * (b - a), fc = f(c), fe = f(e);
+  for (int it = 0; it < 80; ++it) {
+    if (fc < fe) b = e, e = c, fe = fc, c = b - gr * (b - a), fc = f(c);
+    else a = c, c = e, fc = fe, e = a + gr * (b - a), fe = f(e);
+  }
+  const double d_star = 0.5 * (a + b), f_star = f(d_star);
+  RefineOptions ro;
+  ro.rounds = 3;
+  ro.iterations = 100;
+  const StateSpace start = StateSpace::gain(MatrixXd::Constant(1, 1, 0.6));
+  const MultiRefineResult res = refine_controller(plants, 1, 1, start, ro);
+  const RefineResult nominal = refine_controller(plants[1], 1, 1, start, ro);
+  ASSERT_EQ(res.controller.states(), 0);
+  ASSERT_EQ(res.gamma.size(), 3u);
+  const double d_ref = res.controller.D(0, 0);
+  std::printf("multi-model static gain: sweep (%d samples + golden section) optimum d* = %.10f, f* = %.10f; descent "
+              "from d = 0.6 (worst %.6f): d = %.10f, worst %.10f (per plant %.6f %.6f %.6f; %d evaluations); "
+              "|d - d*| = %.2e, f / f* - 1 = %.2e; nominal plant alone: d = %.6f, worst over the set %.6f\n",
+              samples, d_star, f_star, res.worst_start, d_ref, res.worst, res.gamma[0], res.gamma[1], res.gamma[2],
+              res.evaluations, std::abs(d_ref - d_star), res.worst / f_star - 1, nominal.controller.D(0, 0),
+              f(nominal.controller.D(0, 0)));
+  EXPECT_NEAR(d_ref, d_star, 1.5e-11);              // measured 1.6e-12 (a kink: plants 1 and 3 active)
+  EXPECT_NEAR(res.worst / f_star, 1.0, 1.5e-11);     // measured 1.4e-12
+  EXPECT_GE(res.worst, f_star * (1 - 1e-12));  // no gain beats the sweep's optimum
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(res.gamma[i], each(d_ref, i), 1e-9 * res.gamma[i]);  // the loops' own norms
+  EXPECT_EQ(res.worst, *std::max_element(res.gamma.begin(), res.gamma.end()));
+  // the nominal optimum is worse over the set than the minimax one (measured: it destabilises the
+  // 11000 loop)
+  EXPECT_GT(f(nominal.controller.D(0, 0)), res.worst * (1 + 1e-3));
 }

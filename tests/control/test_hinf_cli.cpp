@@ -1,4 +1,4 @@
-// End-to-end tests of `hinflow synth`, `hinflow hinfnorm` and `hinflow reduce`: the
+// End-to-end tests of `hinflow synth`, `hinflow hinfnorm`, `hinflow reduce` and `hinflow tune`: the
 // test writes input .mat files with io::MatWriter, runs the built executable
 // (HINFLOW_BINARY_DIR/hinflow) through std::system, parses its --json output and
 // checks the written controller/model against an independent computation.
@@ -81,9 +81,9 @@ MatrixXd rows(std::initializer_list<std::initializer_list<double>> v) {
   return m;
 }
 
-StateSpace mit_plant() {
+StateSpace mit_plant(double gain = 8000.0) {  // gain: the plant's numerator (8000 published)
   const StateSpace g(rows({{0, 1, 0}, {0, 0, 1}, {-40.0, -404.0, -40.1}}), rows({{0}, {0}, {1}}),
-                     rows({{8000.0, 0, 0}}), rows({{0}}));
+                     rows({{gain, 0, 0}}), rows({{0}}));
   const StateSpace ws(rows({{-1e-3}}), rows({{1}}), rows({{10.0 - 1e-3 / 1.5}}), rows({{1.0 / 1.5}}));
   return mixed_sensitivity_plant(g, ws, StateSpace::gain(rows({{0.1}})), StateSpace{});
 }
@@ -243,5 +243,58 @@ TEST(Cli, BadInputsExitTwoWithOneLine) {
   r = run("synth --plant " + (d / "Pbad.mat").string() + " --out " + (d / "K.mat").string(), d);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("D12"), std::string::npos) << r.err;
+  fs::remove_all(d);
+}
+
+// `hinflow tune` over two plants (the MIT loop with plant gain 6000 and 11000), from a stabilising
+// one-state controller: the written controller, closed with each plant read back, has the norm
+// the JSON reports for that plant (AB13DD here, on the interconnection built in the test), the
+// worst of them is the reported objective and lies below the start's; bad sets exit 2 naming
+// the culprit and write nothing.
+TEST(Cli, TuneOverASetOfPlants) {
+  ASSERT_TRUE(fs::exists(kExe)) << kExe << " not built: these tests run the CLI (the test target depends on it)";
+  const fs::path d = workdir("tune");
+  const std::vector<StateSpace> plants{mit_plant(6000), mit_plant(11000)};
+  write_model(d / "P1.mat", plants[0], 1, 1);
+  write_model(d / "P2.mat", plants[1], 1, 1);
+  write_model(d / "K0.mat", StateSpace(rows({{-100}}), rows({{1}}), rows({{0.1}}), rows({{0.6}})));
+  const std::string set = " --plant " + (d / "P1.mat").string() + " --plant " + (d / "P2.mat").string();
+  CliRun r = run("tune" + set + " --start " + (d / "K0.mat").string() + " --out " + (d / "K.mat").string() +
+                     " --rounds 2 --iterations 40 --json",
+                 d);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = io::Json::parse(r.out);
+  const StateSpace k = read_statespace_mat((d / "K.mat").string());
+  EXPECT_EQ(k.states(), 1);
+  double worst = 0;
+  for (int i = 0; i < 2; ++i) {
+    const double own = hinf_norm(lft(plants[i], k, 1, 1)).norm, got = j["plants"][i]["gamma"].get<double>();
+    std::printf("tune: plant %d gamma %.6f -> %.6f (recomputed %.6f)\n", i + 1,
+                j["plants"][i]["gamma_start"].get<double>(), got, own);
+    EXPECT_NEAR(got, own, 1e-8 * own);  // the same AB13DD on the same loop: measured to round-off
+    worst = std::max(worst, own);
+  }
+  EXPECT_NEAR(j["worst_gamma"].get<double>(), worst, 1e-8 * worst);
+  EXPECT_LT(j["worst_gamma"].get<double>(), 0.9 * j["worst_gamma_start"].get<double>());
+  EXPECT_TRUE(fs::exists(d / "K.h5"));
+  // a plant with other channel counts; a start that destabilises a plant; a missing plant
+  StateSpace wide = plants[1];
+  write_model(d / "P3.mat", wide, 2, 0);
+  write_model(d / "Kbad.mat", StateSpace(rows({{-100}}), rows({{1}}), rows({{0.1}}), rows({{5.0}})));
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {"tune --plant " + (d / "P1.mat").string() + " --plant " + (d / "P3.mat").string() + " --start " +
+           (d / "K0.mat").string() + " --out " + (d / "Kx.mat").string(),
+       "P3.mat"},
+      {"tune" + set + " --start " + (d / "Kbad.mat").string() + " --out " + (d / "Kx.mat").string(), "stabilise"},
+      {"tune --plant " + (d / "none.mat").string() + " --start " + (d / "K0.mat").string() + " --out " +
+           (d / "Kx.mat").string(),
+       "none.mat"}};
+  for (const auto& [args, culprit] : bad) {
+    r = run(args, d);
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_NE(r.err.find(culprit), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(d / "Kx.mat"));
   fs::remove_all(d);
 }

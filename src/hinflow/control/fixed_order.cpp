@@ -70,6 +70,7 @@ struct LoopPoint {
 struct Peak {
   double w = 0, sigma = 0;
   VectorXd grad;  // d sigma / d (scaled parameters)
+  int plant = 0;  // which plant of the set (PlantSet)
 };
 
 double worst(const std::vector<Peak>& peaks) {
@@ -265,6 +266,63 @@ class FixedOrderProblem {
   VectorXd x0_, scale_;
 };
 
+// The multi-model problem: one FixedOrderProblem per plant, all on the same controller
+// parameters (the same origin and scaling). The objective is the worst closed-loop peak over the
+// plants, so its active set is the union of every plant's near-top peaks, taken relative to the
+// worst plant's peak; the metric is the mean of the plants' Gauss-Newton metrics. With one plant
+// every call is that plant's own, unchanged.
+class PlantSet {
+ public:
+  PlantSet(const std::vector<StateSpace>& plants, int nmeas, int ncon, int order) {
+    problems_.reserve(plants.size());
+    for (const auto& p : plants) problems_.emplace_back(p, nmeas, ncon, order);
+  }
+  int size() const { return problems_.front().size(); }
+  void add_frequency(double w) {
+    for (auto& q : problems_) q.add_frequency(w);
+  }
+  void set_origin(const StateSpace& k) {
+    for (auto& q : problems_) q.set_origin(k);
+  }
+  StateSpace controller(const VectorXd& xi) const { return problems_.front().controller(xi); }
+  // Empty when the controller fails to stabilise any one of the plants.
+  std::vector<Peak> peaks(const VectorXd& xi, double fraction, int max_peaks, int max_flat) const {
+    if (problems_.size() == 1) return problems_.front().peaks(xi, fraction, max_peaks, max_flat);
+    std::vector<Peak> all;
+    for (std::size_t i = 0; i < problems_.size(); ++i) {
+      std::vector<Peak> pk = problems_[i].peaks(xi, fraction, max_peaks, max_flat);
+      if (pk.empty()) return {};
+      for (auto& q : pk) q.plant = static_cast<int>(i), all.push_back(std::move(q));
+    }
+    const double top = worst(all);
+    std::vector<Peak> out;
+    for (auto& q : all)
+      if (q.sigma >= (1 - fraction) * top) out.push_back(std::move(q));
+    return out;
+  }
+  void at_frequencies(const VectorXd& xi, std::vector<Peak>& peaks) const {
+    for (std::size_t i = 0; i < problems_.size(); ++i) {
+      std::vector<Peak> mine;
+      for (const auto& q : peaks)
+        if (q.plant == static_cast<int>(i)) mine.push_back(q);
+      if (mine.empty()) continue;
+      problems_[i].at_frequencies(xi, mine);
+      std::size_t j = 0;
+      for (auto& q : peaks)
+        if (q.plant == static_cast<int>(i)) q = mine[j++], q.plant = static_cast<int>(i);
+    }
+  }
+  MatrixXd metric(const VectorXd& xi) const {
+    if (problems_.size() == 1) return problems_.front().metric(xi);
+    MatrixXd F = problems_.front().metric(xi);
+    for (std::size_t i = 1; i < problems_.size(); ++i) F += problems_[i].metric(xi);
+    return F / static_cast<double>(problems_.size());
+  }
+
+ private:
+  std::vector<FixedOrderProblem> problems_;
+};
+
 // argmin over the unit simplex of 0.5 l' Q l - c' l (Q symmetric positive semidefinite, m small;
 // the dual of the minimax step). Primal active-set method: on the support F solve the KKT system
 // [Q_FF 1; 1' 0] [l_F; mu] = [c_F; 1]; a negative component ends a step at the boundary and leaves
@@ -315,20 +373,41 @@ VectorXd simplex_qp(const MatrixXd& Q0, const VectorXd& c) {
   return l;
 }
 
+// The worst verified closed-loop norm (AB13DD) over the plants, each plant's in `each`, and the
+// peak frequency of the worst one in *wpk; infinite as soon as one loop is unstable.
+double verified_worst(const std::vector<StateSpace>& plants, int nmeas, int ncon, const StateSpace& k,
+                      std::vector<double>& each, double* wpk) {
+  each.assign(plants.size(), 0.0);
+  double top = -1;
+  for (std::size_t i = 0; i < plants.size(); ++i) {
+    double w = *wpk;  // kept where the loop is unstable (no peak)
+    each[i] = closed_loop_hinf_norm(plants[i], k, nmeas, ncon, kStabilityMargin, &w);
+    if (!(each[i] <= top)) top = each[i], *wpk = w;
+  }
+  return top;
+}
+
 }  // namespace
 
-RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const StateSpace& k0, const RefineOptions& o) {
+MultiRefineResult refine_controller(const std::vector<StateSpace>& plants, int nmeas, int ncon, const StateSpace& k0,
+                                    const RefineOptions& o) {
+  require(!plants.empty(), "refine_controller: no plant given");
   require(k0.inputs() == nmeas && k0.outputs() == ncon, "refine_controller: controller size does not match the plant");
+  for (const auto& p : plants)
+    require(p.inputs() > ncon && p.outputs() > nmeas,
+            "refine_controller: a plant has no performance channels beside its nmeas, ncon");
   require(o.rounds >= 1 && o.iterations >= 1 && o.grid_points >= 2 && o.omega_lo > 0 && o.omega_hi > o.omega_lo &&
               o.active_fraction > 0 && o.active_fraction < 1 && o.metric_floor > 0,
           "refine_controller: invalid options");
-  RefineResult res;
+  MultiRefineResult res;
   double wpk = -1;
-  res.gamma_start = closed_loop_hinf_norm(p, k0, nmeas, ncon, kStabilityMargin, &wpk);
-  require(std::isfinite(res.gamma_start), "refine_controller: the starting controller does not stabilise the plant");
+  res.worst_start = verified_worst(plants, nmeas, ncon, k0, res.gamma_start, &wpk);
+  require(std::isfinite(res.worst_start),
+          "refine_controller: the starting controller does not stabilise every plant of the set");
   res.controller = k0;
+  res.worst = res.worst_start;
   res.gamma = res.gamma_start;
-  FixedOrderProblem prob(p, nmeas, ncon, k0.states());
+  PlantSet prob(plants, nmeas, ncon, k0.states());
   for (int i = 0; i < o.grid_points; ++i)
     prob.add_frequency(o.omega_lo * std::pow(o.omega_hi / o.omega_lo, double(i) / (o.grid_points - 1)));
   for (double w : o.extra_omega) prob.add_frequency(w);
@@ -420,10 +499,12 @@ RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const S
     }
     report(round_start + o.iterations);
     const StateSpace k = prob.controller(xi);
-    const double gv = closed_loop_hinf_norm(p, k, nmeas, ncon, kStabilityMargin, &wpk);
+    std::vector<double> each;
+    const double gv = verified_worst(plants, nmeas, ncon, k, each, &wpk);
     const bool missed = gv > f * (1 + 1e-6);
-    if (gv < res.gamma) {
-      res.gamma = gv;
+    if (gv < res.worst) {
+      res.worst = gv;
+      res.gamma = each;
       res.controller = k;
     } else if (!missed) {
       break;  // a round that found nothing better on a grid that saw the true peak: done
@@ -431,6 +512,11 @@ RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const S
   }
   report(total);
   return res;
+}
+
+RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const StateSpace& k0, const RefineOptions& o) {
+  const MultiRefineResult m = refine_controller(std::vector<StateSpace>{p}, nmeas, ncon, k0, o);
+  return {m.controller, m.worst_start, m.worst, m.evaluations};
 }
 
 }  // namespace hinflow::control

@@ -50,4 +50,24 @@ struct RefineResult {
 RefineResult refine_controller(const StateSpace& p, int nmeas, int ncon, const StateSpace& k,
                                const RefineOptions& options = {});
 
+// refine_controller(plants, nmeas, ncon, K, options)
+//   Purpose   The multi-model form (MATLAB's hinfstruct over an array of plants): one fixed-order
+//             controller that lowers the worst closed-loop H-infinity norm over a set of
+//             generalised plants with the same nmeas, ncon (e.g. one plant per Reynolds number).
+//   Method    The descent above on f(K) = max_p max_w sigma_max(F_l(P_p, K)(jw)): the active set
+//             is every plant's near-top peaks relative to the worst plant's, the metric the mean
+//             of the plants' metrics, a step is accepted only if every loop stays stable, and
+//             each round is verified on every plant with AB13DD. With one plant it is the
+//             single-plant descent, step for step.
+//   Errors    InputError for no plant, sizes that do not match, or a start that does not
+//             stabilise every plant.
+struct MultiRefineResult {
+  StateSpace controller;
+  std::vector<double> gamma_start, gamma;  ///< verified closed-loop norm on each plant, before and after
+  double worst_start = 0, worst = 0;       ///< their maxima (the objective)
+  int evaluations = 0;
+};
+MultiRefineResult refine_controller(const std::vector<StateSpace>& plants, int nmeas, int ncon, const StateSpace& k,
+                                    const RefineOptions& options = {});
+
 }  // namespace hinflow::control
