@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# bench_operating_range — the operating range Re = 8000..12000: the nominal controller, the
+# controllers scheduled on the measured Re, one robust controller over the range and the adaptive
+# FXLMS filter, side by side in the nonlinear loop.
+#
+#   1. the nominal design (examples/paper.toml, Re = 1e4) and the family of
+#      examples/study_schedule.toml (members at 8000, 9000, ..., 12000, each guaranteed over its
+#      sub-interval by Theorem 1);
+#   2. the robust controller: `hinflow tune` of the nominal 32-state controller over the members'
+#      plants at 8000, 10000 and 12000 (the multi-model descent), with its gamma on each plant;
+#   3. at Re = 8000, 9000, 10000, 11000, 12000 (main job's shortened setting: 768 x 49,
+#      t = 0..600, single inlet mode alpha_r = 1): uncontrolled, nominal (controller_32),
+#      scheduled (the five members' controller_32, the scheduler given the solver's Re), robust,
+#      FXLMS (secondary path from the nominal plant.mat);
+#   4. Re drifting 8000 -> 12000 -> 8000 over t = 0..600 (examples/cfd_drift.toml's drift) for
+#      each controller and uncontrolled.
+# Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
+# controlled, over the last quarter; for the drift per quarter of the run; the peak wall
+# velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
+# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 40 min on 2 cores; finished steps are
+#        skipped when run again: the study restarts, runs with a summary.json are kept)
+set -euo pipefail
+HF=$1
+OUT=$2
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+mkdir -p "$OUT"
+export HINFLOW_QUIET=1
+# ---- 1. designs ----
+[ -f "$OUT/nominal/controller_32.mat" ] || "$HF" -q design "$SRC/examples/paper.toml" --out "$OUT/nominal" > "$OUT/nominal.log" 2>&1
+"$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule" > "$OUT/schedule.log" 2>&1
+# the members' folders in the order of their Re
+mapfile -t MEMBERS < <(/usr/bin/python3 - "$OUT/schedule" <<'PY'
+import json, pathlib, sys
+pts = sorted(pathlib.Path(sys.argv[1], "points").glob("p*/point.json"))
+rows = sorted((json.load(open(p))["parameters"]["channel.re"], p.parent) for p in pts)
+for re, d in rows:
+    print(f"{re:.1f} {d}")
+PY
+)
+RES=(); DIRS=()
+for m in "${MEMBERS[@]}"; do RES+=("${m%% *}"); DIRS+=("${m#* }"); done
+[ ${#RES[@]} = 5 ] || { echo "bench_operating_range: expected 5 members, found ${#RES[@]}" >&2; exit 1; }
+# ---- 2. one robust controller over the range ----
+[ -f "$OUT/robust_32.mat" ] || "$HF" tune --plant "${DIRS[0]}/plant.mat" --plant "${DIRS[2]}/plant.mat" \
+  --plant "${DIRS[4]}/plant.mat" --start "$OUT/nominal/controller_32.mat" --out "$OUT/robust_32.mat" \
+  --rounds 3 --iterations 40 --json > "$OUT/robust_32.json" 2> "$OUT/robust_32.log"
+# ---- 3./4. nonlinear runs ----
+common=(--set cfd.grid.nx=768 --set cfd.grid.ny=49 --set cfd.t_end=600.0 --set "cfd.output.wall_times=[600.0]"
+        --set "cfd.output.field_times=[]" --set cfd.output.checkpoint_every=0.0 --set cfd.threads=1
+        --set "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]"
+        --set "cfd.control.sensor_order=[0, 1, 2, 3, 4]")
+files=""; res=""
+for i in 0 1 2 3 4; do files+="\"${DIRS[$i]}/controller_32.mat\", "; res+="${RES[$i]}, "; done
+drift=(--set "cfd.reynolds_drift.times=[0.0, 300.0, 600.0]" --set "cfd.reynolds_drift.re=[8000.0, 12000.0, 8000.0]")
+# args_of KIND: the configuration file and keys of each controller, into the array A
+args_of() {
+  case $1 in
+    open) A=("$SRC/examples/cfd_single_mode.toml") ;;
+    nominal) A=("$SRC/examples/cfd_controller.toml" --set "cfd.control.file=\"$OUT/nominal/controller_32.mat\"") ;;
+    robust) A=("$SRC/examples/cfd_controller.toml" --set "cfd.control.file=\"$OUT/robust_32.mat\"") ;;
+    scheduled) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
+                  --set "cfd.control.schedule.files=[${files%, }]" --set "cfd.control.schedule.re=[${res%, }]") ;;
+    fxlms) A=("$SRC/examples/cfd_fxlms.toml" --set "cfd.control.fxlms.plant=\"$OUT/nominal/plant.mat\"") ;;
+  esac
+}
+# run NAME KIND ARGS...: one run unless it finished before
+run() {
+  local name=$1 kind=$2 dir="$OUT/runs/$1" A rc=0; shift 2
+  [ -f "$dir/summary.json" ] && return 0
+  mkdir -p "$OUT/runs"
+  args_of "$kind"
+  OMP_NUM_THREADS=1 "$HF" -q simulate "${A[@]}" --out "$dir" "${common[@]}" "$@" > "$dir.log" 2>&1 || rc=$?
+  [ $rc = 0 ] || echo "bench_operating_range: $name exited with status $rc (see $dir.log)" >&2
+}
+kinds=(nominal scheduled robust fxlms)
+for re in 8000 9000 10000 11000 12000; do
+  run "re${re}_open" open --set cfd.re=$re.0
+  pids=()
+  for k in "${kinds[@]}"; do
+    run "re${re}_$k" "$k" --set cfd.re=$re.0 --set "cfd.output.reference=\"$OUT/runs/re${re}_open\"" & pids+=($!)
+    [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
+  done
+  [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
+done
+run drift_open open "${drift[@]}"
+pids=()
+for k in "${kinds[@]}"; do
+  run "drift_$k" "$k" "${drift[@]}" & pids+=($!)
+  [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
+done
+[ ${#pids[@]} = 0 ] || wait "${pids[@]}"
+/usr/bin/python3 "$SRC/bench/operating_range_table.py" "$OUT"
