@@ -208,7 +208,7 @@ TEST(Fxlms, ConvergesToTheWienerFilter) {
   // misadjustment of the normalised step 0.05 and the last weight noise
   EXPECT_LT(r.power_last / jmin - 1, 0.1);  // measured 0.049
   EXPECT_LT(werr, 0.05);                    // measured 0.021
-  EXPECT_GT(r.power_first / jmin, 10.0);    // the problem has something to cancel (measured 113)
+  EXPECT_GT(r.power_first / jmin, 10.0);    // the problem has something to cancel (measured 115)
 }
 
 TEST(Fxlms, NeutralisationRemovesTheOutputsFromTheReference) {

@@ -1,13 +1,16 @@
 #include "hinflow/cfd/loop.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
+#include <filesystem>
 #include <tuple>
 
 #include <fmt/format.h>
 
 #include "hinflow/cfd/disturbance.hpp"
 #include "hinflow/io/error.hpp"
+#include "hinflow/io/matfile.hpp"
 #include "hinflow/stability/orr_sommerfeld.hpp"
 
 namespace hinflow::cfd {
@@ -66,10 +69,110 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
     }
   }
   if (cfg_.control == ControlType::Proportional) prop_ = std::make_unique<ProportionalLoop>(dns_, cfg_.proportional);
+  if (cfg_.control == ControlType::Fxlms) setup_fxlms();
   probe_ = dns_.wall_probe(cfg_.sensor_x);  // point sensors: weights computed once
   if (cfg_.init_with_modes && !modes.empty()) dns_.set_state(mode_field(dns_, modes, 0.0), 0.0);
   q_ = loop_.q();
   initial_ = dns_.state();
+}
+
+// The FXLMS controller: its secondary-path model from the design's plant, the rules for taps and
+// step size (cfd/schema.cpp), its pumps.
+void ClosedLoop::setup_fxlms() {
+  namespace fs = std::filesystem;
+  const FxlmsConfig& f = cfg_.fxlms;
+  const std::string key = "cfd.control.fxlms.plant";
+  require(fs::is_regular_file(f.plant), fmt::format("{}: no such file '{}'", key, f.plant));
+  control::StateSpace p;
+  double nmeas = 0, ncon = 0;
+  try {
+    p = control::read_statespace(f.plant);
+    const std::string ext = fs::path(f.plant).extension().string();
+    if (ext == ".h5" || ext == ".hdf5") {
+      io::H5Reader r(f.plant);
+      nmeas = r.read_scalar("/nmeas");
+      ncon = r.read_scalar("/ncon");
+    } else {
+      io::MatReader r(f.plant);
+      nmeas = r.scalar("nmeas");
+      ncon = r.scalar("ncon");
+    }
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {} (the generalised plant of hinflow design, with scalars nmeas and ncon)", key,
+                                 e.what()));
+  }
+  require(nmeas >= 1 && ncon >= 1 && nmeas == std::floor(nmeas) && ncon == std::floor(ncon) && nmeas <= p.outputs() &&
+              ncon <= p.inputs(),
+          fmt::format("{}: nmeas = {}, ncon = {} do not fit a plant of {} outputs and {} inputs", key, nmeas, ncon,
+                      p.outputs(), p.inputs()));
+  const int nm = int(nmeas), nc = int(ncon);
+  require(int(cfg_.sensor_order.size()) == nm,
+          fmt::format("cfd.control.sensor_order: the plant in {} has {} measurements, {} sensors are routed", f.plant, nm,
+                      cfg_.sensor_order.size()));
+  require(int(cfg_.actuator_order.size()) == nc,
+          fmt::format("cfd.control.actuator_order: the plant in {} has {} pump inputs, {} actuators are routed", f.plant,
+                      nc, cfg_.actuator_order.size()));
+  auto row_of = [&](int sensor) {
+    return int(std::find(cfg_.sensor_order.begin(), cfg_.sensor_order.end(), sensor) - cfg_.sensor_order.begin());
+  };
+  // u -> y block; the error rows and the reference row
+  const Eigen::MatrixXd B = p.B.rightCols(nc), C = p.C.bottomRows(nm), D = p.D.bottomRightCorner(nm, nc);
+  fx_err_ = f.error_sensors;
+  const int ne = int(fx_err_.size());
+  Eigen::MatrixXd Ce(ne, C.cols()), De(ne, nc);
+  for (int j = 0; j < ne; ++j) {
+    Ce.row(j) = C.row(row_of(fx_err_[std::size_t(j)]));
+    De.row(j) = D.row(row_of(fx_err_[std::size_t(j)]));
+  }
+  const double ts = f.sample_every * cfg_.dns.dt;
+  const control::DiscreteStateSpace sec = control::c2d_zoh(control::StateSpace(p.A, B, Ce, De), ts);
+  std::optional<control::DiscreteStateSpace> neut;
+  if (f.neutralise_feedback) {
+    const int r = row_of(f.reference_sensor);
+    neut = control::c2d_zoh(control::StateSpace(p.A, B, C.row(r), D.row(r)), ts);
+  }
+  // the rules: secondary path timing from its impulse response over 1000 time units
+  const control::PathTiming pt = control::path_timing(sec, int(std::ceil(1000.0 / ts)));
+  FxlmsSummary& s = fx_info_;
+  s.ts = ts;
+  s.sample_every = f.sample_every;
+  s.model_states = p.states();
+  s.delay = pt.delay;
+  s.settling = pt.settling;
+  s.neutralise = f.neutralise_feedback;
+  s.reference_sensor = f.reference_sensor;
+  s.error_sensors = f.error_sensors;
+  s.start = f.start;
+  s.taps_rule = f.taps == 0;
+  s.step_rule = f.step_size == 0;
+  {  // TS group velocity d omega / d alpha_r by central differences of the spatial Orr-Sommerfeld mode
+    const double ar = cfg_.inflow_alpha_r.empty() ? 1.0 : cfg_.inflow_alpha_r[0], h = 0.01;
+    stability::OrrSommerfeld os(cfg_.dns.re, stability::OrrSommerfeldOptions{cfg_.os_n});
+    s.group_velocity =
+        (os.spatial_mode_for_alpha_r(ar + h).omega.real() - os.spatial_mode_for_alpha_r(ar - h).omega.real()) / (2 * h);
+  }
+  double xe = cfg_.sensor_x[std::size_t(f.reference_sensor)];
+  for (int i : fx_err_) xe = std::max(xe, cfg_.sensor_x[std::size_t(i)]);
+  s.primary_delay = s.group_velocity > 0 ? (xe - cfg_.sensor_x[std::size_t(f.reference_sensor)]) / s.group_velocity : 0;
+  s.taps = f.taps > 0 ? f.taps : std::max(1, int(std::ceil(s.primary_delay / ts)) + pt.settling);
+  s.step_bound = control::step_bound(s.taps, pt.delay);
+  s.step_size = f.step_size > 0 ? f.step_size : f.step_fraction * s.step_bound;
+  control::FxlmsOptions o;
+  o.taps = s.taps;
+  o.step_size = s.step_size;
+  o.leakage = f.leakage;
+  o.warmup = std::min(s.taps, pt.settling);  // the filtered references have built up after the settling
+  fx_ = std::make_unique<control::Fxlms>(sec, neut ? &*neut : nullptr, o);
+  fx_pumps_ = std::make_unique<DiscreteLoop>(control::StateSpace::gain(Eigen::MatrixXd::Identity(actuators(), actuators())),
+                                             cfg_.pump, cfg_.dns.dt);
+  fx_u_ = Eigen::VectorXd::Zero(actuators());
+}
+
+std::optional<FxlmsSummary> ClosedLoop::fxlms_summary() const {
+  if (!fx_) return std::nullopt;
+  FxlmsSummary s = fx_info_;
+  s.weight_norm = fx_->state().w.norm();
+  return s;
 }
 
 std::vector<double> ClosedLoop::forcing_omega() const {
@@ -84,6 +187,10 @@ std::vector<bool> ClosedLoop::fed_back() const {
   std::vector<bool> f(cfg_.sensor_x.size(), false);
   if (cfg_.control == ControlType::StateSpace || cfg_.control == ControlType::Gain)
     for (int i : cfg_.sensor_order) f[static_cast<std::size_t>(i)] = true;
+  if (fx_) {
+    f[static_cast<std::size_t>(cfg_.fxlms.reference_sensor)] = true;
+    for (int i : fx_err_) f[static_cast<std::size_t>(i)] = true;
+  }
   return f;
 }
 
@@ -118,6 +225,10 @@ void ClosedLoop::actuator_state(const Eigen::VectorXd& y, Eigen::VectorXd& q, Ei
     q += ext_->q();
     u += ext_u_;
   }
+  if (fx_) {
+    q += fx_pumps_->q();
+    u += fx_u_;
+  }
 }
 
 std::optional<Divergence> ClosedLoop::divergence(const Eigen::VectorXd& tau) const {
@@ -143,6 +254,17 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
   if (ext_) {  // zero-order hold: the pump input is u_a over the whole step
     const Eigen::VectorXd qa = ext_->hold(ext_u_);
     for (int a = 0; a < actuators(); ++a) g += qa(a) * shapes_[a];
+  }
+  if (fx_) {  // a new FXLMS sample every sample_every steps, held until the next
+    if (dns_.step_count() % cfg_.fxlms.sample_every == 0) {
+      Eigen::VectorXd e(long(fx_err_.size()));
+      for (std::size_t j = 0; j < fx_err_.size(); ++j) e(long(j)) = y(fx_err_[j]);
+      const Eigen::VectorXd& uo = fx_->step(y(cfg_.fxlms.reference_sensor), e, t + 0.5 * dt >= cfg_.fxlms.start);
+      fx_u_.setZero();
+      for (int o = 0; o < int(cfg_.actuator_order.size()); ++o) fx_u_(cfg_.actuator_order[std::size_t(o)]) += uo(o);
+    }
+    const Eigen::VectorXd qf = fx_pumps_->hold(fx_u_);
+    for (int a = 0; a < actuators(); ++a) g += qf(a) * shapes_[a];
   }
   const bool active = t + 0.5 * dt >= cfg_.control_start;
   dns_.set_lower_wall(g);
@@ -200,6 +322,11 @@ void ClosedLoop::reset(const std::vector<double>* phases) {
     ext_->rest();
     ext_u_.setZero();
   }
+  if (fx_) {
+    fx_->rest();
+    fx_pumps_->rest();
+    fx_u_.setZero();
+  }
 }
 
 void ClosedLoop::write_state(io::H5Writer& w) const {
@@ -220,6 +347,22 @@ void ClosedLoop::write_state(io::H5Writer& w) const {
     w.write("/external/y_prev", as_std(ext_->y_prev_));
     w.write_scalar("/external/have_prev", ext_->have_prev_ ? 1.0 : 0.0);
     w.write("/external/u", as_std(ext_u_));
+  }
+  if (fx_) {
+    const control::FxlmsState& f = fx_->state();
+    w.write("/fxlms/w", f.w);
+    w.write("/fxlms/r", as_std(f.r));
+    w.write("/fxlms/x", f.x);
+    w.write("/fxlms/z", f.z);
+    w.write_scalar("/fxlms/r_prev", f.r_prev);
+    w.write("/fxlms/zf", as_std(f.zf));
+    w.write("/fxlms/u_prev", as_std(f.u_prev));
+    w.write_scalar("/fxlms/power", f.power);
+    w.write_scalar("/fxlms/samples", f.samples);
+    w.write("/fxlms/pumps/state", as_std(fx_pumps_->state_));
+    w.write("/fxlms/pumps/y_prev", as_std(fx_pumps_->y_prev_));
+    w.write_scalar("/fxlms/pumps/have_prev", fx_pumps_->have_prev_ ? 1.0 : 0.0);
+    w.write("/fxlms/pumps/u", as_std(fx_u_));
   }
 }
 
@@ -264,7 +407,49 @@ void ClosedLoop::read_state(const io::H5Reader& r, const std::string& path) {
   } else if (r.exists("/external/state")) {
     throw bad("holds external actions (/external): it was written by a stepping interface, not by simulate");
   }
+  control::FxlmsState fs;
+  Eigen::VectorXd fps, fpy, fpu;
+  bool fphp = false;
+  if (fx_ != nullptr) {
+    if (!r.exists("/fxlms/w")) throw bad("holds no FXLMS controller state (/fxlms), this run has one");
+    // empty vectors are written as zero-length datasets: an empty neutralisation state reads back empty
+    auto vec = [&](const char* name) { return Eigen::VectorXd(as_vector(r.read(name))); };
+    auto mat = [&](const char* name, long rows, long cols) {
+      Eigen::MatrixXd m = r.read_matrix(name);
+      if (m.rows() != rows || m.cols() != cols)
+        throw bad(fmt::format("{} is {} x {}, this configuration's FXLMS controller needs {} x {}", name, m.rows(),
+                              m.cols(), rows, cols));
+      return m;
+    };
+    const control::FxlmsState& now = fx_->state();
+    fs.w = mat("/fxlms/w", now.w.rows(), now.w.cols());
+    fs.r = vec("/fxlms/r");
+    fs.x = mat("/fxlms/x", now.x.rows(), now.x.cols());
+    fs.z = mat("/fxlms/z", now.z.rows(), now.z.cols());
+    fs.r_prev = r.read_scalar("/fxlms/r_prev");
+    fs.zf = vec("/fxlms/zf");
+    fs.u_prev = vec("/fxlms/u_prev");
+    fs.power = r.read_scalar("/fxlms/power");
+    fs.samples = r.read_scalar("/fxlms/samples");
+    fx_->check_state(fs, path + ": its FXLMS controller");
+    fps = vec("/fxlms/pumps/state");
+    fpy = vec("/fxlms/pumps/y_prev");
+    fpu = vec("/fxlms/pumps/u");
+    fphp = r.read_scalar("/fxlms/pumps/have_prev") != 0;
+    if (fps.size() != fx_pumps_->state_.size() || fpy.size() != fx_pumps_->y_prev_.size() || fpu.size() != actuators() ||
+        !fps.allFinite() || !fpy.allFinite() || !fpu.allFinite())
+      throw bad("its FXLMS pumps do not match the actuators of this configuration");
+  } else if (r.exists("/fxlms/w")) {
+    throw bad("holds an FXLMS controller state (/fxlms), this configuration has none (cfd.control.type)");
+  }
   dns_.restore(s);
+  if (fx_ != nullptr) {
+    fx_->state() = fs;
+    fx_pumps_->state_ = fps;
+    fx_pumps_->y_prev_ = fpy;
+    fx_pumps_->have_prev_ = fphp;
+    fx_u_ = fpu;
+  }
   loop_.state_ = as_vector(ls);
   loop_.y_prev_ = as_vector(ly);
   loop_.have_prev_ = lhp;

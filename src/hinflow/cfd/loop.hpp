@@ -10,6 +10,13 @@
 //   (simulate.hpp) drives it to t_end and writes the outputs; the Python stepping interface
 //   (python/, ChannelEnv) drives it one action at a time.
 //
+//   FXLMS (cfd.control.type = "fxlms", control/fxlms.hpp): every cfd.control.fxlms.sample_every steps
+//   (step counts divisible by it) the controller takes the reference and error sensor samples and
+//   gives pump inputs, held over the next sample_every steps (zero-order hold) and integrated
+//   exactly by pumps of its own, like the external actions below. Its secondary-path model is the
+//   u -> y block of the design's plant, discretised at Ts = sample_every dt; the taps and the step
+//   size default to the rules of the schema (cfd/schema.cpp), resolved here (fxlms_summary()).
+//
 //   External actions (enable_external_actions): pump inputs u_a given from outside, one per
 //   actuator, held constant over each step (zero-order hold), in the units of a controller's
 //   output (the .mat controllers' u). Their pumps are integrated exactly and their panel
@@ -31,6 +38,7 @@
 #include "hinflow/cfd/actuation.hpp"
 #include "hinflow/cfd/simulate.hpp"
 #include "hinflow/cfd/solver.hpp"
+#include "hinflow/control/fxlms.hpp"
 #include "hinflow/io/h5.hpp"
 #include "hinflow/stability/orr_sommerfeld.hpp"
 
@@ -60,8 +68,12 @@ class ClosedLoop {
   std::vector<double> forcing_omega() const;
   /// Per sensor: read by the controller (statespace/gain: listed in cfd.control.sensor_order).
   std::vector<bool> fed_back() const;
-  /// True when a state-space controller or a static gain runs inside.
-  bool controller_inside() const { return loop_on_; }
+  /// True when a state-space controller, a static gain or the FXLMS controller runs inside.
+  bool controller_inside() const { return loop_on_ || fx_ != nullptr; }
+  /// cfd.control.type = "fxlms": the resolved choices and the weight norm now (nullopt otherwise).
+  std::optional<FxlmsSummary> fxlms_summary() const;
+  /// The FXLMS controller (nullptr unless cfd.control.type = "fxlms").
+  const control::Fxlms* fxlms() const { return fx_.get(); }
 
   /// Sensor shears du'/dy at every cfd.sensors.x, at the current state.
   Eigen::VectorXd sensor_shear() const { return dns_.wall_shear_at(probe_); }
@@ -97,6 +109,7 @@ class ClosedLoop {
 
  private:
   std::vector<InflowMode> inflow_modes(const std::vector<double>& phases) const;
+  void setup_fxlms();
 
   SimulationConfig cfg_;
   ChannelDns dns_;
@@ -111,6 +124,11 @@ class ClosedLoop {
   Eigen::VectorXd q_;                    // the routed actuators' q of the last feedback solve
   std::unique_ptr<DiscreteLoop> ext_;    // pumps of the external actions
   Eigen::VectorXd ext_u_;
+  std::unique_ptr<control::Fxlms> fx_;   // FXLMS controller
+  std::unique_ptr<DiscreteLoop> fx_pumps_;  // its pumps, one per actuator
+  Eigen::VectorXd fx_u_;                 // its pump inputs, per actuator, held over a sample
+  std::vector<int> fx_err_;              // error sensors (indices into sensor_x)
+  FxlmsSummary fx_info_;
   ChannelDns::State initial_;
 };
 

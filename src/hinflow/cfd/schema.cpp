@@ -66,15 +66,18 @@ const io::Section& config_section() {
     s.numbers("sensors.x", {}, "positions, each in [0, cfd.length)").at_least(0);
 
     s.table("control", "the controller in the loop");
-    s.string("control.type", "none", {"none", "statespace", "gain", "proportional"},
-             "statespace: x' = A x + B y, u = C x + D y from a .mat file; gain: static panel gains; proportional: eq. (33)");
+    s.string("control.type", "none", {"none", "statespace", "gain", "proportional", "fxlms"},
+             "statespace: x' = A x + B y, u = C x + D y from a .mat file; gain: static panel gains; proportional: eq. (33); "
+             "fxlms: adaptive filtered-x LMS feedforward from a reference sensor ([cfd.control.fxlms])");
     s.number("control.start_time", 0.0, "the controller is switched on at this time");
     s.string("control.file", "", {}, "type statespace: the controller .mat file (A, B, C, D), as hinflow design writes it");
     s.computed("control.sensor_order", KeyType::IntegerList, "every sensor in order",
-               "types statespace/gain: controller input i <- cfd.sensors.x[sensor_order[i]]")
+               "types statespace/gain: controller input i <- cfd.sensors.x[sensor_order[i]]; type fxlms: plant measurement row i "
+               "<-> cfd.sensors.x[sensor_order[i]]")
         .at_least(0);
     s.computed("control.actuator_order", KeyType::IntegerList, "every actuator in order",
-               "types statespace/gain: controller output o -> pump of cfd.actuators.x0[actuator_order[o]]")
+               "types statespace/gain: controller output o -> pump of cfd.actuators.x0[actuator_order[o]]; type fxlms: output o "
+               "(plant input u_o) -> that pump")
         .at_least(0);
     s.number("control.gain", -0.005, "type gain: u_i = gain y_i");
     s.number("control.k", 0.005, "type proportional: v_w = -k du/dy, eq. (33) (k = -0.005 is the stabilising sign)");
@@ -82,6 +85,44 @@ const io::Section& config_section() {
     s.length("control.x_end", "17pi", "type proportional: end of the controlled range");
     s.length("control.taper", "pi/2", "type proportional: smooth gain taper at both ends (0: the sharp window)").at_least(0);
     s.boolean("control.zero_mass_flux", false, "type proportional: remove the net flux (false: eq. (33) as printed)");
+    s.table("control.fxlms",
+            "type fxlms (control/fxlms.hpp): u_m(n) = sum_k w_mk r(n-k) from the reference sensor r, the weights adapted by "
+            "normalised filtered-x LMS to minimise the shear at the error sensors, through the secondary-path model of the "
+            "design's plant; pumps held over sample_every steps; the first update waits for the secondary path's settling "
+            "(the filtered references built up)");
+    s.string("control.fxlms.plant", "", {},
+             "the design's generalised plant (plant.mat or plant.h5 of hinflow design, with scalars nmeas, ncon): its u -> y "
+             "block (last ncon inputs, last nmeas outputs) is the secondary-path model; row i <-> "
+             "cfd.sensors.x[cfd.control.sensor_order[i]], input j <-> cfd.actuators.x0[cfd.control.actuator_order[j]]");
+    s.integer("control.fxlms.reference_sensor", 0, "the reference r: index into cfd.sensors.x (0: the upstream sensor)")
+        .at_least(0);
+    s.computed("control.fxlms.error_sensors", KeyType::IntegerList,
+               "every routed sensor (cfd.control.sensor_order) but the reference",
+               "the error signals: indices into cfd.sensors.x, each routed in cfd.control.sensor_order (its model row)")
+        .at_least(0);
+    s.computed("control.fxlms.taps", KeyType::Integer,
+               "the rule: ceil((primary delay + secondary settling) / Ts)",
+               "FIR length N per output (>= 1). Rule: the convective delay from the reference to the farthest error sensor "
+               "at the TS group velocity d omega / d alpha_r (Orr-Sommerfeld, at the first inlet mode's alpha_r, else 1), "
+               "plus the time in which the secondary path's impulse response delivers 99 % of its energy, in samples "
+               "(summary.json fxlms)");
+    s.computed("control.fxlms.step_size", KeyType::Number, "step_fraction * the stability bound",
+               "normalised step: mu = step_size / (N p), p the windowed power of the filtered references; the rule "
+               "takes step_fraction of min(2 N / (N + delta), 4 sin(pi / (4 delta + 2))), delta the secondary path's "
+               "energy-centroid delay in samples (the broadband and the single-tone FXLMS bounds, control/fxlms.hpp)")
+        .above(0);
+    s.number("control.fxlms.step_fraction", 0.25, "the fraction of the stability bound the step_size rule takes")
+        .above(0)
+        .at_most(1);
+    s.integer("control.fxlms.sample_every", 10, "solver steps per sample; Ts = sample_every * cfd.dt").at_least(1);
+    s.number("control.fxlms.leakage", 0.0, "per-sample leakage of the weights, w <- (1 - leakage) w - mu grad")
+        .at_least(0)
+        .below(1);
+    s.boolean("control.fxlms.neutralise_feedback", true,
+              "remove the actuators' own contribution from the reference, r = y_ref - (S_ref * u), S_ref the plant's u "
+              "-> reference-sensor row (the reference must then be routed in cfd.control.sensor_order)");
+    s.computed("control.fxlms.start", KeyType::Number, "cfd.control.start_time",
+               "adaptation starts at this time (the filters run from t = 0)");
 
     s.table("output", "what is written");
     s.integer("output.series_every", 10, "time-series sample every this many steps").at_least(1);

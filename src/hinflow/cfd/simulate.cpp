@@ -175,13 +175,14 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
   if (type == "none") s.control = ControlType::None;
   else if (type == "statespace") s.control = ControlType::StateSpace;
   else if (type == "gain") s.control = ControlType::Gain;
+  else if (type == "fxlms") s.control = ControlType::Fxlms;
   else s.control = ControlType::Proportional;
   s.control_start = c.number("control.start_time");
   if (s.control == ControlType::StateSpace) {
     s.control_file = c.string("control.file");
     if (s.control_file.empty()) c.invalid("control.file", "a controller file is required for type statespace");
   }
-  if (s.control == ControlType::StateSpace || s.control == ControlType::Gain) {
+  if (s.control == ControlType::StateSpace || s.control == ControlType::Gain || s.control == ControlType::Fxlms) {
     std::vector<int> def_s, def_a;
     for (std::size_t i = 0; i < s.sensor_x.size(); ++i) def_s.push_back(int(i));
     for (std::size_t i = 0; i < s.actuators.size(); ++i) def_a.push_back(int(i));
@@ -197,6 +198,45 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
     s.gain = c.number("control.gain");
     if (s.sensor_order.size() != s.actuator_order.size())
       c.invalid("control.sensor_order", "type gain pairs sensor i with actuator i: equal lengths needed");
+  }
+  if (s.control == ControlType::Fxlms) {
+    auto& f = s.fxlms;
+    const int ns = int(s.sensor_x.size());
+    f.plant = c.string("control.fxlms.plant");
+    if (f.plant.empty()) c.invalid("control.fxlms.plant", "the design's plant file (plant.mat) is required for type fxlms");
+    f.reference_sensor = c.integer("control.fxlms.reference_sensor");
+    if (f.reference_sensor >= ns)
+      c.invalid("control.fxlms.reference_sensor",
+                fmt::format("index {} beyond cfd.sensors.x ({} sensors)", f.reference_sensor, ns));
+    auto routed = [&](int i) { return std::find(s.sensor_order.begin(), s.sensor_order.end(), i) != s.sensor_order.end(); };
+    std::vector<int> def_e;
+    for (int i : s.sensor_order)
+      if (i != f.reference_sensor && std::find(def_e.begin(), def_e.end(), i) == def_e.end()) def_e.push_back(i);
+    f.error_sensors = c.integers("control.fxlms.error_sensors", def_e);
+    if (f.error_sensors.empty()) c.invalid("control.fxlms.error_sensors", "at least one error sensor is needed");
+    for (std::size_t a = 0; a < f.error_sensors.size(); ++a) {
+      const int i = f.error_sensors[a];
+      if (i >= ns) c.invalid("control.fxlms.error_sensors", fmt::format("index {} beyond cfd.sensors.x ({} sensors)", i, ns));
+      if (!routed(i))
+        c.invalid("control.fxlms.error_sensors",
+                  fmt::format("sensor {} is not routed in cfd.control.sensor_order: the plant has no row for it", i));
+      if (std::find(f.error_sensors.begin(), f.error_sensors.begin() + long(a), i) != f.error_sensors.begin() + long(a))
+        c.invalid("control.fxlms.error_sensors", fmt::format("sensor {} is listed twice", i));
+    }
+    if (c.has("control.fxlms.taps")) {
+      f.taps = c.integer("control.fxlms.taps", 0);
+      if (f.taps < 1) c.invalid("control.fxlms.taps", fmt::format("must be >= 1, got {}", f.taps));
+    }
+    if (c.has("control.fxlms.step_size")) f.step_size = c.number("control.fxlms.step_size", 0.0);
+    f.step_fraction = c.number("control.fxlms.step_fraction");
+    f.sample_every = c.integer("control.fxlms.sample_every");
+    f.leakage = c.number("control.fxlms.leakage");
+    f.neutralise_feedback = c.flag("control.fxlms.neutralise_feedback");
+    if (f.neutralise_feedback && !routed(f.reference_sensor))
+      c.invalid("control.fxlms.reference_sensor",
+                fmt::format("sensor {} is not routed in cfd.control.sensor_order: neutralise_feedback needs its plant row",
+                            f.reference_sensor));
+    f.start = c.number("control.fxlms.start", s.control_start);
   }
   if (s.control == ControlType::Proportional) {
     s.proportional.k = c.number("control.k");
@@ -455,6 +495,26 @@ void write_summary(const std::string& dir, const SimulationConfig& cfg, const Ru
     j["reduction_against_reference"] = {{"reference", cfg.reference},
                                         {"measured", measured_reduction(io::read_json(cfg.reference + "/summary.json"), j,
                                                                         "cfd.output.reference").json()}};
+  if (res.has_fxlms) {
+    const FxlmsSummary& f = res.fxlms;
+    j["fxlms"] = {{"taps", f.taps},
+                  {"taps_rule", f.taps_rule},
+                  {"step_size", f.step_size},
+                  {"step_rule", f.step_rule},
+                  {"step_bound", f.step_bound},
+                  {"ts", f.ts},
+                  {"sample_every", f.sample_every},
+                  {"secondary_delay_samples", f.delay},
+                  {"secondary_settling_samples", f.settling},
+                  {"group_velocity", f.group_velocity},
+                  {"primary_delay", f.primary_delay},
+                  {"model_states", f.model_states},
+                  {"neutralise_feedback", f.neutralise},
+                  {"reference_sensor", f.reference_sensor},
+                  {"error_sensors", f.error_sensors},
+                  {"start", f.start},
+                  {"final_weight_norm", f.weight_norm}};
+  }
   j["max_abs_wall_velocity_last_quarter"] = res.max_wall_velocity;
   j["max_abs_wall_shear_last_quarter"] = res.max_wall_shear;
   io::add_provenance(j, toml);
@@ -485,6 +545,10 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.ms_per_step = res.steps > 0 ? 1e3 * res.wall_seconds / res.steps : 0;
   if (!res.diverged) rec.write_checkpoint(ckpt, loop, toml);
+  if (const auto f = loop.fxlms_summary()) {
+    res.has_fxlms = true;
+    res.fxlms = *f;
+  }
   last_quarter(rec.ser, loop.sensors(), res);
   write_simulation_h5(opt.out_dir, loop, rec.ser, res, toml);
   if (!rec.snaps.empty()) write_fields(opt.out_dir, loop.dns(), rec.snaps, toml);

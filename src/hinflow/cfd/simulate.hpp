@@ -6,7 +6,8 @@
 //   examples/cfd_*.toml); run_simulation() builds the solver (solver.hpp), the inlet
 //   Orr–Sommerfeld modes (eq. (31)), the upstream disturbance panel pair, the actuator
 //   panel pairs with pumps (eqs. (18)–(20)), the sensors and the controller (none, a
-//   state-space file, a static gain, or the proportional law (33)), and integrates.
+//   state-space file, a static gain, the proportional law (33), or the adaptive FXLMS feedforward
+//   controller of control/fxlms.hpp), and integrates.
 // Outputs (all with provenance: configuration, version, git revision)
 //   OUT/simulation.h5  time series /series/{t, sensor_shear, q, u, max_abs_wall_velocity,
 //                      max_abs_wall_shear (both over x < L)}, wall profiles
@@ -39,7 +40,35 @@
 
 namespace hinflow::cfd {
 
-enum class ControlType { None, StateSpace, Gain, Proportional };
+enum class ControlType { None, StateSpace, Gain, Proportional, Fxlms };
+
+/// [cfd.control.fxlms]: the adaptive feedforward controller (control/fxlms.hpp) in the loop. The
+/// secondary-path model is the u -> y block of the design's generalised plant (plant.mat: its last
+/// ncon inputs, its last nmeas outputs): plant measurement row i <-> cfd.sensors.x[sensor_order[i]],
+/// plant input j <-> the pump of cfd.actuators.x0[actuator_order[j]], the routing of a state-space
+/// controller. Its outputs drive the pumps held over sample_every steps (zero-order hold).
+struct FxlmsConfig {
+  std::string plant;
+  int reference_sensor = 0;        ///< index into cfd.sensors.x
+  std::vector<int> error_sensors;  ///< indices into cfd.sensors.x, each routed in sensor_order
+  int taps = 0;                    ///< 0: the rule (loop.cpp, schema)
+  double step_size = 0;            ///< 0: the rule
+  double step_fraction = 0.25;     ///< the rule's step_size = step_fraction * control::step_bound
+  int sample_every = 10;
+  double leakage = 0;
+  bool neutralise_feedback = true;
+  double start = 0;                ///< adaptation starts at this time
+};
+
+/// What the FXLMS controller of a run resolved to (summary.json "fxlms").
+struct FxlmsSummary {
+  int taps = 0, sample_every = 0, model_states = 0, settling = 0;
+  double step_size = 0, step_bound = 0, ts = 0, delay = 0, group_velocity = 0, primary_delay = 0, start = 0;
+  bool neutralise = false, taps_rule = false, step_rule = false;
+  int reference_sensor = 0;
+  std::vector<int> error_sensors;
+  double weight_norm = 0;  ///< Frobenius norm of the weights at the end
+};
 
 /// [cfd.env]: the stepping interface of the Python module (python/hinflow, ChannelEnv).
 struct EnvOptions {
@@ -71,6 +100,7 @@ struct SimulationConfig {
   double gain = 0;
   ProportionalLaw proportional;
   double control_start = 0;
+  FxlmsConfig fxlms;
   // output
   int series_every = 10;
   std::vector<double> wall_times, field_times;
@@ -106,6 +136,8 @@ struct RunResult {
   std::vector<bool> fed_back;         ///< per sensor: read by the controller
   double max_wall_velocity = 0;    ///< max |v_w| over x < L and the last quarter of the run (series samples)
   double max_wall_shear = 0;       ///< max |wall shear perturbation| over x < L, same samples
+  bool has_fxlms = false;
+  FxlmsSummary fxlms;              ///< cfd.control.type = "fxlms": the resolved choices
 };
 
 /// Runs the simulation; writes the outputs listed above. resolved_toml goes into every file.

@@ -86,6 +86,7 @@ Fxlms::Fxlms(DiscreteStateSpace secondary, const DiscreteStateSpace* neutralise,
           fmt::format("fxlms: step_size must be positive, got {}", opt_.step_size));
   require(opt_.leakage >= 0 && opt_.leakage < 1, fmt::format("fxlms: leakage must lie in [0, 1), got {}", opt_.leakage));
   require(opt_.eps >= 0, "fxlms: eps must be >= 0");
+  require(opt_.warmup >= -1, "fxlms: warmup must be >= 0 (or -1: taps)");
   const int n = s_.states();
   require(s_.A.rows() == n && s_.A.cols() == n && s_.B.rows() == n && s_.C.cols() == n && s_.D.rows() == s_.C.rows() &&
               s_.D.cols() == s_.B.cols(),
@@ -162,8 +163,8 @@ const Eigen::VectorXd& Fxlms::step(double y_ref, const Eigen::VectorXd& e, bool 
   st_.power = lambda * st_.power + (1.0 - lambda) * st_.x.col(0).squaredNorm();
   st_.samples += 1;
   const double pw = st_.power / (1.0 - std::pow(lambda, st_.samples));
-  // 4. normalised, leaky update: w_m <- (1 - leak) w_m - mu sum_l e_l x_lm
-  if (adapt) {
+  // 4. normalised, leaky update: w_m <- (1 - leak) w_m - mu sum_l e_l x_lm, once the delay lines are full
+  if (adapt && st_.samples > (opt_.warmup < 0 ? n : opt_.warmup)) {
     const double mu = opt_.step_size / (opt_.eps + n * pw);
     for (int m = 0; m < m_; ++m) {
       Eigen::RowVectorXd grad = e.transpose() * st_.x.middleRows(m * l_, l_);

@@ -19,7 +19,9 @@
 //   3. Power estimate p(n) = lambda p(n-1) + (1 - lambda) sum_{l,m} x_lm(n)^2, an exponential window
 //      of time constant N samples (lambda = 1 - 1/N), bias-corrected by 1 - lambda^(n+1) so that it
 //      is the windowed mean from the first sample on.
-//   4. Update (when adapting): w_mk <- (1 - leakage) w_mk - mu sum_l e_l(n) x_lm(n-k), normalised:
+//   4. Update (when adapting, and only after a warm-up, by default the first N samples: the delay
+//      lines and the power window full; a caller that knows the secondary path's settling may take
+//      that instead): w_mk <- (1 - leakage) w_mk - mu sum_l e_l(n) x_lm(n-k), normalised:
 //      mu = step_size / (eps + N p(n)). N p is the trace of the Hessian of the error power
 //      with respect to the weights, so step_size < 2 is the normalised-LMS bound without delay.
 //      A secondary path of delay delta samples lowers it (step_bound() below): broadband, to about
@@ -27,6 +29,9 @@
 //      eigenvalues N p / 2 each, the weight error along them is a delayed integrator of gain
 //      step_size / 2 per sample, stable for step_size / 2 < 2 sin(pi / (2 (2 delta + 1))),
 //      i.e. step_size < 4 sin(pi / (4 delta + 2)) (about pi / delta): far below 2 for long delays.
+//      The warm-up matters: while the filtered references are still building up (the first samples
+//      after rest, x_lm << S r in steady state) a normalised step scaled by their small power would
+//      give weights, and outputs W r, far beyond what the error calls for.
 //   5. Output u(n) = W [r(n) ... r(n-N+1)], held over the next sample; the neutralisation model
 //      advances with it.
 //   Model outputs at sample n are C z(n) + D v(n-1) (z after the inputs up to n-1, v the input held
@@ -82,6 +87,7 @@ struct FxlmsOptions {
   double step_size = 0.1;  ///< normalised step (see Method 4)
   double leakage = 0;      ///< per-sample weight leakage, in [0, 1)
   double eps = 1e-30;      ///< regularisation of the normalisation
+  int warmup = -1;         ///< samples after rest before the first update (-1: taps; see Method 4)
 };
 
 /// The complete state (public for checkpoints: restoring it continues bit-identically).
