@@ -67,7 +67,7 @@ print(f"given: taps {f['taps']}, step {f['step_size']}, final weight norm {f['fi
       f"max |u| {np.abs(u).max():.3e}")
 r = json.load(open(f"{T}/rules/summary.json"))["fxlms"]
 assert r["taps_rule"] and r["step_rule"] and r["taps"] >= 1, r
-assert abs(r["step_size"] - 0.25 * r["step_bound"]) < 1e-12 * r["step_bound"], r
+assert abs(r["step_size"] - 0.15 * r["step_bound"]) < 1e-12 * r["step_bound"], r
 assert 0 < r["group_velocity"] < 1, r
 print(f"rules: taps {r['taps']} (primary delay {r['primary_delay']:.2f}, settling {r['secondary_settling_samples']} "
       f"samples), step {r['step_size']:.4g} of bound {r['step_bound']:.4g}, c_g {r['group_velocity']:.4f}")

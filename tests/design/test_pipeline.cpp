@@ -30,6 +30,7 @@
 #include <unistd.h>
 
 #include "hinflow/cfd/simulate.hpp"
+#include "hinflow/io/h5.hpp"
 #include "hinflow/io/json.hpp"
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
@@ -596,6 +597,73 @@ TEST(DesignPipeline, PredictedReductionIsMeasuredInTheNonlinearLoop) {
     // DNS resolves the panel edges with 2-3 points (measured ratios 0.89-1.10).
     EXPECT_NEAR(measured / predicted, 1.0, pt.at("fed_back").get<bool>() ? 0.2 : 0.05) << pt.at("name");
   }
+}
+
+// The adaptive alternative in the same loop: FXLMS feedforward (control/fxlms.hpp) from the upstream
+// sensor, the errors at sensors 1..4, its secondary-path model the u -> y block of the paper design's
+// plant.mat, at the main job's shortened setting (768 x 49, t = 600, the uncontrolled run shared with
+// the test above when it ran first). Measured: the rms shear at sensor 4 over the last quarter, the
+// reduction at the two probes past it (not fed back), and when the adaptation settled.
+TEST(DesignPipeline, FxlmsReducesTheShearInTheNonlinearLoop) {
+  const auto& P = paper();
+  const char* sets[] = {"cfd.grid.nx=768", "cfd.grid.ny=49", "cfd.t_end=600.0", "cfd.threads=2",
+                        "cfd.output.wall_times=[600.0]", "cfd.output.field_times=[]", "cfd.output.checkpoint_every=0.0",
+                        "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]"};
+  auto run = [&](const std::string& example, const std::string& name, const std::vector<std::string>& extra) {
+    io::Config cfg = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/" + example);
+    for (const char* s : sets) cfg.set(s);
+    for (const auto& s : extra) cfg.set(s);
+    cfd::RunOptions opt;
+    opt.out_dir = (P.dir / name).string();
+    opt.progress = false;
+    const auto res = cfd::run_simulation(cfd::read_simulation_config(cfg), opt, cfg.resolved_toml());
+    EXPECT_FALSE(res.diverged) << name << ": " << res.message;
+    return opt.out_dir;
+  };
+  std::string open = (P.dir / "probes_open").string();
+  if (!fs::exists(open + "/summary.json")) open = run("cfd_single_mode.toml", "probes_open", {});
+  const std::string fx = run("cfd_controller.toml", "fxlms_closed",
+                             {"cfd.control.type=\"fxlms\"", "cfd.control.fxlms.plant=\"" + (P.dir / "plant.mat").string() + "\"",
+                              "cfd.control.fxlms.error_sensors=[1, 2, 3, 4]", "cfd.output.reference=\"" + open + "\""});
+  const io::Json s = io::read_json(fx + "/summary.json"), so = io::read_json(open + "/summary.json");
+  const auto& f = s.at("fxlms");
+  const auto& m = s.at("/reduction_against_reference/measured"_json_pointer);
+  const auto xs = m.at("x").get<std::vector<double>>();
+  const auto rms = m.at("rms").get<std::vector<double>>();
+  ASSERT_EQ(xs.size(), 7u);
+  std::printf("FXLMS: taps %d (rule %d), step_size %.4g (bound %.4g), Ts %.3g, secondary delay %.1f samples, settling "
+              "%d, group velocity %.4f, final weight norm %.4e\n",
+              f.at("taps").get<int>(), int(f.at("taps_rule").get<bool>()), f.at("step_size").get<double>(),
+              f.at("step_bound").get<double>(), f.at("ts").get<double>(), f.at("secondary_delay_samples").get<double>(),
+              f.at("secondary_settling_samples").get<int>(), f.at("group_velocity").get<double>(),
+              f.at("final_weight_norm").get<double>());
+  for (std::size_t i = 0; i < xs.size(); ++i)
+    std::printf("  x = %8.4f: rms uncontrolled %.4e, FXLMS %.4e, reduction %.2fx%s\n", xs[i],
+                so.at("sensor_rms_last_quarter")[i].get<double>(), s.at("sensor_rms_last_quarter")[i].get<double>(), rms[i],
+                m.at("fed_back")[i].get<bool>() ? "" : "  not fed back");
+  // when it settled: the rms at sensor 4 over each forcing period, against the last period's
+  {
+    io::H5Reader h(fx + "/simulation.h5");
+    const auto t = h.read("/series/t");
+    const Eigen::MatrixXd y = h.read_matrix("/series/sensor_shear");
+    const double period = 2 * 3.14159265358979323846 / s.at("forcing_omega")[0].get<double>();
+    std::vector<double> tw, rw;
+    for (std::size_t i = 0, j = 0; i < t.size(); i = j) {
+      double acc = 0;
+      for (j = i; j < t.size() && t[j] < t[i] + period; ++j) acc += y(long(j), 4) * y(long(j), 4);
+      tw.push_back(t[j - 1]);
+      rw.push_back(std::sqrt(acc / double(j - i)));
+    }
+    double settled = tw.back();
+    for (std::size_t k = tw.size(); k-- > 0 && rw[k] < 2 * rw[tw.size() - 2];) settled = tw[k];
+    std::printf("  sensor 4: rms per period 50 / 200 / 400 / last: %.3e %.3e %.3e %.3e; within 2x of the final level "
+                "from t = %.1f on\n",
+                rw[std::size_t(50 / period)], rw[std::size_t(200 / period)], rw[std::size_t(400 / period)],
+                rw[tw.size() - 2], settled);
+  }
+  EXPECT_NEAR(rms[0], 1.0, 0.05);  // upstream of the panels: the wave unchanged (measured 1.009)
+  EXPECT_GT(rms[4], 5.0);          // sensor 4 (measured 13.8 with the default rules)
+  EXPECT_GT(rms[6], 3.0);          // the probe 20 pi past it, not fed back (measured 7.9)
 }
 
 // design.robustness.cover_re, at the stage that implements it: the uncertainty

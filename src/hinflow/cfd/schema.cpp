@@ -111,7 +111,9 @@ const io::Section& config_section() {
                "takes step_fraction of min(2 N / (N + delta), 4 sin(pi / (4 delta + 2))), delta the secondary path's "
                "energy-centroid delay in samples (the broadband and the single-tone FXLMS bounds, control/fxlms.hpp)")
         .above(0);
-    s.number("control.fxlms.step_fraction", 0.25, "the fraction of the stability bound the step_size rule takes")
+    s.number("control.fxlms.step_fraction", 0.15,
+             "the fraction of the stability bound the step_size rule takes (the bound is approximate: in the paper "
+             "layout at 768 x 49 a fraction 0.5 grew, 0.1-0.25 converged, 0.15 reduced sensor 4 most, measured)")
         .above(0)
         .at_most(1);
     s.integer("control.fxlms.sample_every", 10, "solver steps per sample; Ts = sample_every * cfd.dt").at_least(1);

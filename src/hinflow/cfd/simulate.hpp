@@ -53,7 +53,7 @@ struct FxlmsConfig {
   std::vector<int> error_sensors;  ///< indices into cfd.sensors.x, each routed in sensor_order
   int taps = 0;                    ///< 0: the rule (loop.cpp, schema)
   double step_size = 0;            ///< 0: the rule
-  double step_fraction = 0.25;     ///< the rule's step_size = step_fraction * control::step_bound
+  double step_fraction = 0.15;     ///< the rule's step_size = step_fraction * control::step_bound
   int sample_every = 10;
   double leakage = 0;
   bool neutralise_feedback = true;

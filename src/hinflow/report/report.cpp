@@ -82,6 +82,9 @@ std::string describe_configuration(const std::string& toml, const fs::path& sour
         s += fmt::format("the proportional law (33), k = {:g} over x in [{:.4g}, {:.4g}], {}", c.get("cfd.control.k", 0.0),
                          c.get_pi("cfd.control.x_start", 0.0), c.get_pi("cfd.control.x_end", 0.0),
                          c.get("cfd.control.zero_mass_flux", false) ? "zero net flux" : "with its net flux");
+      else if (type == "fxlms")
+        s += "the adaptive FXLMS feedforward controller, secondary path from `" +
+             fs::path(c.get("cfd.control.fxlms.plant", std::string())).filename().string() + "`";
       else
         s += "none";
       return s + ".";
