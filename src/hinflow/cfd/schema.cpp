@@ -122,7 +122,9 @@ const io::Section& config_section() {
         .below(1);
     s.boolean("control.fxlms.neutralise_feedback", true,
               "remove the actuators' own contribution from the reference, r = y_ref - (S_ref * u), S_ref the plant's u "
-              "-> reference-sensor row (the reference must then be routed in cfd.control.sensor_order)");
+              "-> reference-sensor row (the reference must then be routed in cfd.control.sensor_order). The paper design's "
+              "plant has a zero row there (the design neglects the panels' upstream influence): with it this removes "
+              "nothing");
     s.computed("control.fxlms.start", KeyType::Number, "cfd.control.start_time",
                "adaptation starts at this time (the filters run from t = 0)");
 

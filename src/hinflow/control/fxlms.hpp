@@ -37,15 +37,22 @@
 //   Model outputs at sample n are C z(n) + D v(n-1) (z after the inputs up to n-1, v the input held
 //   over the last interval): the measurement at t_n is taken before the new output is applied, so
 //   the errors, the filtered references and the neutralisation agree on what the sample sees.
+// In the channel (cfd.control.type = "fxlms"; the rules for taps and step size: cfd/schema.cpp)
+//   The TS wave is a tone, so the single-tone bound governs; the delta used is the energy centroid
+//   of the secondary path's impulse response, not its phase delay at the wave's frequency, so the
+//   bound is approximate: in the paper layout (768 x 49) 0.5 of it grew slowly, 0.1-0.25 converged.
+//   Measured there with the defaults: 13.8x less rms shear at sensor 4, 7.9x 20 pi past it, against
+//   about 150x of the H-infinity design (tests/design/test_pipeline.cpp).
 // Errors
 //   InputError for sizes that do not match (L, M, the neutralisation model), taps < 1, step_size or
 //   leakage out of range, a model that is not finite.
 // References
 //   Elliott & Nelson, Active Control of Sound (1992); Elliott, Signal Processing for Active Control
 //   (2001), Ch. 3 and 5. Fabbiane, Semeraro, Bagheri & Henningson, Appl. Mech. Rev. 66 (2014)
-//   060801 (adaptive and model-based control of wall-bounded flows, FXLMS for TS waves);
-//   Fabbiane, Simon, Fischer, Grundmann, Bagheri & Henningson, JFM 782 (2015); Simon, Fabbiane,
-//   Nemitz, Bagheri, Henningson & Grundmann, Exp. Fluids 57 (2016).
+//   060801 (adaptive and model-based control of convectively unstable flows, FXLMS for TS waves);
+//   Fabbiane, Simon, Fischer, Grundmann, Bagheri & Henningson, J. Fluid Mech. 767 (2015) R1 (the role
+//   of adaptivity for robust laminar flow control); Simon, Fabbiane, Nemitz, Bagheri, Henningson &
+//   Grundmann, Exp. Fluids 57 (2016) 160 (delayed-x LMS in flight).
 #include <string>
 #include <vector>
 
