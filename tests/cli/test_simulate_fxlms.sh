@@ -11,7 +11,8 @@
 #      controller's weights and delay lines in the checkpoint);
 #   4. bad input: a missing plant file, taps = 0, an error sensor beyond cfd.sensors.x, an error
 #      sensor not routed, a routing that does not match the plant's nmeas, a plant without nmeas:
-#      exit 2, the key named.
+#      exit 2, the key named; a checkpoint whose controller does not match the configuration (other
+#      taps, or none configured): exit 2, the dataset named.
 # $1 = hinflow executable, $2 = source directory.
 set -euo pipefail
 HF="$1"; SRC="$2"
@@ -98,4 +99,9 @@ bad unrouted cfd.control.fxlms.error_sensors --set 'cfd.control.fxlms.error_sens
 bad routing cfd.control.sensor_order --set 'cfd.control.sensor_order=[0,1]'
 bad nmeas cfd.control.fxlms.plant --set "cfd.control.fxlms.plant=\"$T/no_nmeas.mat\""
 bad step cfd.control.fxlms.step_size --set cfd.control.fxlms.step_size=-1.0
+# a checkpoint whose controller does not match: other taps, or no FXLMS controller in this run
+bad restart_taps "/fxlms/w is 2 x 40" "${GIVEN[@]}" --set cfd.control.fxlms.taps=41 --set cfd.t_end=40.0 \
+  --restart "$T/first/checkpoint.h5"
+bad restart_none "holds an FXLMS controller state" --set 'cfd.control.type="none"' --set cfd.t_end=40.0 \
+  --restart "$T/first/checkpoint.h5"
 echo "simulate fxlms: OK"
