@@ -95,7 +95,20 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
       lam_(i) = f.strength * (smooth_step(xi / f.rise) - smooth_step((xi - 1.0) / f.fall + 1.0));
     }
   }
-  if (opt.implicit == ImplicitSolve::SparseLu) {
+  make_operators();
+  if (opt_.kernel == StepKernel::Fast) make_fast_kernel();
+  psih_ = Eigen::MatrixXcd::Zero(nk_, ny_);
+  zetah_prev_ = psih_;
+  nh_prev_ = psih_;
+  g_ = Eigen::VectorXd::Zero(nx_);
+  gh_ = Eigen::VectorXcd::Zero(nk_);
+  set_inflow({});
+}
+
+// The per-mode solution operators of the SBDF2 and SBDF1 steps at the current opt_.re (and, for the
+// sparse-LU baseline, the factorisation of the same systems).
+void ChannelDns::make_operators() {
+  if (opt_.implicit == ImplicitSolve::SparseLu) {
     const int nsys = 2 * ny_ * (kmax_ + 1);
     auto factor = [&](double lambda, std::vector<ModeOperator>& s) {
       std::vector<Eigen::Triplet<cdouble>> trip;
@@ -108,22 +121,22 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
       require(lu->info() == Eigen::Success, "cfd: sparse LU factorisation of the implicit system failed");
       return lu;
     };
-    lu2_ = factor(1.5 / opt.dt, s2_);
-    lu1_ = factor(1.0 / opt.dt, s1_);
+    lu2_ = factor(1.5 / opt_.dt, s2_);
+    lu1_ = factor(1.0 / opt_.dt, s1_);
   } else {
     // Both kernels use the same operators (Eigen's PartialPivLU). Forming them with LAPACK's zgesv
     // is 3x faster, but the inverses of these ill-conditioned collocation systems then differ by
     // ~4e-10 relative (both equally accurate), more than the fast and reference steps differ (~4e-14).
-    build_operators(1.5 / opt.dt, s2_, nullptr);
-    build_operators(1.0 / opt.dt, s1_, nullptr);
+    build_operators(1.5 / opt_.dt, s2_, nullptr);
+    build_operators(1.0 / opt_.dt, s1_, nullptr);
   }
-  if (opt_.kernel == StepKernel::Fast) make_fast_kernel();
-  psih_ = Eigen::MatrixXcd::Zero(nk_, ny_);
-  zetah_prev_ = psih_;
-  nh_prev_ = psih_;
-  g_ = Eigen::VectorXd::Zero(nx_);
-  gh_ = Eigen::VectorXcd::Zero(nk_);
-  set_inflow({});
+}
+
+void ChannelDns::set_reynolds(double re) {
+  require(std::isfinite(re) && re > 0, "cfd.reynolds_drift.re: the Reynolds number must be a positive number");
+  if (re == opt_.re) return;
+  opt_.re = re;
+  make_operators();
 }
 
 // Solution operator of [lambda L_k - nu L_k^2 + ik (U L_k + 2)] psi = r (interior rows), psi(1) = b_0,

@@ -145,6 +145,23 @@ class ChannelDns {
   double time() const { return t_; }
   long step_count() const { return step_; }
 
+  /// Purpose: change the Reynolds number during a run (cfd.reynolds_drift). Rebuilds everything
+  ///   that depends on nu = 1/Re: the SBDF2 and SBDF1 per-mode solution operators (and, for
+  ///   ImplicitSolve::SparseLu, their sparse LU factors). The fast kernel reads the operators from
+  ///   the solver at every step and holds no nu-dependent data; the wall-shear cache depends on the
+  ///   state only. The state (psi', the SBDF history zeta^{n-1}, N^{n-1}, the wall value) is kept,
+  ///   and so is the base flow: the solver integrates the perturbation of U = 1 - y^2, the laminar
+  ///   profile at EVERY Re (the Poiseuille profile scaled by the centre-line velocity does not
+  ///   depend on nu; only the pressure gradient that drives it, 2/Re, does, and it does not enter
+  ///   the vorticity equation), so psi' = 0 stays the exact steady state and a change of Re changes
+  ///   only the viscous term (1/Re) lap(zeta). The next step uses the new operators with the old
+  ///   history: the explicit history N^{n-1} holds no nu, and zeta^{n-1}, zeta^n are states, so the
+  ///   step is the SBDF2 step of the equation with the new nu (first order in the jump of nu only).
+  ///   The inlet modes are not changed here (ClosedLoop re-solves them; see loop.hpp).
+  /// Errors: InputError ("cfd.reynolds_drift.re") for re <= 0 or not finite.
+  void set_reynolds(double re);
+  double reynolds() const { return opt_.re; }
+
   /// Inlet disturbances imposed by the fringe (ignored when the fringe is off).
   void set_inflow(std::vector<InflowMode> modes);
 
@@ -224,6 +241,7 @@ class ChannelDns {
     void operator()(FastKernel* k) const;
   };
   void make_fast_kernel();
+  void make_operators();
   void fast_step(bool bdf2);
   void fast_forward(const double* phys, cdouble* spec) const;
   void fast_inverse(const cdouble* spec, double* phys) const;
