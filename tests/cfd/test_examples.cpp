@@ -1,7 +1,7 @@
 // Every example configuration of the nonlinear solver (examples/cfd_*.toml) is valid as shipped:
 // it parses with no unknown keys and no bad values (the same checks as `hinflow simulate`), and
-// it runs to t = 0.25 on a tiny grid without diverging. The controller-file example gets a small
-// stable controller of the right shape written here (the real one is the design stage's output,
+// it runs to t = 0.25 on a tiny grid without diverging. The controller-file examples (statespace, and
+// every member of a scheduled one) get a small stable controller of the right shape written here (the real one is the design stage's output,
 // not part of the checkout). Deterministic.
 #include <gtest/gtest.h>
 
@@ -40,6 +40,12 @@ TEST(Examples, EveryCfdExampleParsesAndRuns) {
       cfg.set(s);
     if (cfg.get("cfd.control.type", std::string("none")) == "statespace")
       cfg.set("cfd.control.file=\"" + (tmp / "K.mat").string() + "\"");
+    if (cfg.get("cfd.control.type", std::string("none")) == "scheduled") {  // every member: the small controller
+      const auto n = cfg.get("cfd.control.schedule.re", std::vector<double>{}).size();
+      std::string files = "cfd.control.schedule.files=[";
+      for (std::size_t i = 0; i < n; ++i) files += (i ? ", \"" : "\"") + (tmp / "K.mat").string() + "\"";
+      cfg.set(files + "]");
+    }
     const auto sim = cfd::read_simulation_config(cfg);
     cfg.check_unknown({"cfd"}, {"cfd"});
     cfd::RunOptions opt;

@@ -128,6 +128,18 @@ void DiscreteLoop::rest() {
   have_prev_ = false;
 }
 
+void DiscreteLoop::take_over(const DiscreteLoop& from, const Eigen::VectorXd& y, bool bumpless) {
+  require(from.m_ == m_ && from.inputs() == inputs() && y.size() == inputs(),
+          "cfd.control.schedule.files: the members must have the same inputs and outputs");
+  if (bumpless && nk_ > 0) {
+    const Eigen::VectorXd u = from.pump_input(y);
+    state_.head(nk_) = ck_.completeOrthogonalDecomposition().solve(u - dk_ * y);
+  }
+  state_.tail(m_) = from.state_.tail(m_);
+  y_prev_ = from.y_prev_;
+  have_prev_ = from.have_prev_;
+}
+
 Eigen::VectorXd DiscreteLoop::q() const { return pc_ * state_.tail(m_); }
 
 Eigen::VectorXd DiscreteLoop::pump_input(const Eigen::VectorXd& y) const {

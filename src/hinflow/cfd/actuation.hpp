@@ -71,6 +71,16 @@ class DiscreteLoop {
   Eigen::VectorXd hold(const Eigen::VectorXd& y);
   /// Controller and pumps at rest (state and the last sample zero).
   void rest();
+  /// Scheduled control (loop.hpp): this loop's controller takes over from `from` (same inputs and
+  /// outputs) at the current time, y = the current sensor sample. The pumps are physical and
+  /// continue: their state and the last sensor sample are copied from `from`. bumpless: the
+  /// controller state is set to the minimum-norm least-squares solution x of C x = u_from - D y
+  /// (complete orthogonal decomposition of C), so that the pump input u = C x + D y equals the
+  /// outgoing controller's u exactly when C has full row rank (outputs <= states), and as closely
+  /// as C allows otherwise; a static gain (no states) keeps its D y. Not bumpless: the controller
+  /// state is kept as it is (at rest for a cold start, or warm when it ran in parallel).
+  /// Errors: InputError ("cfd.control.schedule.files") when the sizes differ.
+  void take_over(const DiscreteLoop& from, const Eigen::VectorXd& y, bool bumpless);
   /// Pump input u at the current state for sensor sample y (for output).
   Eigen::VectorXd pump_input(const Eigen::VectorXd& y) const;
   Eigen::VectorXd q() const;

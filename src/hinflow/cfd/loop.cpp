@@ -1,5 +1,6 @@
 #include "hinflow/cfd/loop.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <complex>
 #include <tuple>
@@ -14,22 +15,46 @@ namespace hinflow::cfd {
 namespace {
 
 bool has_controller(const SimulationConfig& cfg) {
-  return cfg.control == ControlType::StateSpace || cfg.control == ControlType::Gain;
+  return cfg.control == ControlType::StateSpace || cfg.control == ControlType::Gain ||
+         cfg.control == ControlType::Scheduled;
+}
+
+// A controller file, checked against the routing.
+control::StateSpace routed_controller(const SimulationConfig& cfg, const std::string& file) {
+  control::StateSpace k = control::read_statespace(file);
+  require(k.inputs() == int(cfg.sensor_order.size()),
+          fmt::format("cfd.control.sensor_order: the controller in {} has {} inputs, {} sensors are routed", file,
+                      k.inputs(), cfg.sensor_order.size()));
+  require(k.outputs() == int(cfg.actuator_order.size()),
+          fmt::format("cfd.control.actuator_order: the controller in {} has {} outputs, {} actuators are routed", file,
+                      k.outputs(), cfg.actuator_order.size()));
+  return k;
+}
+
+// The solver options of the run: with a drift it starts at Re(0).
+DnsOptions initial_dns(const SimulationConfig& cfg) {
+  DnsOptions d = cfg.dns;
+  d.re = cfg.drift.at(0.0, cfg.dns.re);
+  return d;
+}
+
+// Type scheduled: the member whose interval (between the midpoints of neighbouring design Re) holds
+// the measured Re, without hysteresis; -1 for other types.
+int initial_member(const SimulationConfig& cfg) {
+  if (cfg.control != ControlType::Scheduled) return -1;
+  const auto& r = cfg.schedule.re;
+  const double re_m = initial_dns(cfg).re * (1.0 + cfg.schedule.measurement_error);
+  int i = 0;
+  while (i + 1 < int(r.size()) && re_m > 0.5 * (r[i] + r[i + 1])) ++i;
+  return i;
 }
 
 // The controller of the loop; uncontrolled actuators keep their pumps at rest: a zero controller.
 control::StateSpace loop_controller(const SimulationConfig& cfg) {
   const int ns = int(cfg.sensor_x.size()), na = int(cfg.actuators.size());
-  if (cfg.control == ControlType::StateSpace) {
-    control::StateSpace k = control::read_statespace(cfg.control_file);
-    require(k.inputs() == int(cfg.sensor_order.size()),
-            fmt::format("cfd.control.sensor_order: the controller in {} has {} inputs, {} sensors are routed",
-                        cfg.control_file, k.inputs(), cfg.sensor_order.size()));
-    require(k.outputs() == int(cfg.actuator_order.size()),
-            fmt::format("cfd.control.actuator_order: the controller in {} has {} outputs, {} actuators are routed",
-                        cfg.control_file, k.outputs(), cfg.actuator_order.size()));
-    return k;
-  }
+  if (cfg.control == ControlType::StateSpace) return routed_controller(cfg, cfg.control_file);
+  if (cfg.control == ControlType::Scheduled)
+    return routed_controller(cfg, cfg.schedule.files[std::size_t(initial_member(cfg))]);
   if (cfg.control == ControlType::Gain) {
     const auto n = long(cfg.sensor_order.size());
     return control::StateSpace::gain(cfg.gain * Eigen::MatrixXd::Identity(n, n));
@@ -43,26 +68,31 @@ std::vector<double> as_std(const Eigen::VectorXd& v) { return {v.data(), v.data(
 }  // namespace
 
 ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
-    : cfg_(cfg), dns_(cfg.dns), loop_on_(has_controller(cfg)), loop_(loop_controller(cfg), cfg.pump, cfg.dns.dt) {
+    : cfg_(cfg), dns_(initial_dns(cfg)), loop_on_(has_controller(cfg)), loop_(loop_controller(cfg), cfg.pump, cfg.dns.dt) {
   const int nx = dns_.nx();
   if (!cfg_.inflow_alpha_r.empty()) {  // omega chosen so that Re alpha = alpha_r (stability stage)
-    stability::OrrSommerfeld os(cfg_.dns.re, stability::OrrSommerfeldOptions{cfg_.os_n});
+    stability::OrrSommerfeld os(dns_.reynolds(), stability::OrrSommerfeldOptions{cfg_.os_n});
     for (double ar : cfg_.inflow_alpha_r) os_modes_.push_back(os.spatial_mode_for_alpha_r(ar));
+    for (const auto& m : os_modes_) os_omega_.push_back(m.omega.real());
   }
-  const std::vector<InflowMode> modes = inflow_modes(cfg_.inflow_phase);
+  phases_ = cfg_.inflow_phase;
+  const std::vector<InflowMode> modes = inflow_modes(phases_);
   dns_.set_inflow(modes);
   for (const auto& g : cfg_.actuators) shapes_.push_back(panel_pair_shape(dns_, g));
   dshape_ = cfg_.disturbance_enabled ? panel_pair_shape(dns_, cfg_.disturbance_geometry) : Eigen::VectorXd::Zero(nx);
-  // Influence matrices of the implicit feedback (exact: the step is linear in the wall value).
-  if (loop_on_) {
-    const int ni = int(cfg_.sensor_order.size()), no = int(cfg_.actuator_order.size());
-    resp1_.resize(ni, no);
-    resp2_.resize(ni, no);
-    std::vector<double> xs;
-    for (int i : cfg_.sensor_order) xs.push_back(cfg_.sensor_x[i]);
-    for (int o = 0; o < no; ++o) {
-      resp1_.col(o) = dns_.wall_shear_response(shapes_[cfg_.actuator_order[o]], false, xs);
-      resp2_.col(o) = dns_.wall_shear_response(shapes_[cfg_.actuator_order[o]], true, xs);
+  build_responses();
+  if (cfg_.control == ControlType::Scheduled) {
+    initial_member_ = active_ = initial_member(cfg_);
+    const bool warm = cfg_.schedule.transfer == ScheduleTransfer::Warm;
+    for (std::size_t i = 0; i < cfg_.schedule.files.size(); ++i) {
+      const control::StateSpace k = routed_controller(cfg_, cfg_.schedule.files[i]);
+      if (warm && k.states() > 0) {
+        const double rmax = k.A.eigenvalues().real().maxCoeff();
+        require(rmax < 0, fmt::format("cfd.control.schedule.transfer: \"warm\" runs the inactive members open loop and "
+                                      "needs stable members; {} has an eigenvalue with real part {:.3g}",
+                                      cfg_.schedule.files[i], rmax));
+      }
+      bank_.emplace_back(k, cfg_.pump, cfg_.dns.dt);
     }
   }
   if (cfg_.control == ControlType::Proportional) prop_ = std::make_unique<ProportionalLoop>(dns_, cfg_.proportional);
@@ -70,6 +100,59 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
   if (cfg_.init_with_modes && !modes.empty()) dns_.set_state(mode_field(dns_, modes, 0.0), 0.0);
   q_ = loop_.q();
   initial_ = dns_.state();
+}
+
+// Influence matrices of the implicit feedback (exact: the step is linear in the wall value); they
+// depend on the solver's operators, so they are rebuilt with them.
+void ClosedLoop::build_responses() {
+  if (!loop_on_) return;
+  const int ni = int(cfg_.sensor_order.size()), no = int(cfg_.actuator_order.size());
+  resp1_.resize(ni, no);
+  resp2_.resize(ni, no);
+  std::vector<double> xs;
+  for (int i : cfg_.sensor_order) xs.push_back(cfg_.sensor_x[i]);
+  for (int o = 0; o < no; ++o) {
+    resp1_.col(o) = dns_.wall_shear_response(shapes_[cfg_.actuator_order[o]], false, xs);
+    resp2_.col(o) = dns_.wall_shear_response(shapes_[cfg_.actuator_order[o]], true, xs);
+  }
+}
+
+// Everything that depends on Re (see the header): operators, inlet modes at their fixed omega,
+// implicit-coupling matrices, the proportional law's coupling.
+void ClosedLoop::update_reynolds(double re, bool timed) {
+  const auto t0 = std::chrono::steady_clock::now();
+  dns_.set_reynolds(re);
+  if (!os_omega_.empty()) {
+    stability::OrrSommerfeld os(re, stability::OrrSommerfeldOptions{cfg_.os_n});
+    for (std::size_t i = 0; i < os_omega_.size(); ++i) os_modes_[i] = os.spatial_mode(os_omega_[i]);
+    dns_.set_inflow(inflow_modes(phases_));
+  }
+  build_responses();
+  if (prop_) prop_ = std::make_unique<ProportionalLoop>(dns_, cfg_.proportional);
+  ++re_updates_;
+  if (timed) {
+    ++re_timed_;
+    re_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+}
+
+int ClosedLoop::schedule_target(double re_m, int i) const {
+  const auto& r = cfg_.schedule.re;
+  const double h = cfg_.schedule.hysteresis;
+  while (i + 1 < int(r.size()) && re_m > 0.5 * (r[i] + r[i + 1]) * (1.0 + h)) ++i;
+  while (i > 0 && re_m < 0.5 * (r[i - 1] + r[i]) * (1.0 - h)) --i;
+  return i;
+}
+
+void ClosedLoop::switch_member(int j, const Eigen::VectorXd& yin) {
+  bank_[std::size_t(active_)] = loop_;  // the outgoing member as it is (it runs on in parallel when warm)
+  DiscreteLoop& in = bank_[std::size_t(j)];
+  if (cfg_.schedule.transfer == ScheduleTransfer::None) in.rest();
+  in.take_over(loop_, yin, cfg_.schedule.transfer == ScheduleTransfer::Bumpless);
+  loop_ = in;
+  active_ = j;
+  switch_t_.push_back(dns_.time());
+  switch_to_.push_back(j);
 }
 
 std::vector<double> ClosedLoop::forcing_omega() const {
@@ -82,7 +165,7 @@ std::vector<double> ClosedLoop::forcing_omega() const {
 
 std::vector<bool> ClosedLoop::fed_back() const {
   std::vector<bool> f(cfg_.sensor_x.size(), false);
-  if (cfg_.control == ControlType::StateSpace || cfg_.control == ControlType::Gain)
+  if (has_controller(cfg_))
     for (int i : cfg_.sensor_order) f[static_cast<std::size_t>(i)] = true;
   return f;
 }
@@ -145,6 +228,22 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
     for (int a = 0; a < actuators(); ++a) g += qa(a) * shapes_[a];
   }
   const bool active = t + 0.5 * dt >= cfg_.control_start;
+  if (cfg_.drift.enabled()) {  // the operator update rule of simulate.hpp (ReynoldsDrift)
+    const long n = dns_.step_count();
+    if (n % cfg_.drift.update_every == 0) {
+      const double re_new = cfg_.drift.at(double(n + 1) * dt, cfg_.dns.re), re_op = dns_.reynolds();
+      if (std::abs(re_new - re_op) > cfg_.drift.tolerance * re_op) update_reynolds(re_new, true);
+    }
+  }
+  if (!bank_.empty()) {
+    const int j = schedule_target(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error), active_);
+    if (j != active_ && active) {
+      switch_member(j, yin);
+    } else if (j != active_) {  // before the controller starts every member is at rest: no transfer
+      loop_ = bank_[std::size_t(j)];
+      active_ = j;
+    }
+  }
   dns_.set_lower_wall(g);
   const bool bdf2 = dns_.next_step_bdf2();
   dns_.step();
@@ -156,7 +255,17 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
     Eigen::VectorXd dg = Eigen::VectorXd::Zero(nx);
     for (int o = 0; o < int(cfg_.actuator_order.size()); ++o) dg += q_(o) * shapes_[cfg_.actuator_order[o]];
     dns_.add_wall_correction(dg);
-    loop_.commit(y0 + r * q_);
+    const Eigen::VectorXd y1 = y0 + r * q_;
+    loop_.commit(y1);
+    if (cfg_.schedule.transfer == ScheduleTransfer::Warm && !bank_.empty()) {
+      // the inactive members on the same sensor signal (linear over the step, y^n to y^{n+1})
+      const Eigen::MatrixXd none = Eigen::MatrixXd::Zero(r.rows(), r.cols());
+      for (int k = 0; k < int(bank_.size()); ++k)
+        if (k != active_) {
+          bank_[std::size_t(k)].solve_implicit(yin, y1, none);
+          bank_[std::size_t(k)].commit(y1);
+        }
+    }
   }
   if (prop_ && active) prop_->apply(dns_, bdf2);
 }
@@ -181,10 +290,13 @@ void ClosedLoop::set_phases(const std::vector<double>& phases) {
   require(phases.size() == cfg_.inflow_alpha_r.size(),
           fmt::format("{} phases given, the run has {} inlet modes (cfd.inflow.alpha_r)", phases.size(),
                       cfg_.inflow_alpha_r.size()));
-  dns_.set_inflow(inflow_modes(phases));
+  phases_ = phases;
+  dns_.set_inflow(inflow_modes(phases_));
 }
 
 void ClosedLoop::reset(const std::vector<double>* phases) {
+  if (cfg_.drift.enabled() && dns_.reynolds() != cfg_.drift.at(0.0, cfg_.dns.re))
+    update_reynolds(cfg_.drift.at(0.0, cfg_.dns.re), false);
   set_phases(phases ? *phases : cfg_.inflow_phase);
   if (phases == nullptr || phases->empty() || !cfg_.init_with_modes) {
     dns_.restore(initial_);
@@ -193,6 +305,13 @@ void ClosedLoop::reset(const std::vector<double>* phases) {
     ChannelDns::State s = dns_.state();
     s.step = 0;
     dns_.restore(s);
+  }
+  for (auto& b : bank_) b.rest();
+  if (!bank_.empty()) {
+    active_ = initial_member_;
+    loop_ = bank_[std::size_t(active_)];
+    switch_t_.clear();
+    switch_to_.clear();
   }
   loop_.rest();
   q_ = loop_.q();
@@ -215,6 +334,22 @@ void ClosedLoop::write_state(io::H5Writer& w) const {
   w.write("/loop/y_prev", as_std(loop_.y_prev_));
   w.write_scalar("/loop/have_prev", loop_.have_prev_ ? 1.0 : 0.0);
   w.write_scalar("/last_bdf2", s.last_bdf2 ? 1.0 : 0.0);
+  if (cfg_.drift.enabled()) {
+    w.write_scalar("/drift/re_operator", dns_.reynolds());
+    w.write_scalar("/drift/updates", double(re_updates_));
+  }
+  if (!bank_.empty()) {
+    w.write_scalar("/schedule/active", double(active_));
+    w.write("/schedule/switch_t", switch_t_);
+    std::vector<double> to(switch_to_.begin(), switch_to_.end());
+    w.write("/schedule/switch_to", to);
+    for (std::size_t k = 0; k < bank_.size(); ++k) {
+      const std::string g = fmt::format("/schedule/member{}", k);
+      w.write(g + "/state", as_std(bank_[k].state_));
+      w.write(g + "/y_prev", as_std(bank_[k].y_prev_));
+      w.write_scalar(g + "/have_prev", bank_[k].have_prev_ ? 1.0 : 0.0);
+    }
+  }
   if (ext_) {
     w.write("/external/state", as_std(ext_->state_));
     w.write("/external/y_prev", as_std(ext_->y_prev_));
@@ -249,8 +384,6 @@ void ClosedLoop::read_state(const io::H5Reader& r, const std::string& path) {
   if (long(g.size()) != dns_.nx()) throw bad(fmt::format("/g has {} values, cfd.grid.nx is {}", g.size(), dns_.nx()));
   s.g = as_vector(g);
   const auto ls = r.read("/loop/state"), ly = r.read("/loop/y_prev");
-  if (long(ls.size()) != loop_.state_.size() || long(ly.size()) != loop_.y_prev_.size())
-    throw bad("the checkpoint's controller does not match the configuration");
   const bool lhp = r.read_scalar("/loop/have_prev") != 0;
   if (ext_ != nullptr) {
     if (!r.exists("/external/state")) throw bad("holds no external actions (/external), this run takes them");
@@ -264,6 +397,39 @@ void ClosedLoop::read_state(const io::H5Reader& r, const std::string& path) {
   } else if (r.exists("/external/state")) {
     throw bad("holds external actions (/external): it was written by a stepping interface, not by simulate");
   }
+  if (cfg_.drift.enabled()) {  // the operators of the straight run at this step (path independent)
+    if (!r.exists("/drift/re_operator"))
+      throw bad("holds no /drift/re_operator: it was written by a run without cfd.reynolds_drift");
+    const double re_op = r.read_scalar("/drift/re_operator"), nup = r.read_scalar("/drift/updates");
+    if (!(std::isfinite(re_op) && re_op > 0) || !(nup >= 0 && nup < 1e15))
+      throw bad("/drift/re_operator or /drift/updates is not a valid number");
+    if (re_op != dns_.reynolds()) update_reynolds(re_op, false);
+    re_updates_ = long(nup);
+  }
+  if (!bank_.empty()) {
+    if (!r.exists("/schedule/active")) throw bad("holds no /schedule: it was written by a run without type scheduled");
+    const double a = r.read_scalar("/schedule/active");
+    if (!(a >= 0 && a < double(bank_.size())) || a != std::floor(a))
+      throw bad(fmt::format("/schedule/active is not a member index below {}", bank_.size()));
+    for (std::size_t k = 0; k < bank_.size(); ++k) {
+      const std::string g = fmt::format("/schedule/member{}", k);
+      const auto st = r.read(g + "/state"), yp = r.read(g + "/y_prev");
+      if (long(st.size()) != bank_[k].state_.size() || long(yp.size()) != bank_[k].y_prev_.size())
+        throw bad(g + ": the checkpoint's member does not match cfd.control.schedule.files");
+      bank_[k].state_ = as_vector(st);
+      bank_[k].y_prev_ = as_vector(yp);
+      bank_[k].have_prev_ = r.read_scalar(g + "/have_prev") != 0;
+    }
+    active_ = int(a);
+    loop_ = bank_[std::size_t(active_)];  // sizes for the check below; the state follows
+    switch_t_ = r.exists("/schedule/switch_t") ? r.read("/schedule/switch_t") : std::vector<double>{};
+    const auto to = r.exists("/schedule/switch_to") ? r.read("/schedule/switch_to") : std::vector<double>{};
+    if (to.size() != switch_t_.size()) throw bad("/schedule/switch_t and /schedule/switch_to differ in length");
+    switch_to_.clear();
+    for (double v : to) switch_to_.push_back(int(v));
+  }
+  if (long(ls.size()) != loop_.state_.size() || long(ly.size()) != loop_.y_prev_.size())
+    throw bad("the checkpoint's controller does not match the configuration");
   dns_.restore(s);
   loop_.state_ = as_vector(ls);
   loop_.y_prev_ = as_vector(ly);

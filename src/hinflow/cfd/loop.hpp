@@ -16,11 +16,65 @@
 //   amplitudes are added to the wall value before the step, so with a controller inside they add
 //   to its pump inputs (the pumps are linear: q = q_K + q_a). With u_a = 0 the run is the run
 //   without external actions, bit for bit.
+//
+//   Reynolds drift (cfd.reynolds_drift, simulate.hpp: the update rule). At an operator update the
+//   solver's nu-dependent operators are rebuilt (ChannelDns::set_reynolds), and with them
+//   everything in the loop that depends on them: the implicit-coupling matrices resp1_/resp2_
+//   (the sensors' answer to a unit panel amplitude within one step) and the proportional law's
+//   factorised coupling. The inlet modes: the upstream source that forces the channel does not
+//   know Re, so its FREQUENCY omega stays fixed (the omega that cfd.inflow.alpha_r gives at the
+//   initial Re); the inflow at the new Re is the spatial Orr–Sommerfeld TS mode at the same omega
+//   (stability::OrrSommerfeld(re).spatial_mode(omega): a new complex alpha and shape phi), with
+//   the same amplitude (max |u'| at the inlet) and phase. The update is a function of the step
+//   count alone (Re(t^{n+1}) with t^{n+1} = (n + 1) dt, checked every update_every steps), and the
+//   checkpoint holds the Re of the operators, so a restart rebuilds exactly the operators of the
+//   straight run and continues bit-identically.
+//
+//   Scheduled control (cfd.control.type = "scheduled"). Members K_0 .. K_{M-1}, designed at
+//   Re_0 < ... < Re_{M-1}, all with the routing of cfd.control.sensor_order / actuator_order. The
+//   scheduler reads the measured Re, Re_m = Re_op (1 + measurement_error) (Re_op: the Re of the
+//   solver's current operators, the rig's Re from its flow rate and temperature), before every
+//   step. Member i is active on [b_{i-1}, b_i] with b_i = (Re_i + Re_{i+1}) / 2, the midpoints of
+//   neighbouring design points; a switch from i to i + 1 happens when Re_m > b_i (1 + h), from i to
+//   i - 1 when Re_m < b_{i-1} (1 - h) (h = cfd.control.schedule.hysteresis, default 1 %): Re
+//   hovering at a boundary does not make the scheduler chatter. The first member is the one whose
+//   interval holds Re_m(0). At a switch the pumps continue (their state is physical) and the
+//   incoming controller starts (cfd.control.schedule.transfer):
+//     bumpless: its state x is the minimum-norm least-squares solution of C_new x + D_new y = u_old
+//               (DiscreteLoop::take_over): the pump input u is continuous at the switch when
+//               C_new has full row rank;
+//     warm:     every member runs in parallel on the measured sensor signal all the time (each
+//               advanced exactly like the active one, only the active one's u reaches the pumps),
+//               so the incoming one starts from the state it has when it had been in the loop
+//               all along its own way; needs members that are stable themselves (checked: InputError
+//               otherwise), since the inactive ones run open loop. u jumps by the difference of the
+//               two members' outputs;
+//     none:     its state at rest (cold start), for comparison: u jumps to D_new y.
+//   Why the scheduled loop stays stable while Re drifts slowly. For a frozen Re in member i's
+//   interval, the loop with K_i is exponentially stable (each member is designed to stabilise the
+//   plant near its design Re, and its robustness margin covers the interval, by design of the
+//   family), so it has a quadratic Lyapunov function V_i with
+//   c1 |z|^2 <= V_i <= c2 |z|^2 and dV_i/dt <= -2 lambda_0 V_i. At a switch the state z (flow,
+//   pumps, controller) is continuous except for the controller part, which the transfer resets;
+//   V jumps at most by a factor mu >= 1 (V_j <= mu V_i at the switch; mu contains c2/c1 and, with
+//   bumpless transfer, the norm of the reset map). Hespanha & Morse (1999): the switched system is
+//   exponentially stable for every switching signal with average dwell time
+//   tau_a > ln(mu) / (2 lambda_0), i.e. N(t0, t) <= N0 + (t - t0) / tau_a switches in any interval.
+//   The Re(t) drift itself adds a slowly varying plant; with |dRe/dt| small the frozen-time
+//   argument holds (slowly varying systems, the rate below a bound set by lambda_0 and the
+//   sensitivity of V to Re). A slow drift crosses each boundary once per passage, and the
+//   hysteresis band keeps a noisy or hovering Re_m from switching back within the time Re needs to
+//   move by 2 h b_i, so the number of switches is far below the dwell-time bound: over a ramp of
+//   duration T from Re_a to Re_b there are at most M - 1 switches, tau_a = T / (M - 1). The bound
+//   is a sufficient condition, not computed here (lambda_0 and mu are not known for the DNS); it
+//   says what to keep small: the drift rate and the jump of u at a switch (bumpless transfer).
 // Errors
 //   InputError for a controller file that does not match the routing (names the key), for a
 //   checkpoint that does not match the configuration (names the file and the dataset).
 // References
 //   Baramov, Tutty & Rogers, IEEE TCST 12(5), 2004, Section III-C, eqs. (18)–(20), (27)–(33).
+//   Hespanha & Morse, Stability of switched systems with average dwell-time, Proc. 38th IEEE CDC,
+//   1999, 2655–2660.
 #include <memory>
 #include <optional>
 #include <string>
@@ -60,8 +114,20 @@ class ClosedLoop {
   std::vector<double> forcing_omega() const;
   /// Per sensor: read by the controller (statespace/gain: listed in cfd.control.sensor_order).
   std::vector<bool> fed_back() const;
-  /// True when a state-space controller or a static gain runs inside.
+  /// True when a state-space controller (scheduled or not) or a static gain runs inside.
   bool controller_inside() const { return loop_on_; }
+  /// The Reynolds number of the solver's current operators.
+  double reynolds() const { return dns_.reynolds(); }
+  /// Type scheduled: the active member (index into cfd.control.schedule.files); -1 otherwise.
+  int active_member() const { return active_; }
+  /// Operator updates so far (cfd.reynolds_drift; restarts included), and the count and wall time
+  /// of those done in this process.
+  long reynolds_updates() const { return re_updates_; }
+  long reynolds_updates_timed() const { return re_timed_; }
+  double reynolds_update_seconds() const { return re_seconds_; }
+  /// Type scheduled: the switches so far (time of the state the switch happened at, new member).
+  const std::vector<double>& switch_times() const { return switch_t_; }
+  const std::vector<int>& switch_members() const { return switch_to_; }
 
   /// Sensor shears du'/dy at every cfd.sensors.x, at the current state.
   Eigen::VectorXd sensor_shear() const { return dns_.wall_shear_at(probe_); }
@@ -97,10 +163,16 @@ class ClosedLoop {
 
  private:
   std::vector<InflowMode> inflow_modes(const std::vector<double>& phases) const;
+  void build_responses();
+  void update_reynolds(double re, bool timed);
+  int schedule_target(double re_measured, int current) const;
+  void switch_member(int j, const Eigen::VectorXd& yin);
 
   SimulationConfig cfg_;
   ChannelDns dns_;
-  std::vector<stability::OsMode> os_modes_;  // the inlet modes' Orr-Sommerfeld solutions, solved once
+  std::vector<stability::OsMode> os_modes_;  // the inlet modes' Orr-Sommerfeld solutions at the current Re
+  std::vector<double> os_omega_;             // their frequencies, fixed while Re drifts
+  std::vector<double> phases_;               // the inlet modes' current phases
   std::vector<Eigen::VectorXd> shapes_;  // panel-pair wall shapes l(x) of the actuators
   Eigen::VectorXd dshape_;               // the disturbance pair's
   bool loop_on_ = false;
@@ -112,6 +184,14 @@ class ClosedLoop {
   std::unique_ptr<DiscreteLoop> ext_;    // pumps of the external actions
   Eigen::VectorXd ext_u_;
   ChannelDns::State initial_;
+  // type scheduled: every member's [controller; pumps]; loop_ is the active one (bank_[active_] is
+  // its state at the last switch away from it)
+  std::vector<DiscreteLoop> bank_;
+  int active_ = -1, initial_member_ = -1;
+  std::vector<double> switch_t_;
+  std::vector<int> switch_to_;
+  long re_updates_ = 0, re_timed_ = 0;
+  double re_seconds_ = 0;
 };
 
 }  // namespace hinflow::cfd

@@ -18,6 +18,20 @@ const io::Section& config_section() {
     s.string("kernel", "fast", {"fast", "reference"},
              "time-step kernel: fast (FFTW, fused grid-line passes) or reference (the step of 8d211fc, for timing)");
 
+    s.table("reynolds_drift", "a Reynolds number that changes during the run: Re(t) piecewise linear (replaces cfd.re)");
+    s.numbers("reynolds_drift.times", {},
+              "times of the points of Re(t), increasing; Re is constant before the first and after the last (empty: no "
+              "drift, the run stays at cfd.re)")
+        .at_least(0);
+    s.numbers("reynolds_drift.re", {}, "Re at each of reynolds_drift.times").above(0);
+    s.integer("reynolds_drift.update_every", 1,
+              "the operators are checked every this many steps and rebuilt at Re(t^{n+1}) when Re has moved by more than "
+              "reynolds_drift.tolerance since the last rebuild")
+        .at_least(1);
+    s.number("reynolds_drift.tolerance", 0.005,
+             "relative change of Re that triggers an operator rebuild (0: every check at which Re changed)")
+        .at_least(0);
+
     s.table("grid", "collocation grid");
     s.integer("grid.nx", 1536, "Fourier points over L + fringe length (even; 2/3 de-aliasing)").at_least(8);
     s.integer("grid.ny", 65, "Chebyshev-Lobatto points across the channel").at_least(9).at_most(513);
@@ -66,15 +80,29 @@ const io::Section& config_section() {
     s.numbers("sensors.x", {}, "positions, each in [0, cfd.length)").at_least(0);
 
     s.table("control", "the controller in the loop");
-    s.string("control.type", "none", {"none", "statespace", "gain", "proportional"},
-             "statespace: x' = A x + B y, u = C x + D y from a .mat file; gain: static panel gains; proportional: eq. (33)");
+    s.string("control.type", "none", {"none", "statespace", "gain", "proportional", "scheduled"},
+             "statespace: x' = A x + B y, u = C x + D y from a .mat file; gain: static panel gains; proportional: eq. (33); "
+             "scheduled: a family of statespace controllers switched on the measured Re (cfd.control.schedule)");
     s.number("control.start_time", 0.0, "the controller is switched on at this time");
     s.string("control.file", "", {}, "type statespace: the controller .mat file (A, B, C, D), as hinflow design writes it");
+    s.table("control.schedule", "type scheduled: controller files designed at increasing Re, switched at the midpoints");
+    s.strings("control.schedule.files", {}, "the members' .mat files (A, B, C, D), as for type statespace");
+    s.numbers("control.schedule.re", {}, "the Re each member was designed at, increasing (one per file)").above(0);
+    s.number("control.schedule.hysteresis", 0.01,
+             "relative half-width of the band around each midpoint: switch up above mid (1 + h), down below mid (1 - h)")
+        .at_least(0)
+        .below(1);
+    s.number("control.schedule.measurement_error", 0.0,
+             "relative bias of the measured Re the scheduler sees: Re_measured = Re (1 + measurement_error)")
+        .above(-1);
+    s.string("control.schedule.transfer", "bumpless", {"bumpless", "warm", "none"},
+             "at a switch: bumpless (incoming state: minimum-norm solution of C x + D y = u_old), warm (every member "
+             "runs in parallel; stable members only), none (incoming state at rest)");
     s.computed("control.sensor_order", KeyType::IntegerList, "every sensor in order",
-               "types statespace/gain: controller input i <- cfd.sensors.x[sensor_order[i]]")
+               "types statespace/gain/scheduled: controller input i <- cfd.sensors.x[sensor_order[i]]")
         .at_least(0);
     s.computed("control.actuator_order", KeyType::IntegerList, "every actuator in order",
-               "types statespace/gain: controller output o -> pump of cfd.actuators.x0[actuator_order[o]]")
+               "types statespace/gain/scheduled: controller output o -> pump of cfd.actuators.x0[actuator_order[o]]")
         .at_least(0);
     s.number("control.gain", -0.005, "type gain: u_i = gain y_i");
     s.number("control.k", 0.005, "type proportional: v_w = -k du/dy, eq. (33) (k = -0.005 is the stabilising sign)");

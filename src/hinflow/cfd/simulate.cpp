@@ -43,6 +43,8 @@ struct Series {
   std::vector<double> t, y, q, u;  // row-major (nt x ns), (nt x na), (nt x na)
   std::vector<double> wall_t, wall_tau, wall_v;  // (nw x nx)
   std::vector<double> vmax, taumax;  // per sample: max |v_w| and max |tau| over the physical channel x < L
+  std::vector<double> re;      // per sample: the Re of the solver's operators
+  std::vector<double> member;  // per sample, type scheduled: the active member
 };
 
 void write_matrix_rows(io::H5Writer& w, const std::string& name, const std::vector<double>& d, std::size_t cols) {
@@ -104,10 +106,13 @@ Series read_checkpoint_series(const io::H5Reader& r, const std::string& path, in
   ser.wall_v = read_or_empty(r, "/series/wall_v");
   ser.vmax = read_or_empty(r, "/series/vmax");
   ser.taumax = read_or_empty(r, "/series/taumax");
+  ser.re = read_or_empty(r, "/series/re");
+  ser.member = read_or_empty(r, "/series/member");
   const std::size_t nt = ser.t.size(), nw = ser.wall_t.size(), n = std::size_t(nx);
   if (ser.y.size() != nt * std::size_t(ns) || ser.q.size() != nt * std::size_t(na) || ser.u.size() != nt * std::size_t(na) ||
       ser.wall_tau.size() != nw * n || ser.wall_v.size() != nw * n || ser.vmax.size() != ser.taumax.size() ||
-      (!ser.vmax.empty() && ser.vmax.size() != nt))
+      (!ser.vmax.empty() && ser.vmax.size() != nt) || (!ser.re.empty() && ser.re.size() != nt) ||
+      (!ser.member.empty() && ser.member.size() != nt))
     throw InputError("--restart " + path +
                      ": its time series do not match the sensors, actuators and grid of this configuration");
   return ser;
@@ -115,11 +120,32 @@ Series read_checkpoint_series(const io::H5Reader& r, const std::string& path, in
 
 }  // namespace
 
+double ReynoldsDrift::at(double t, double re_constant) const {
+  if (times.empty()) return re_constant;
+  if (t <= times.front()) return re.front();
+  if (t >= times.back()) return re.back();
+  const auto hi = std::size_t(std::upper_bound(times.begin(), times.end(), t) - times.begin());
+  const std::size_t lo = hi - 1;
+  const double w = (t - times[lo]) / (times[hi] - times[lo]);
+  return re[lo] + w * (re[hi] - re[lo]);
+}
+
 SimulationConfig read_simulation_config(io::Config& cfg) {
   io::SectionReader c(cfg, config_section());  // types, defaults and ranges: schema.cpp
   SimulationConfig s;
   auto& d = s.dns;
   d.re = c.number("re");
+  s.drift.times = c.numbers("reynolds_drift.times");
+  s.drift.re = c.numbers("reynolds_drift.re");
+  s.drift.update_every = c.integer("reynolds_drift.update_every");
+  s.drift.tolerance = c.number("reynolds_drift.tolerance");
+  if (s.drift.re.size() != s.drift.times.size())
+    c.invalid("reynolds_drift.re", fmt::format("needs one value per entry of cfd.reynolds_drift.times ({} given, {} times)",
+                                               s.drift.re.size(), s.drift.times.size()));
+  for (std::size_t i = 1; i < s.drift.times.size(); ++i)
+    if (!(s.drift.times[i] > s.drift.times[i - 1])) c.invalid("reynolds_drift.times", "must be strictly increasing");
+  for (double r : s.drift.re)
+    if (!(std::isfinite(r) && r > 0)) c.invalid("reynolds_drift.re", "every Reynolds number must be > 0");
   d.dt = c.number("dt");
   d.length = c.number("length");
   d.threads = c.integer("threads");
@@ -175,13 +201,33 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
   if (type == "none") s.control = ControlType::None;
   else if (type == "statespace") s.control = ControlType::StateSpace;
   else if (type == "gain") s.control = ControlType::Gain;
+  else if (type == "scheduled") s.control = ControlType::Scheduled;
   else s.control = ControlType::Proportional;
   s.control_start = c.number("control.start_time");
   if (s.control == ControlType::StateSpace) {
     s.control_file = c.string("control.file");
     if (s.control_file.empty()) c.invalid("control.file", "a controller file is required for type statespace");
   }
-  if (s.control == ControlType::StateSpace || s.control == ControlType::Gain) {
+  if (s.control == ControlType::Scheduled) {
+    auto& sc = s.schedule;
+    sc.files = c.strings("control.schedule.files");
+    sc.re = c.numbers("control.schedule.re");
+    sc.hysteresis = c.number("control.schedule.hysteresis");
+    sc.measurement_error = c.number("control.schedule.measurement_error");
+    const std::string tr = c.string("control.schedule.transfer");
+    sc.transfer = tr == "warm" ? ScheduleTransfer::Warm : tr == "none" ? ScheduleTransfer::None : ScheduleTransfer::Bumpless;
+    if (sc.files.empty()) c.invalid("control.schedule.files", "type scheduled needs at least one controller file");
+    if (sc.re.size() != sc.files.size())
+      c.invalid("control.schedule.re", fmt::format("needs one Re per entry of cfd.control.schedule.files ({} given, {} files)",
+                                                   sc.re.size(), sc.files.size()));
+    for (double r : sc.re)
+      if (!(std::isfinite(r) && r > 0)) c.invalid("control.schedule.re", "every design Re must be > 0");
+    for (std::size_t i = 1; i < sc.re.size(); ++i)
+      if (!(sc.re[i] > sc.re[i - 1])) c.invalid("control.schedule.re", "must be strictly increasing");
+    for (const auto& f : sc.files)
+      if (f.empty()) c.invalid("control.schedule.files", "holds an empty file name");
+  }
+  if (s.control == ControlType::StateSpace || s.control == ControlType::Gain || s.control == ControlType::Scheduled) {
     std::vector<int> def_s, def_a;
     for (std::size_t i = 0; i < s.sensor_x.size(); ++i) def_s.push_back(int(i));
     for (std::size_t i = 0; i < s.actuators.size(); ++i) def_a.push_back(int(i));
@@ -296,6 +342,8 @@ struct Recorder {
         if (dns.x()(i) < cfg.dns.length) vm = std::max(vm, std::abs(vw(i))), tm = std::max(tm, std::abs(tau(i)));
       ser.vmax.push_back(vm);
       ser.taumax.push_back(tm);
+      ser.re.push_back(loop.reynolds());
+      if (loop.active_member() >= 0) ser.member.push_back(double(loop.active_member()));
     }
     for (double wt : cfg.wall_times)
       if (step_of(wt) == n) {
@@ -314,7 +362,7 @@ struct Recorder {
     loop.write_state(w);
     for (auto [name, v] : {std::pair{"t", &ser.t}, {"y", &ser.y}, {"q", &ser.q}, {"u", &ser.u},
                            {"wall_t", &ser.wall_t}, {"wall_tau", &ser.wall_tau}, {"wall_v", &ser.wall_v},
-                           {"vmax", &ser.vmax}, {"taumax", &ser.taumax}})
+                           {"vmax", &ser.vmax}, {"taumax", &ser.taumax}, {"re", &ser.re}, {"member", &ser.member}})
       if (!v->empty()) w.write(std::string("/series/") + name, *v);
     // field snapshots taken so far (fields.h5 of a restarted run then holds all of them)
     w.write_scalar("/snaps/count", double(snaps.size()));
@@ -412,6 +460,8 @@ void write_simulation_h5(const std::string& dir, const ClosedLoop& loop, const S
     w.write("/series/max_abs_wall_velocity", ser.vmax);
     w.write("/series/max_abs_wall_shear", ser.taumax);
   }
+  if (ser.re.size() == ser.t.size()) w.write("/series/re", ser.re);  // the Re of the solver's operators
+  if (!ser.member.empty() && ser.member.size() == ser.t.size()) w.write("/series/active_member", ser.member);
   w.write("/sensors/x", cfg.sensor_x.empty() ? std::vector<double>{} : cfg.sensor_x);
   std::vector<double> ax;
   for (const auto& a : cfg.actuators) ax.push_back(a.x0);
@@ -421,14 +471,50 @@ void write_simulation_h5(const std::string& dir, const ClosedLoop& loop, const S
   write_matrix_rows(w, "/wall/shear", ser.wall_tau, nx);
   write_matrix_rows(w, "/wall/v", ser.wall_v, nx);
   w.attr("/", "physical_length", cfg.dns.length);
-  w.attr("/", "re", cfg.dns.re);
+  w.attr("/", "re", cfg.drift.at(0.0, cfg.dns.re));  // the initial Re (the history: /series/re)
   w.attr("/", "status", res.diverged ? res.message : status_of(res));
   w.attr("/", "t_reached", res.t_reached);
   w.attr("/", "ms_per_step", res.ms_per_step);
   w.commit();
 }
 
-void write_summary(const std::string& dir, const SimulationConfig& cfg, const RunResult& res, const std::string& toml) {
+// cfd.reynolds_drift and type scheduled: the Re history (of the operators, at the series samples),
+// the operator updates with their cost, the switches and the member active in each quarter.
+void drift_summary(io::Json& j, const SimulationConfig& cfg, const Series& ser, const RunResult& res) {
+  if (cfg.drift.enabled() && !ser.re.empty()) {
+    const auto [mn, mx] = std::minmax_element(ser.re.begin(), ser.re.end());
+    j["reynolds"] = {{"initial", ser.re.front()},
+                     {"final", ser.re.back()},
+                     {"min", *mn},
+                     {"max", *mx},
+                     {"operator_updates", res.re_updates},
+                     {"update_every", cfg.drift.update_every},
+                     {"tolerance", cfg.drift.tolerance},
+                     {"updates_timed", res.re_updates_timed},
+                     {"update_seconds_total", res.re_update_seconds},
+                     {"update_ms_mean", res.re_updates_timed > 0 ? 1e3 * res.re_update_seconds / double(res.re_updates_timed) : 0.0}};
+  }
+  if (cfg.control == ControlType::Scheduled) {
+    io::Json quarters = io::Json::array();
+    const std::size_t nt = ser.member.size();
+    for (int q = 0; q < 4 && nt > 0; ++q) {
+      const std::size_t a = nt * std::size_t(q) / 4, b = std::max(a + 1, nt * std::size_t(q + 1) / 4);
+      std::vector<double> frac(cfg.schedule.files.size(), 0.0);
+      for (std::size_t i = a; i < b && i < nt; ++i) frac[std::size_t(ser.member[i])] += 1.0 / double(b - a);
+      const int most = int(std::max_element(frac.begin(), frac.end()) - frac.begin());
+      quarters.push_back({{"t_begin", ser.t[a]}, {"t_end", ser.t[std::min(b, nt) - 1]}, {"active", most}, {"fraction", frac}});
+    }
+    j["schedule"] = {{"design_re", cfg.schedule.re},
+                     {"hysteresis", cfg.schedule.hysteresis},
+                     {"measurement_error", cfg.schedule.measurement_error},
+                     {"switch_times", res.switch_t},
+                     {"switch_to", res.switch_to},
+                     {"active_per_quarter", quarters}};
+  }
+}
+
+void write_summary(const std::string& dir, const SimulationConfig& cfg, const RunResult& res, const Series& ser,
+                   const std::string& toml) {
   io::Json j;
   j["status"] = status_of(res);
   j["t_reached"] = res.t_reached;
@@ -457,6 +543,7 @@ void write_summary(const std::string& dir, const SimulationConfig& cfg, const Ru
                                                                         "cfd.output.reference").json()}};
   j["max_abs_wall_velocity_last_quarter"] = res.max_wall_velocity;
   j["max_abs_wall_shear_last_quarter"] = res.max_wall_shear;
+  drift_summary(j, cfg, ser, res);
   io::add_provenance(j, toml);
   io::write_json(dir + "/summary.json", j);
 }
@@ -488,7 +575,12 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   last_quarter(rec.ser, loop.sensors(), res);
   write_simulation_h5(opt.out_dir, loop, rec.ser, res, toml);
   if (!rec.snaps.empty()) write_fields(opt.out_dir, loop.dns(), rec.snaps, toml);
-  write_summary(opt.out_dir, cfg, res, toml);
+  res.re_updates = loop.reynolds_updates();
+  res.re_updates_timed = loop.reynolds_updates_timed();
+  res.re_update_seconds = loop.reynolds_update_seconds();
+  res.switch_t = loop.switch_times();
+  res.switch_to = loop.switch_members();
+  write_summary(opt.out_dir, cfg, res, rec.ser, toml);
   if (res.interrupted)
     throw io::Interrupted(io::stop_signal(),
                           fmt::format("simulate: interrupted by signal {} at t = {:.4f} (step {} of {}); the outputs so far "

@@ -39,7 +39,36 @@
 
 namespace hinflow::cfd {
 
-enum class ControlType { None, StateSpace, Gain, Proportional };
+enum class ControlType { None, StateSpace, Gain, Proportional, Scheduled };
+
+/// [cfd.reynolds_drift]: a Reynolds number that changes during the run, Re(t) piecewise linear
+/// through (times[i], re[i]), constant before the first and after the last point. Empty: the run
+/// stays at cfd.re. With a drift, cfd.re is not used: the run starts at Re(0).
+/// Operator update rule (ClosedLoop): every update_every solver steps n, Re_new = Re(t^{n+1}) (the
+/// time the implicit step solves at, t^{n+1} = (n + 1) dt) is compared with the Re of the current
+/// operators; they are rebuilt at Re_new when |Re_new - Re_op| > tolerance Re_op (tolerance 0:
+/// whenever Re has changed at all). The operators then lag Re(t) by at most the tolerance.
+struct ReynoldsDrift {
+  std::vector<double> times, re;
+  int update_every = 1;
+  double tolerance = 0.005;
+  bool enabled() const { return !times.empty(); }
+  /// Re(t) (piecewise linear); re_constant when there is no drift.
+  double at(double t, double re_constant) const;
+};
+
+/// How the incoming member of a scheduled controller starts at a switch (see loop.hpp).
+enum class ScheduleTransfer { Bumpless, Warm, None };
+
+/// [cfd.control.schedule]: a family of state-space controllers, member i designed at re[i]
+/// (increasing), switched on the measured Reynolds number (loop.hpp).
+struct ScheduleOptions {
+  std::vector<std::string> files;
+  std::vector<double> re;
+  double hysteresis = 0.01;         ///< relative half-width of the band around each switching Re
+  double measurement_error = 0.0;   ///< the scheduler sees Re (1 + measurement_error)
+  ScheduleTransfer transfer = ScheduleTransfer::Bumpless;
+};
 
 /// [cfd.env]: the stepping interface of the Python module (python/hinflow, ChannelEnv).
 struct EnvOptions {
@@ -52,6 +81,7 @@ struct EnvOptions {
 
 struct SimulationConfig {
   DnsOptions dns;
+  ReynoldsDrift drift;
   double t_end = 100;
   // inlet Orr–Sommerfeld modes, eq. (31)
   std::vector<double> inflow_alpha_r, inflow_amplitude, inflow_phase;
@@ -67,6 +97,7 @@ struct SimulationConfig {
   std::vector<double> sensor_x;
   ControlType control = ControlType::None;
   std::string control_file;
+  ScheduleOptions schedule;  ///< type scheduled
   std::vector<int> sensor_order, actuator_order;
   double gain = 0;
   ProportionalLaw proportional;
@@ -106,6 +137,14 @@ struct RunResult {
   std::vector<bool> fed_back;         ///< per sensor: read by the controller
   double max_wall_velocity = 0;    ///< max |v_w| over x < L and the last quarter of the run (series samples)
   double max_wall_shear = 0;       ///< max |wall shear perturbation| over x < L, same samples
+  // cfd.reynolds_drift: operator updates over the whole run (restarts included) and the wall time
+  // of those done by this process
+  long re_updates = 0;
+  long re_updates_timed = 0;
+  double re_update_seconds = 0;
+  // type scheduled: the switches (time, member switched to) over the whole run
+  std::vector<double> switch_t;
+  std::vector<int> switch_to;
 };
 
 /// Runs the simulation; writes the outputs listed above. resolved_toml goes into every file.
