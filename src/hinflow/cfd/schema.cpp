@@ -8,7 +8,7 @@ const io::Section& config_section() {
   static const io::Section section = [] {
     using io::KeyType;
     io::Section s("cfd", "nonlinear Navier-Stokes simulation with controllers in the loop (hinflow simulate, Sec. III-C)");
-    s.number("re", 1e4, "Reynolds number (centre-line velocity, half height)").above(0);
+    s.number("re", 1e4, "Reynolds number (centre-line velocity, half height); not used with cfd.reynolds_drift").above(0);
     s.number("dt", 0.025, "time step (paper: 0.025); SBDF2, 2nd order").above(0);
     s.number("t_end", 100.0, "final time").above(0);
     s.length("length", "60pi", "physical channel length L (inlet x = 0, outflow x = L)").above(0);

@@ -9,7 +9,8 @@
 //   state-space file, a static gain, or the proportional law (33)), and integrates.
 // Outputs (all with provenance: configuration, version, git revision)
 //   OUT/simulation.h5  time series /series/{t, sensor_shear, q, u, max_abs_wall_velocity,
-//                      max_abs_wall_shear (both over x < L)}, wall profiles
+//                      max_abs_wall_shear (both over x < L), re (the Re of the solver's operators),
+//                      active_member (type scheduled)}, wall profiles
 //                      /wall/{x, t, shear, v} at cfd.output.wall_times, grid, summary attributes
 //   OUT/fields.h5 + OUT/fields.xmf   field snapshots (u', v', psi', u total) for ParaView
 //   OUT/checkpoint.h5  complete state (solver, controller, time series so far); restart with
@@ -17,6 +18,10 @@
 //   OUT/summary.json   status, timings, sensor rms and max |v_w|, max |tau| (x < L) over the
 //                      last quarter of the run; the amplitude at each forcing omega per sensor
 //                      and, with cfd.output.reference, the reduction against it (probes.hpp)
+//                      With cfd.reynolds_drift: "reynolds" (initial, final, min, max Re of the series,
+//                      the number of operator updates, the mean wall time of one update); type
+//                      scheduled: "schedule" (switch times, the member switched to, and per quarter
+//                      of the series the member active longest and every member's fraction)
 // Errors
 //   InputError for configuration problems (names the key) and for an output folder that cannot
 //   be created or written (checked before the solver is set up); divergence is not an exception:
