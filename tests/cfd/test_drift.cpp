@@ -121,12 +121,17 @@ const std::vector<std::string> kSeries{"/series/t", "/series/sensor_shear", "/se
 }  // namespace
 
 // 1. The operators rebuilt by set_reynolds are the operators of a solver built at that Re: stepping on
-// from the same state gives the same answer (the same code builds them from the same numbers).
+// from the same state gives the same answer (the same code builds them from the same numbers), for
+// SBDF2 steps (rebuilt at once) and for an SBDF1 start-up step after set_state (rebuilt when first
+// needed), with both kernels and the sparse-LU baseline.
 TEST(ReynoldsDrift, SetReynoldsEqualsSolverBuiltAtTheNewRe) {
-  for (const auto kernel : {cfd::StepKernel::Fast, cfd::StepKernel::Reference}) {
+  for (const int variant : {0, 1, 2}) {
+    const auto kernel = variant == 0 ? cfd::StepKernel::Fast : cfd::StepKernel::Reference;
+    const char* name = variant == 0 ? "fast" : variant == 1 ? "reference" : "sparse-LU";
     cfd::DnsOptions o;
     o.re = 8000, o.dt = 0.05, o.nx = 96, o.ny = 25, o.length = 10 * kPi, o.fringe.length = 4 * kPi, o.threads = 1;
     o.kernel = kernel;
+    if (variant == 2) o.implicit = cfd::ImplicitSolve::SparseLu;
     cfd::ChannelDns a(o);
     stability::OrrSommerfeld os(8000, stability::OrrSommerfeldOptions{60});
     const std::vector<cfd::InflowMode> modes{cfd::inflow_mode(os.spatial_mode_for_alpha_r(1.0), a.y(), {1e-4, 0})};
@@ -141,16 +146,29 @@ TEST(ReynoldsDrift, SetReynoldsEqualsSolverBuiltAtTheNewRe) {
     b.restore(a.state());
     for (int n = 0; n < 30; ++n) a.step(), b.step();
     const double d = (a.psi_hat() - b.psi_hat()).cwiseAbs().maxCoeff(), s = a.psi_hat().cwiseAbs().maxCoeff();
-    std::printf("%s kernel: set_reynolds(12000) after 30 steps at 8000, 30 more: max |psi_hat - psi_hat(built at "
-                "12000)| = %.3e (max |psi_hat| %.3e)\n",
-                kernel == cfd::StepKernel::Fast ? "fast" : "reference", d, s);
-    EXPECT_LE(d, 1e-15 * s);  // measured 0 (bit-identical)
+    // an SBDF1 start-up step (and its wall response) at the new Re
+    cfd::ChannelDns::State sa = a.state();
+    sa.have_prev = false;
+    a.restore(sa);
+    b.restore(sa);
+    const Eigen::VectorXd g = 1e-5 * a.x().array().sin().matrix();
+    const double dw = (a.wall_shear_response(g, false, {}) - b.wall_shear_response(g, false, {})).cwiseAbs().maxCoeff();
+    for (int n = 0; n < 5; ++n) a.step(), b.step();
+    const double d1 = (a.psi_hat() - b.psi_hat()).cwiseAbs().maxCoeff();
+    std::printf("%s: set_reynolds(12000) after 30 steps at 8000, 30 more: max |psi_hat - psi_hat(built at "
+                "12000)| = %.3e (max |psi_hat| %.3e); SBDF1 restart + 5 steps %.3e, SBDF1 wall response %.3e\n",
+                name, d, s, d1, dw);
+    EXPECT_LE(d, 1e-15 * s);   // measured 0 (bit-identical)
+    EXPECT_LE(d1, 1e-15 * s);  // measured 0
+    EXPECT_EQ(dw, 0.0);        // measured 0
     EXPECT_EQ(a.reynolds(), 12000.0);
     // and the change matters: a solver that stayed at 8000 differs
     cfd::ChannelDns c(o);
     c.set_inflow(modes);
     c.set_state(cfd::mode_field(c, modes, 0.0), 0.0);
     for (int n = 0; n < 60; ++n) c.step();
+    c.restore(sa);
+    for (int n = 0; n < 5; ++n) c.step();
     const double dc = (a.psi_hat() - c.psi_hat()).cwiseAbs().maxCoeff();
     std::printf("  against a solver that stayed at Re = 8000: %.3e\n", dc);
     EXPECT_GT(dc, 1e-6 * s);

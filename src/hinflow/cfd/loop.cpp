@@ -80,7 +80,7 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
   dns_.set_inflow(modes);
   for (const auto& g : cfg_.actuators) shapes_.push_back(panel_pair_shape(dns_, g));
   dshape_ = cfg_.disturbance_enabled ? panel_pair_shape(dns_, cfg_.disturbance_geometry) : Eigen::VectorXd::Zero(nx);
-  build_responses();
+  build_responses(true);
   if (cfg_.control == ControlType::Scheduled) {
     initial_member_ = active_ = initial_member(cfg_);
     const bool warm = cfg_.schedule.transfer == ScheduleTransfer::Warm;
@@ -103,8 +103,9 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
 }
 
 // Influence matrices of the implicit feedback (exact: the step is linear in the wall value); they
-// depend on the solver's operators, so they are rebuilt with them.
-void ClosedLoop::build_responses() {
+// depend on the solver's operators, so they are rebuilt with them. sbdf1 = false leaves the SBDF1
+// one (start-up step only) to be built when first needed, as the solver does with its operators.
+void ClosedLoop::build_responses(bool sbdf1) {
   if (!loop_on_) return;
   const int ni = int(cfg_.sensor_order.size()), no = int(cfg_.actuator_order.size());
   resp1_.resize(ni, no);
@@ -112,9 +113,10 @@ void ClosedLoop::build_responses() {
   std::vector<double> xs;
   for (int i : cfg_.sensor_order) xs.push_back(cfg_.sensor_x[i]);
   for (int o = 0; o < no; ++o) {
-    resp1_.col(o) = dns_.wall_shear_response(shapes_[cfg_.actuator_order[o]], false, xs);
+    if (sbdf1) resp1_.col(o) = dns_.wall_shear_response(shapes_[cfg_.actuator_order[o]], false, xs);
     resp2_.col(o) = dns_.wall_shear_response(shapes_[cfg_.actuator_order[o]], true, xs);
   }
+  resp1_stale_ = !sbdf1;
 }
 
 // Everything that depends on Re (see the header): operators, inlet modes at their fixed omega,
@@ -127,7 +129,7 @@ void ClosedLoop::update_reynolds(double re, bool timed) {
     for (std::size_t i = 0; i < os_omega_.size(); ++i) os_modes_[i] = os.spatial_mode(os_omega_[i]);
     dns_.set_inflow(inflow_modes(phases_));
   }
-  build_responses();
+  build_responses(false);
   if (prop_) prop_ = std::make_unique<ProportionalLoop>(dns_, cfg_.proportional);
   ++re_updates_;
   if (timed) {
@@ -250,6 +252,7 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
   // ... then the feedback part, solved together with the flow at t^{n+1} (implicit coupling)
   if (loop_on_ && active) {
     const Eigen::VectorXd y0 = controller_input(dns_.wall_shear_at(probe_));
+    if (!bdf2 && resp1_stale_) build_responses(true);
     const Eigen::MatrixXd& r = bdf2 ? resp2_ : resp1_;
     q_ = loop_.solve_implicit(yin, y0, r);
     Eigen::VectorXd dg = Eigen::VectorXd::Zero(nx);

@@ -163,7 +163,7 @@ class ClosedLoop {
 
  private:
   std::vector<InflowMode> inflow_modes(const std::vector<double>& phases) const;
-  void build_responses();
+  void build_responses(bool sbdf1);
   void update_reynolds(double re, bool timed);
   int schedule_target(double re_measured, int current) const;
   void switch_member(int j, const Eigen::VectorXd& yin);
@@ -178,6 +178,7 @@ class ClosedLoop {
   bool loop_on_ = false;
   DiscreteLoop loop_;                    // [controller; pumps]
   Eigen::MatrixXd resp1_, resp2_;        // routed sensors x routed actuators: SBDF1 / SBDF2 step
+  bool resp1_stale_ = false;             // after a Re update, until the next SBDF1 step needs it
   std::unique_ptr<ProportionalLoop> prop_;
   ChannelDns::WallProbe probe_;
   Eigen::VectorXd q_;                    // the routed actuators' q of the last feedback solve

@@ -95,7 +95,8 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
       lam_(i) = f.strength * (smooth_step(xi / f.rise) - smooth_step((xi - 1.0) / f.fall + 1.0));
     }
   }
-  make_operators();
+  lu2_ = make_operators(1.5 / opt_.dt, s2_);
+  lu1_ = make_operators(1.0 / opt_.dt, s1_);
   if (opt_.kernel == StepKernel::Fast) make_fast_kernel();
   psih_ = Eigen::MatrixXcd::Zero(nk_, ny_);
   zetah_prev_ = psih_;
@@ -105,38 +106,42 @@ ChannelDns::ChannelDns(const DnsOptions& opt) : opt_(opt) {
   set_inflow({});
 }
 
-// The per-mode solution operators of the SBDF2 and SBDF1 steps at the current opt_.re (and, for the
-// sparse-LU baseline, the factorisation of the same systems).
-void ChannelDns::make_operators() {
-  if (opt_.implicit == ImplicitSolve::SparseLu) {
-    const int nsys = 2 * ny_ * (kmax_ + 1);
-    auto factor = [&](double lambda, std::vector<ModeOperator>& s) {
-      std::vector<Eigen::Triplet<cdouble>> trip;
-      build_operators(lambda, s, &trip);
-      Eigen::SparseMatrix<cdouble> a(nsys, nsys);
-      a.setFromTriplets(trip.begin(), trip.end());
-      a.makeCompressed();
-      auto lu = std::make_shared<SparseLuSolver>();
-      lu->compute(a);
-      require(lu->info() == Eigen::Success, "cfd: sparse LU factorisation of the implicit system failed");
-      return lu;
-    };
-    lu2_ = factor(1.5 / opt_.dt, s2_);
-    lu1_ = factor(1.0 / opt_.dt, s1_);
-  } else {
-    // Both kernels use the same operators (Eigen's PartialPivLU). Forming them with LAPACK's zgesv
-    // is 3x faster, but the inverses of these ill-conditioned collocation systems then differ by
-    // ~4e-10 relative (both equally accurate), more than the fast and reference steps differ (~4e-14).
-    build_operators(1.5 / opt_.dt, s2_, nullptr);
-    build_operators(1.0 / opt_.dt, s1_, nullptr);
+// The per-mode solution operators of one step kind (lambda = 3/(2 dt): SBDF2, 1/dt: SBDF1) at the
+// current opt_.re, and for the sparse-LU baseline the factorisation of the same systems.
+// Both kernels use the same operators (Eigen's PartialPivLU). Forming them with LAPACK's zgesv is 3x
+// faster, but the inverses of these ill-conditioned collocation systems then differ by ~4e-10
+// relative (both equally accurate), more than the fast and reference steps differ (~4e-14).
+std::shared_ptr<ChannelDns::SparseLuSolver> ChannelDns::make_operators(double lambda, std::vector<ModeOperator>& s) const {
+  if (opt_.implicit != ImplicitSolve::SparseLu) {
+    build_operators(lambda, s, nullptr);
+    return nullptr;
   }
+  const int nsys = 2 * ny_ * (kmax_ + 1);
+  std::vector<Eigen::Triplet<cdouble>> trip;
+  build_operators(lambda, s, &trip);
+  Eigen::SparseMatrix<cdouble> a(nsys, nsys);
+  a.setFromTriplets(trip.begin(), trip.end());
+  a.makeCompressed();
+  auto lu = std::make_shared<SparseLuSolver>();
+  lu->compute(a);
+  require(lu->info() == Eigen::Success, "cfd: sparse LU factorisation of the implicit system failed");
+  return lu;
+}
+
+void ChannelDns::need_sbdf1() const {
+  if (!s1_stale_) return;
+  lu1_ = make_operators(1.0 / opt_.dt, s1_);
+  s1_stale_ = false;
 }
 
 void ChannelDns::set_reynolds(double re) {
   require(std::isfinite(re) && re > 0, "cfd.reynolds_drift.re: the Reynolds number must be a positive number");
   if (re == opt_.re) return;
   opt_.re = re;
-  make_operators();
+  // Only the SBDF2 operators now: a run in progress takes SBDF2 steps; the SBDF1 ones (start-up step,
+  // its wall response) are rebuilt when first needed, at the Re then current (half the cost).
+  lu2_ = make_operators(1.5 / opt_.dt, s2_);
+  s1_stale_ = true;
 }
 
 // Solution operator of [lambda L_k - nu L_k^2 + ik (U L_k + 2)] psi = r (interior rows), psi(1) = b_0,
@@ -315,6 +320,7 @@ void ChannelDns::nonlinear(Eigen::MatrixXcd& nh, Eigen::MatrixXcd& zetah) const 
 void ChannelDns::step() {
   const double dt = opt_.dt;
   const bool bdf2 = have_prev_;
+  if (!bdf2) need_sbdf1();
   state_changed();
   if (fast_) {
     fast_step(bdf2);  // psih_, zetah_prev_, nh_prev_ in place
@@ -461,6 +467,7 @@ void ChannelDns::add_wall_correction(const Eigen::VectorXd& dg) {
   require(dg.size() == nx_, "cfd: wall correction has the wrong size");
   Eigen::MatrixXcd dh;
   fft_forward(Eigen::MatrixXd(dg), dh);
+  if (!last_bdf2_) need_sbdf1();
   const auto& s = last_bdf2_ ? s2_ : s1_;
   for (int m = 0; m <= kmax_; ++m) psih_.row(m) += dh(m, 0) * s[m].wall.transpose();
   state_changed();
@@ -472,6 +479,7 @@ Eigen::VectorXd ChannelDns::wall_shear_response(const Eigen::VectorXd& dg, bool 
                                                 const std::vector<double>& xs) const {
   Eigen::MatrixXcd dh;
   fft_forward(Eigen::MatrixXd(dg), dh);
+  if (!bdf2) need_sbdf1();
   const auto& s = bdf2 ? s2_ : s1_;
   Eigen::VectorXcd th = Eigen::VectorXcd::Zero(nk_);
   for (int m = 0; m <= kmax_; ++m) th(m) = dh(m, 0) * (d2_.row(ny_ - 1).cast<cdouble>() * s[m].wall)(0);

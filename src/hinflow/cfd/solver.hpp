@@ -146,8 +146,9 @@ class ChannelDns {
   long step_count() const { return step_; }
 
   /// Purpose: change the Reynolds number during a run (cfd.reynolds_drift). Rebuilds everything
-  ///   that depends on nu = 1/Re: the SBDF2 and SBDF1 per-mode solution operators (and, for
-  ///   ImplicitSolve::SparseLu, their sparse LU factors). The fast kernel reads the operators from
+  ///   that depends on nu = 1/Re: the SBDF2 per-mode solution operators (and, for
+  ///   ImplicitSolve::SparseLu, their sparse LU factors) at once, the SBDF1 ones (the start-up step
+  ///   after set_state / restore, and its wall response) when first needed. The fast kernel reads the operators from
   ///   the solver at every step and holds no nu-dependent data; the wall-shear cache depends on the
   ///   state only. The state (psi', the SBDF history zeta^{n-1}, N^{n-1}, the wall value) is kept,
   ///   and so is the base flow: the solver integrates the perturbation of U = 1 - y^2, the laminar
@@ -241,7 +242,7 @@ class ChannelDns {
     void operator()(FastKernel* k) const;
   };
   void make_fast_kernel();
-  void make_operators();
+
   void fast_step(bool bdf2);
   void fast_forward(const double* phys, cdouble* spec) const;
   void fast_inverse(const cdouble* spec, double* phys) const;
@@ -262,9 +263,17 @@ class ChannelDns {
   bool have_prev_ = false, last_bdf2_ = false;
   Eigen::VectorXd x_, y_, k_, lam_, ubase_;
   Eigen::MatrixXd d1_, d2_, d1t_, d2t_;
-  std::vector<ModeOperator> s2_, s1_;  // SBDF2 and SBDF1 solution operators per mode
+  // SBDF2 and SBDF1 solution operators per mode. After set_reynolds the SBDF1 ones are stale until
+  // first needed (need_sbdf1: the start-up step, its wall response); a cache, rebuilt in const
+  // functions like the wall-shear cache (not thread-safe on one solver).
+  std::vector<ModeOperator> s2_;
+  mutable std::vector<ModeOperator> s1_;
+  mutable bool s1_stale_ = false;
   using SparseLuSolver = Eigen::SparseLU<Eigen::SparseMatrix<cdouble>, Eigen::COLAMDOrdering<int>>;
-  std::shared_ptr<SparseLuSolver> lu2_, lu1_;  // ImplicitSolve::SparseLu only
+  std::shared_ptr<SparseLuSolver> lu2_;          // ImplicitSolve::SparseLu only
+  mutable std::shared_ptr<SparseLuSolver> lu1_;
+  std::shared_ptr<SparseLuSolver> make_operators(double lambda, std::vector<ModeOperator>& s) const;
+  void need_sbdf1() const;
   Eigen::MatrixXcd psih_, zetah_prev_, nh_prev_;
   Eigen::VectorXd g_;
   Eigen::VectorXcd gh_;
