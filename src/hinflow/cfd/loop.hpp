@@ -45,10 +45,11 @@
 //               C_new has full row rank;
 //     warm:     every member runs in parallel on the measured sensor signal all the time (each
 //               advanced exactly like the active one, only the active one's u reaches the pumps),
-//               so the incoming one starts from the state it has when it had been in the loop
-//               all along its own way; needs members that are stable themselves (checked: InputError
-//               otherwise), since the inactive ones run open loop. u jumps by the difference of the
-//               two members' outputs;
+//               so the incoming one starts from the state it reached on the measured signal, with
+//               no transient of its own; needs members that are stable themselves (checked:
+//               InputError otherwise), since the inactive ones run open loop. u jumps by the
+//               difference of the two members' outputs (measured: more than bumpless, see
+//               tests/cfd/test_drift.cpp);
 //     none:     its state at rest (cold start), for comparison: u jumps to D_new y.
 //   Why the scheduled loop stays stable while Re drifts slowly. For a frozen Re in member i's
 //   interval, the loop with K_i is exponentially stable (each member is designed to stabilise the
