@@ -10,7 +10,8 @@
 //   controller of control/fxlms.hpp), and integrates.
 // Outputs (all with provenance: configuration, version, git revision)
 //   OUT/simulation.h5  time series /series/{t, sensor_shear, q, u, max_abs_wall_velocity,
-//                      max_abs_wall_shear (both over x < L)}, wall profiles
+//                      max_abs_wall_shear (both over x < L), re (the Re of the solver's operators),
+//                      active_member (type scheduled)}, wall profiles
 //                      /wall/{x, t, shear, v} at cfd.output.wall_times, grid, summary attributes
 //   OUT/fields.h5 + OUT/fields.xmf   field snapshots (u', v', psi', u total) for ParaView
 //   OUT/checkpoint.h5  complete state (solver, controller, time series so far); restart with
@@ -18,6 +19,10 @@
 //   OUT/summary.json   status, timings, sensor rms and max |v_w|, max |tau| (x < L) over the
 //                      last quarter of the run; the amplitude at each forcing omega per sensor
 //                      and, with cfd.output.reference, the reduction against it (probes.hpp)
+//                      With cfd.reynolds_drift: "reynolds" (initial, final, min, max Re of the series,
+//                      the number of operator updates, the mean wall time of one update); type
+//                      scheduled: "schedule" (switch times, the member switched to, and per quarter
+//                      of the series the member active longest and every member's fraction)
 // Errors
 //   InputError for configuration problems (names the key) and for an output folder that cannot
 //   be created or written (checked before the solver is set up); divergence is not an exception:
@@ -40,7 +45,36 @@
 
 namespace hinflow::cfd {
 
-enum class ControlType { None, StateSpace, Gain, Proportional, Fxlms };
+enum class ControlType { None, StateSpace, Gain, Proportional, Fxlms, Scheduled };
+
+/// [cfd.reynolds_drift]: a Reynolds number that changes during the run, Re(t) piecewise linear
+/// through (times[i], re[i]), constant before the first and after the last point. Empty: the run
+/// stays at cfd.re. With a drift, cfd.re is not used: the run starts at Re(0).
+/// Operator update rule (ClosedLoop): every update_every solver steps n, Re_new = Re(t^{n+1}) (the
+/// time the implicit step solves at, t^{n+1} = (n + 1) dt) is compared with the Re of the current
+/// operators; they are rebuilt at Re_new when |Re_new - Re_op| > tolerance Re_op (tolerance 0:
+/// whenever Re has changed at all). The operators then lag Re(t) by at most the tolerance.
+struct ReynoldsDrift {
+  std::vector<double> times, re;
+  int update_every = 1;
+  double tolerance = 0.005;
+  bool enabled() const { return !times.empty(); }
+  /// Re(t) (piecewise linear); re_constant when there is no drift.
+  double at(double t, double re_constant) const;
+};
+
+/// How the incoming member of a scheduled controller starts at a switch (see loop.hpp).
+enum class ScheduleTransfer { Bumpless, Warm, None };
+
+/// [cfd.control.schedule]: a family of state-space controllers, member i designed at re[i]
+/// (increasing), switched on the measured Reynolds number (loop.hpp).
+struct ScheduleOptions {
+  std::vector<std::string> files;
+  std::vector<double> re;
+  double hysteresis = 0.01;         ///< relative half-width of the band around each switching Re
+  double measurement_error = 0.0;   ///< the scheduler sees Re (1 + measurement_error)
+  ScheduleTransfer transfer = ScheduleTransfer::Bumpless;
+};
 
 /// [cfd.control.fxlms]: the adaptive feedforward controller (control/fxlms.hpp) in the loop. The
 /// secondary-path model is the u -> y block of the design's generalised plant (plant.mat: its last
@@ -81,6 +115,7 @@ struct EnvOptions {
 
 struct SimulationConfig {
   DnsOptions dns;
+  ReynoldsDrift drift;
   double t_end = 100;
   // inlet Orr–Sommerfeld modes, eq. (31)
   std::vector<double> inflow_alpha_r, inflow_amplitude, inflow_phase;
@@ -96,6 +131,7 @@ struct SimulationConfig {
   std::vector<double> sensor_x;
   ControlType control = ControlType::None;
   std::string control_file;
+  ScheduleOptions schedule;  ///< type scheduled
   std::vector<int> sensor_order, actuator_order;
   double gain = 0;
   ProportionalLaw proportional;
@@ -138,6 +174,14 @@ struct RunResult {
   double max_wall_shear = 0;       ///< max |wall shear perturbation| over x < L, same samples
   bool has_fxlms = false;
   FxlmsSummary fxlms;              ///< cfd.control.type = "fxlms": the resolved choices
+  // cfd.reynolds_drift: operator updates over the whole run (restarts included) and the wall time
+  // of those done by this process
+  long re_updates = 0;
+  long re_updates_timed = 0;
+  double re_update_seconds = 0;
+  // type scheduled: the switches (time, member switched to) over the whole run
+  std::vector<double> switch_t;
+  std::vector<int> switch_to;
 };
 
 /// Runs the simulation; writes the outputs listed above. resolved_toml goes into every file.
