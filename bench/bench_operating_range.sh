@@ -13,7 +13,8 @@
 #      scheduled (the five members' controller_32, the scheduler given the solver's Re), robust,
 #      FXLMS (secondary path from the nominal plant.mat);
 #   4. Re drifting 8000 -> 12000 -> 8000 over t = 0..600 (examples/cfd_drift.toml's drift) for
-#      each controller and uncontrolled.
+#      each controller and uncontrolled, the scheduled one with bumpless and with warm transfer
+#      (cfd.control.schedule.transfer: the members are stable, so all can run in parallel).
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
@@ -27,7 +28,8 @@ mkdir -p "$OUT"
 export HINFLOW_QUIET=1
 # ---- 1. designs ----
 [ -f "$OUT/nominal/controller_32.mat" ] || "$HF" -q design "$SRC/examples/paper.toml" --out "$OUT/nominal" > "$OUT/nominal.log" 2>&1
-"$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule" > "$OUT/schedule.log" 2>&1
+# (a finished family is kept: the study would redo every point after a change of the schema's defaults)
+[ -f "$OUT/schedule/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule" > "$OUT/schedule.log" 2>&1
 # the members' folders in the order of their Re
 mapfile -t MEMBERS < <(/usr/bin/python3 - "$OUT/schedule" <<'PY'
 import json, pathlib, sys
@@ -60,6 +62,7 @@ args_of() {
     robust) A=("$SRC/examples/cfd_controller.toml" --set "cfd.control.file=\"$OUT/robust_32.mat\"") ;;
     scheduled) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
                   --set "cfd.control.schedule.files=[${files%, }]" --set "cfd.control.schedule.re=[${res%, }]") ;;
+    scheduled_warm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
     fxlms) A=("$SRC/examples/cfd_fxlms.toml" --set "cfd.control.fxlms.plant=\"$OUT/nominal/plant.mat\"") ;;
   esac
 }
@@ -84,7 +87,7 @@ for re in 8000 9000 10000 11000 12000; do
 done
 run drift_open open "${drift[@]}"
 pids=()
-for k in "${kinds[@]}"; do
+for k in "${kinds[@]}" scheduled_warm; do
   run "drift_$k" "$k" "${drift[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done

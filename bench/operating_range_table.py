@@ -66,6 +66,7 @@ for k in KINDS:
             table["fixed_re"][k][str(re)] = None
             continue
         table["fixed_re"][k][str(re)] = reductions(run, f"re{re}_open", 1)
+for k in KINDS + ["scheduled_warm"]:
     run = f"drift_{k}"
     table["drift"][k] = reductions(run, "drift_open", 4) if (OUT / "runs" / run / "simulation.h5").exists() else None
 robust = json.load(open(OUT / "robust_32.json"))
@@ -84,7 +85,7 @@ for k in KINDS:
         peak = max((r["peak_wall_velocity"] for r in row if r), default=float("nan"))
         print(f"{k:<10} {label:<10} {cells}   {peak:.2e}")
 print("Re drifting 8000 -> 12000 -> 8000 over t = 0..600: reduction per quarter of the run")
-for k in KINDS:
+for k in KINDS + ["scheduled_warm"]:
     d = table["drift"][k]
     if not d:
         print(f"{k:<10} (no run)")
@@ -113,7 +114,7 @@ fig.savefig(OUT / "operating_range.png", dpi=120)
 fig, ax = plt.subplots(figsize=(10, 4))
 t, y, _, re = series("drift_open")
 ax.semilogy(t, np.abs(y[:, POINTS["far probe"]]), color="0.6", lw=0.6, label="uncontrolled")
-for k in KINDS:
+for k in KINDS + ["scheduled_warm"]:
     if table["drift"][k]:
         tk, yk, _, _ = series(f"drift_{k}")
         ax.semilogy(tk, np.abs(yk[:, POINTS["far probe"]]), lw=0.6, label=k)
