@@ -14,11 +14,12 @@
 #      FXLMS (secondary path from the nominal plant.mat);
 #   4. Re drifting 8000 -> 12000 -> 8000 over t = 0..600 (examples/cfd_drift.toml's drift) for
 #      each controller and uncontrolled, the scheduled one with bumpless and with warm transfer
-#      (cfd.control.schedule.transfer: the members are stable, so all can run in parallel).
+#      (cfd.control.schedule.transfer: the members are stable, so all can run in parallel), and
+#      the same drift over t = 0..2000 (slow against the flow's transit time).
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
-# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 40 min on 2 cores; finished steps are
+# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 50 min on 2 cores; finished steps are
 #        skipped when run again: the study restarts, runs with a summary.json are kept)
 set -euo pipefail
 HF=$1
@@ -54,6 +55,9 @@ common=(--set cfd.grid.nx=768 --set cfd.grid.ny=49 --set cfd.t_end=600.0 --set "
 files=""; res=""
 for i in 0 1 2 3 4; do files+="\"${DIRS[$i]}/controller_32.mat\", "; res+="${RES[$i]}, "; done
 drift=(--set "cfd.reynolds_drift.times=[0.0, 300.0, 600.0]" --set "cfd.reynolds_drift.re=[8000.0, 12000.0, 8000.0]")
+# the same drift over t = 0..2000 (the paper's run length), slow against the flow's transit time
+slow=(--set cfd.t_end=2000.0 --set "cfd.output.wall_times=[2000.0]" --set "cfd.reynolds_drift.times=[0.0, 1000.0, 2000.0]"
+      --set "cfd.reynolds_drift.re=[8000.0, 12000.0, 8000.0]")
 # args_of KIND: the configuration file and keys of each controller, into the array A
 args_of() {
   case $1 in
@@ -89,6 +93,13 @@ run drift_open open "${drift[@]}"
 pids=()
 for k in "${kinds[@]}" scheduled_warm; do
   run "drift_$k" "$k" "${drift[@]}" & pids+=($!)
+  [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
+done
+[ ${#pids[@]} = 0 ] || wait "${pids[@]}"
+run slow_open open "${slow[@]}"
+pids=()
+for k in "${kinds[@]}" scheduled_warm; do
+  run "slow_$k" "$k" "${slow[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done
 [ ${#pids[@]} = 0 ] || wait "${pids[@]}"

@@ -66,9 +66,12 @@ for k in KINDS:
             table["fixed_re"][k][str(re)] = None
             continue
         table["fixed_re"][k][str(re)] = reductions(run, f"re{re}_open", 1)
+table["slow_drift"] = {}
 for k in KINDS + ["scheduled_warm"]:
-    run = f"drift_{k}"
-    table["drift"][k] = reductions(run, "drift_open", 4) if (OUT / "runs" / run / "simulation.h5").exists() else None
+    for key, pre in (("drift", "drift"), ("slow_drift", "slow")):
+        run = f"{pre}_{k}"
+        have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"{pre}_open" / "simulation.h5").exists()
+        table[key][k] = reductions(run, f"{pre}_open", 4) if have else None
 robust = json.load(open(OUT / "robust_32.json"))
 table["robust_gamma"] = {"start": [p["gamma_start"] for p in robust["plants"]],
                          "tuned": [p["gamma"] for p in robust["plants"]],
@@ -84,14 +87,15 @@ for k in KINDS:
         cells = " ".join(f"{r[label][0]:8.1f}" if r else f"{'-':>8}" for r in row)
         peak = max((r["peak_wall_velocity"] for r in row if r), default=float("nan"))
         print(f"{k:<10} {label:<10} {cells}   {peak:.2e}")
-print("Re drifting 8000 -> 12000 -> 8000 over t = 0..600: reduction per quarter of the run")
-for k in KINDS + ["scheduled_warm"]:
-    d = table["drift"][k]
-    if not d:
-        print(f"{k:<10} (no run)")
-        continue
-    for label in POINTS:
-        print(f"{k:<10} {label:<10} " + " ".join(f"{v:8.1f}" for v in d[label]) + f"   {d['peak_wall_velocity']:.2e}")
+for key, span in (("drift", 600), ("slow_drift", 2000)):
+    print(f"Re drifting 8000 -> 12000 -> 8000 over t = 0..{span}: reduction per quarter of the run, peak |v_w|")
+    for k in KINDS + ["scheduled_warm"]:
+        d = table[key][k]
+        if not d:
+            print(f"{k:<14} (no run)")
+            continue
+        for label in POINTS:
+            print(f"{k:<14} {label:<10} " + " ".join(f"{v:8.1f}" for v in d[label]) + f"   {d['peak_wall_velocity']:.2e}")
 print("robust controller (hinflow tune over the members' plants): gamma start -> tuned: " +
       ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(table["robust_gamma"]["start"], table["robust_gamma"]["tuned"])))
 
@@ -104,27 +108,42 @@ for ax, label in zip(axes, POINTS):
         ax.semilogy(xs, ys, "o-", label=k)
     ax.axhline(30, color="0.5", ls="--", lw=1)
     ax.set_xlabel("Re")
-    ax.set_title(f"rms wall shear reduction at the {label}")
+    ax.set_title(f"rms wall shear reduction, {label}")
     ax.grid(True, which="both", alpha=0.3)
 axes[0].set_ylabel("uncontrolled / controlled")
 axes[0].legend()
 fig.tight_layout()
 fig.savefig(OUT / "operating_range.png", dpi=120)
 
-fig, ax = plt.subplots(figsize=(10, 4))
-t, y, _, re = series("drift_open")
-ax.semilogy(t, np.abs(y[:, POINTS["far probe"]]), color="0.6", lw=0.6, label="uncontrolled")
-for k in KINDS + ["scheduled_warm"]:
-    if table["drift"][k]:
-        tk, yk, _, _ = series(f"drift_{k}")
-        ax.semilogy(tk, np.abs(yk[:, POINTS["far probe"]]), lw=0.6, label=k)
-ax.set_xlabel("t")
-ax.set_ylabel("|wall shear| at the far probe")
-ax.legend(loc="lower left", ncol=5, fontsize=8)
-if re is not None:
-    ax2 = ax.twinx()
-    ax2.plot(t, re, "k--", lw=1)
-    ax2.set_ylabel("Re(t) (dashed)")
-ax.set_title("Re drifting 8000 -> 12000 -> 8000")
+def running_rms(t, y, width):
+    """rms over a sliding window of the given width in t (centred), the envelope of a wave."""
+    n = max(1, int(round(width / (t[1] - t[0]))))
+    c = np.concatenate([[0.0], np.cumsum(y ** 2)])
+    r = np.sqrt((c[n:] - c[:-n]) / n)
+    return t[n // 2: n // 2 + len(r)], r
+
+
+fig, axes = plt.subplots(2, 1, figsize=(10, 7.5))
+period = 2 * np.pi / 0.247  # the inlet mode's period at Re(0) = 8000 (omega 0.247)
+col = POINTS["far probe"]
+for ax, (key, pre, span) in zip(axes, (("drift", "drift", 600), ("slow_drift", "slow", 2000))):
+    if not (OUT / "runs" / f"{pre}_open" / "simulation.h5").exists():
+        ax.set_visible(False)
+        continue
+    t, y, _, re = series(f"{pre}_open")
+    ax.semilogy(*running_rms(t, y[:, col], period), color="0.4", lw=1.5, label="uncontrolled")
+    for k in KINDS + ["scheduled_warm"]:
+        if table[key][k]:
+            tk, yk, _, _ = series(f"{pre}_{k}")
+            ax.semilogy(*running_rms(tk, yk[:, col], period), lw=1, label=k)
+    ax.set_xlabel("t")
+    ax.set_ylabel("rms shear, far probe (one period)")
+    ax.legend(loc="lower left", ncol=3, fontsize=8)
+    ax.grid(True, which="both", alpha=0.3)
+    if re is not None:
+        ax2 = ax.twinx()
+        ax2.plot(t, re, "k--", lw=1)
+        ax2.set_ylabel("Re(t) (dashed)")
+    ax.set_title(f"Re drifting 8000 -> 12000 -> 8000 over t = 0..{span} (768 x 49)")
 fig.tight_layout()
 fig.savefig(OUT / "operating_range_drift.png", dpi=120)
