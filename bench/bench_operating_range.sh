@@ -15,7 +15,8 @@
 #   4. Re drifting 8000 -> 12000 -> 8000 over t = 0..600 (examples/cfd_drift.toml's drift) for
 #      each controller and uncontrolled, the scheduled one with bumpless and with warm transfer
 #      (cfd.control.schedule.transfer: the members are stable, so all can run in parallel), and
-#      the same drift over t = 0..2000 (slow against the flow's transit time).
+#      the same drift over t = 0..2000 (slow against the flow's transit time), there also the
+#      member of Re = 1e4 alone (no switching), to tell the switching from the members.
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
@@ -66,6 +67,7 @@ args_of() {
     robust) A=("$SRC/examples/cfd_controller.toml" --set "cfd.control.file=\"$OUT/robust_32.mat\"") ;;
     scheduled) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
                   --set "cfd.control.schedule.files=[${files%, }]" --set "cfd.control.schedule.re=[${res%, }]") ;;
+    member) A=("$SRC/examples/cfd_controller.toml" --set "cfd.control.file=\"${DIRS[2]}/controller_32.mat\"") ;;
     scheduled_warm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
     fxlms) A=("$SRC/examples/cfd_fxlms.toml" --set "cfd.control.fxlms.plant=\"$OUT/nominal/plant.mat\"") ;;
   esac
@@ -98,7 +100,7 @@ done
 [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 run slow_open open "${slow[@]}"
 pids=()
-for k in "${kinds[@]}" scheduled_warm; do
+for k in "${kinds[@]}" scheduled_warm member; do
   run "slow_$k" "$k" "${slow[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done

@@ -67,7 +67,7 @@ for k in KINDS:
             continue
         table["fixed_re"][k][str(re)] = reductions(run, f"re{re}_open", 1)
 table["slow_drift"] = {}
-for k in KINDS + ["scheduled_warm"]:
+for k in KINDS + ["scheduled_warm", "member"]:
     for key, pre in (("drift", "drift"), ("slow_drift", "slow")):
         run = f"{pre}_{k}"
         have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"{pre}_open" / "simulation.h5").exists()
@@ -89,13 +89,28 @@ for k in KINDS:
         print(f"{k:<10} {label:<10} {cells}   {peak:.2e}")
 for key, span in (("drift", 600), ("slow_drift", 2000)):
     print(f"Re drifting 8000 -> 12000 -> 8000 over t = 0..{span}: reduction per quarter of the run, peak |v_w|")
-    for k in KINDS + ["scheduled_warm"]:
-        d = table[key][k]
+    for k in KINDS + ["scheduled_warm", "member"]:
+        d = table[key].get(k)
         if not d:
-            print(f"{k:<14} (no run)")
+            if k != "member":  # the member alone runs in the slow drift only
+                print(f"{k:<14} (no run)")
             continue
         for label in POINTS:
             print(f"{k:<14} {label:<10} " + " ".join(f"{v:8.1f}" for v in d[label]) + f"   {d['peak_wall_velocity']:.2e}")
+# the designs' linear prediction at the far probe at the drift's forcing frequency (frozen Re)
+w_drift = json.load(open(OUT / "runs" / "slow_open" / "summary.json"))["forcing_omega"][0] \
+    if (OUT / "runs" / "slow_open" / "summary.json").exists() else None
+if w_drift:
+    def far_at(design_dir, w):
+        far = json.load(open(design_dir / "design.json"))["closed_loop_analysis"]["probes"]["points"][-1]
+        return float(np.interp(w, far["omega"], far["reduction"]))
+    members = sorted((json.load(open(p))["parameters"]["channel.re"], p.parent)
+                     for p in (OUT / "schedule" / "points").glob("p*/point.json"))
+    preds = [("nominal (Re 1e4)", OUT / "nominal")] + [(f"member {re:.0f}", d) for re, d in members]
+    table["predicted_far_at_drift_omega"] = {"omega": w_drift, **{n: far_at(d, w_drift) for n, d in preds}}
+    print(f"design's linear reduction at the far probe at the drift's omega {w_drift:.4f} (frozen Re of each design): " +
+          ", ".join(f"{n} {far_at(d, w_drift):.1f}" for n, d in preds))
+json.dump(table, open(OUT / "operating_range.json", "w"), indent=2)
 print("robust controller (hinflow tune over the members' plants): gamma start -> tuned: " +
       ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(table["robust_gamma"]["start"], table["robust_gamma"]["tuned"])))
 
