@@ -24,12 +24,6 @@
 
 namespace hinflow::app {
 namespace {
-std::string h5_sibling(const std::string& path) {
-  const auto dot = path.find_last_of('.');
-  const auto slash = path.find_last_of('/');
-  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
-  return (has_ext ? path.substr(0, dot) : path) + ".h5";
-}
 struct Args {
   std::string model, plant, out, method = "hankel";
   int order = -1, refine = 0;

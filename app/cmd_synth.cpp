@@ -15,13 +15,6 @@
 
 namespace hinflow::app {
 namespace {
-std::string h5_sibling(const std::string& path) {
-  const auto dot = path.find_last_of('.');
-  const auto slash = path.find_last_of('/');
-  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
-  return (has_ext ? path.substr(0, dot) : path) + ".h5";
-}
-
 int read_size(const io::MatReader& r, const std::string& name, int given) {
   if (given >= 0) return given;
   require(r.has(name), r.path() + ": no --" + name + " given and no variable '" + name + "' in the file");

@@ -28,12 +28,6 @@ int size_in(const io::MatReader& r, const std::string& name) {
   return static_cast<int>(v);
 }
 
-std::string h5_sibling(const std::string& path) {
-  const auto dot = path.find_last_of('.'), slash = path.find_last_of('/');
-  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
-  return (has_ext ? path.substr(0, dot) : path) + ".h5";
-}
-
 struct Args {
   std::vector<std::string> plants;
   std::string start, out;

@@ -25,4 +25,11 @@ void describe_keys(CLI::App& sub, std::vector<std::string> sections) {
 
 void print_json(const io::Json& j) { std::cout << j.dump(2) << std::endl; }
 
+std::string h5_sibling(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const auto slash = path.find_last_of('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  return (has_ext ? path.substr(0, dot) : path) + ".h5";
+}
+
 }  // namespace hinflow::app

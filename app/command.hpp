@@ -34,6 +34,9 @@ io::Config load_config(const std::string& path, const std::vector<std::string>& 
 /// Adds the list of the configuration keys the command reads (from the schema) to its --help.
 void describe_keys(CLI::App& sub, std::vector<std::string> sections);
 
+/// The .h5 file written beside a .mat output: PATH with its extension replaced by .h5.
+std::string h5_sibling(const std::string& path);
+
 /// Prints JSON to stdout.
 void print_json(const io::Json& j);
 

@@ -368,6 +368,25 @@ TEST(Robustness, NuGapOfFirstOrderPlantsAgainstClosedForms) {
   EXPECT_EQ(gd.gap, 1.0);
 }
 
+// The minimum of f over (0, hi): a dense sweep with the given step, then golden-section search
+// between the best sample's neighbours (f unimodal there). Returns the minimiser; *samples counts
+// the sweep's evaluations. The independent reference of the static-gain descents below.
+template <class F>
+static double sweep_minimum(const F& f, double step, double hi, int* samples) {
+  double best_d = 0, best_f = std::numeric_limits<double>::infinity();
+  *samples = 0;
+  for (double d = step; d < hi; d += step, ++*samples)
+    if (const double v = f(d); v < best_f) best_f = v, best_d = d;
+  double a = best_d - step, b = best_d + step;
+  const double gr = (std::sqrt(5.0) - 1) / 2;
+  double c = b - gr * (b - a), e = a + gr * (b - a), fc = f(c), fe = f(e);
+  for (int it = 0; it < 80; ++it) {
+    if (fc < fe) b = e, e = c, fe = fc, c = b - gr * (b - a), fc = f(c);
+    else a = c, c = e, fc = fe, e = a + gr * (b - a), fe = f(e);
+  }
+  return 0.5 * (a + b);
+}
+
 // The descent itself on a problem whose answer is known independently (the check
 // above only bounds it): a STATIC gain u = d y on the MIT mixed-sensitivity loop. f(d) =
 // ||F_l(P, d)||_inf is a function of one number, whose minimum over the stabilising gains a dense
@@ -377,21 +396,11 @@ TEST(Robustness, NuGapOfFirstOrderPlantsAgainstClosedForms) {
 TEST(RefineController, StaticGainDescentFindsTheSweepOptimum) {
   const StateSpace p = mit_plant();
   auto f = [&](double d) { return closed_loop(p, StateSpace::gain(MatrixXd::Constant(1, 1, d)), 1, 1); };
-  // sweep: step 0.005 over the stabilising gains (the loop is unstable below 0 and above ~2.02)
-  double best_d = 0, best_f = std::numeric_limits<double>::infinity();
+  // sweep: step 0.005 over the stabilising gains (the loop is unstable below 0 and above ~2.02);
+  // f is unimodal near the best sample: the DC peak falls and the resonant peak rises with d, the
+  // minimum is where they are equal
   int samples = 0;
-  for (double d = 0.005; d < 2.5; d += 0.005, ++samples)
-    if (const double v = f(d); v < best_f) best_f = v, best_d = d;
-  // golden-section search between the best sample's neighbours (f is unimodal there: the DC peak
-  // falls and the resonant peak rises with d, the minimum is where they are equal)
-  double a = best_d - 0.005, b = best_d + 0.005;
-  const double gr = (std::sqrt(5.0) - 1) / 2;
-  double c = b - gr * (b - a), e = a + gr * (b - a), fc = f(c), fe = f(e);
-  for (int it = 0; it < 80; ++it) {
-    if (fc < fe) b = e, e = c, fe = fc, c = b - gr * (b - a), fc = f(c);
-    else a = c, c = e, fc = fe, e = a + gr * (b - a), fe = f(e);
-  }
-  const double d_star = 0.5 * (a + b), f_star = f(d_star);
+  const double d_star = sweep_minimum(f, 0.005, 2.5, &samples), f_star = f(d_star);
   RefineOptions ro;
   ro.rounds = 3;
   ro.iterations = 100;
@@ -418,18 +427,8 @@ TEST(RefineController, MultiModelStaticGainFindsTheSweepMinimaxOptimum) {
   const std::vector<StateSpace> plants{mit_plant(6000), mit_plant(8000), mit_plant(11000)};
   auto each = [&](double d, int i) { return closed_loop(plants[i], StateSpace::gain(MatrixXd::Constant(1, 1, d)), 1, 1); };
   auto f = [&](double d) { return std::max({each(d, 0), each(d, 1), each(d, 2)}); };
-  double best_d = 0, best_f = std::numeric_limits<double>::infinity();
   int samples = 0;
-  for (double d = 0.002; d < 2.5; d += 0.002, ++samples)
-    if (const double v = f(d); v < best_f) best_f = v, best_d = d;
-  double a = best_d - 0.002, b = best_d + 0.002;
-  const double gr = (std::sqrt(5.0) - 1) / 2;
-  double c = b - gr * (b - a), e = a + gr * (b - a), fc = f(c), fe = f(e);
-  for (int it = 0; it < 80; ++it) {
-    if (fc < fe) b = e, e = c, fe = fc, c = b - gr * (b - a), fc = f(c);
-    else a = c, c = e, fc = fe, e = a + gr * (b - a), fe = f(e);
-  }
-  const double d_star = 0.5 * (a + b), f_star = f(d_star);
+  const double d_star = sweep_minimum(f, 0.002, 2.5, &samples), f_star = f(d_star);
   RefineOptions ro;
   ro.rounds = 3;
   ro.iterations = 100;

@@ -301,6 +301,7 @@ class PlantSet {
     return out;
   }
   void at_frequencies(const VectorXd& xi, std::vector<Peak>& peaks) const {
+    if (problems_.size() == 1) return problems_.front().at_frequencies(xi, peaks);
     for (std::size_t i = 0; i < problems_.size(); ++i) {
       std::vector<Peak> mine;
       for (const auto& q : peaks)
