@@ -38,8 +38,7 @@ Register reg("design", "robust H-infinity design from the channel's frequency da
                                           (fs::path(a->out) / "closedloop.h5").string(),
                                           (fs::path(a->out) / "design.json").string(), a->out});
     }
-    if (a->json) print_json(r.report);
-    const double gamma = r.report["synthesis"]["gamma"].get<double>();
+    if (a->json) print_json(design::design_report(r));
     for (const auto& w : r.warnings) std::fprintf(stderr, "hinflow: design: warning: %s\n", w.c_str());
     if (!r.guaranteed) {
       // the outputs are written (for diagnosis), but the design failed its purpose
@@ -50,9 +49,8 @@ Register reg("design", "robust H-infinity design from the channel's frequency da
       std::printf("gamma = %.6g < 1: robust stability guaranteed for the model set (rho = %.4g, robust-stability "
                   "margin %.3g), downstream reduction %.3g at omega = 0.22; plant order %d, controller order %d; "
                   "wrote %s\n",
-                  gamma, r.report["synthesis"]["rho"].get<double>(),
-                  r.report["synthesis"]["robust_stability_margin"].get<double>(),
-                  r.report["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>(), r.plant.states(),
+                  r.gamma(), r.performance.rho, 1.0 / r.performance.norms.robust_stability,
+                  r.analysis.reduction_022, r.plant.states(),
                   r.controller.states(), a->out.c_str());
     return 0;
   };

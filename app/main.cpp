@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::fprintf(stderr, "hinflow: error: %s\n", e.what());
     return 2;
+  } catch (const NumericalError& e) {
+    std::fprintf(stderr, "hinflow: error: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hinflow: internal error: %s\n", e.what());
     return 3;

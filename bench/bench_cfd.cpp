@@ -1,4 +1,4 @@
-// bench_cfd — cost of the nonlinear channel solver at the paper's setting (issues 4 and 10).
+// bench_cfd — cost of the nonlinear channel solver at the paper's setting.
 //
 // Channel 60 pi + 8 pi fringe, Nx = 1536 Fourier points (dx = 0.139, 45 per TS wavelength),
 // Ny = 65 Chebyshev points, dt = 0.025 (the paper's), a single inlet TS mode (amplitude 1e-4).

@@ -387,7 +387,7 @@ void bind_control(py::module_& m) {
 void bind_design(py::module_& m) {
   py::class_<DesignRun>(m, "DesignResult")
       .def_property_readonly("gamma",
-                             [](const DesignRun& d) { return d.result.report["synthesis"]["gamma"].get<double>(); })
+                             [](const DesignRun& d) { return d.result.gamma(); })
       .def_property_readonly("guaranteed", [](const DesignRun& d) { return d.result.guaranteed; })
       .def_property_readonly("status", [](const DesignRun& d) { return d.result.status; })
       .def_property_readonly("warnings", [](const DesignRun& d) { return d.result.warnings; })
@@ -396,7 +396,7 @@ void bind_design(py::module_& m) {
       .def_property_readonly("nmeas", [](const DesignRun& d) { return d.result.nmeas; })
       .def_property_readonly("ncon", [](const DesignRun& d) { return d.result.ncon; })
       .def_property_readonly("shear_scale", [](const DesignRun& d) { return d.result.shear_scale; })
-      .def_property_readonly("report", [](const DesignRun& d) { return json_to_python(d.result.report); })
+      .def_property_readonly("report", [](const DesignRun& d) { return json_to_python(design::design_report(d.result)); })
       .def_property_readonly("configuration", [](const DesignRun& d) { return d.toml; })
       .def_property_readonly("reduced",
                              [](const DesignRun& d) {
@@ -404,7 +404,7 @@ void bind_design(py::module_& m) {
                                for (const auto& r : d.result.reduced) {
                                  py::dict e;
                                  e["order"] = r.order;
-                                 e["method"] = r.method;
+                                 e["method"] = design::method_label(r);
                                  e["primary"] = r.primary;
                                  e["gamma"] = r.norms.total;
                                  e["stable"] = r.norms.stable;
@@ -550,6 +550,7 @@ PYBIND11_MODULE(_hinflow, m) {
   m.doc() = "hinflow: robust H-infinity control of spatially developing 2-D channel flow (C++ core)";
   m.attr("__version__") = io::version_string();
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<NumericalError>(m, "NumericalError", PyExc_ArithmeticError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

@@ -1,4 +1,4 @@
-// Verification of the channel stage (issue: foundation; paper Section II-A, Figs. 3–5).
+// Verification of the channel stage (paper Section II-A, Figs. 3–5).
 //
 // Independent references: the three solvers against each other (star and fast against the
 // banded direct solve of the same finite channel), the Orr–Sommerfeld solver of the

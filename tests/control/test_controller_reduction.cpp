@@ -201,7 +201,7 @@ TEST(HinfParametrisation, CentralIsSb10fdsAndEveryAdmissibleQKeepsTheLevel) {
   }
   std::printf("20 random Q with ||Q|| in [0.3, 0.99] gamma: largest closed loop %.6f gamma\n", worst);
   EXPECT_LT(worst, 1.0);
-  EXPECT_THROW(hinf_parametrisation(P, p, m, 0.9 * gamma_opt), hinflow::InputError);
+  EXPECT_THROW(hinf_parametrisation(P, p, m, 0.9 * gamma_opt), hinflow::NumericalError);
 }
 
 TEST(PerformanceReduction, FullOrderIsTheCentralControllerAndTheQOfEveryOrderIsAsDocumented) {
@@ -250,7 +250,7 @@ TEST(PerformanceReduction, FullOrderIsTheCentralControllerAndTheQOfEveryOrderIsA
   EXPECT_GT(inside, 100);
   EXPECT_LT(excess, 0.0);
   EXPECT_LT(closed_loop(P, red.reduce(K0.states() - 1).controller, p, m), gamma_p);
-  EXPECT_THROW(PerformanceReduction(P, p, m, 0.9 * gamma_opt), hinflow::InputError);
+  EXPECT_THROW(PerformanceReduction(P, p, m, 0.9 * gamma_opt), hinflow::NumericalError);
 }
 
 // MIT mixed-sensitivity problem (REFERENCES.md): optimal full-order gamma 0.92343.

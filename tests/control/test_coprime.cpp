@@ -112,7 +112,7 @@ TEST(Riccati, NoStabilisingSolutionIsReported) {
   // undamped oscillator, no input, no output: Hamiltonian eigenvalues on the axis
   Eigen::MatrixXd A(2, 2);
   A << 0, 1, -1, 0;
-  EXPECT_THROW(solve_care(A, Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd::Zero(2, 2)), InputError);
+  EXPECT_THROW(solve_care(A, Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd::Zero(2, 2)), NumericalError);
 }
 
 TEST(Coprime, FirstOrderAnalytic) {

@@ -192,12 +192,15 @@ TEST(Hinf, AssumptionViolationsAreInputErrors) {
   EXPECT_NE(message_of([&] { check_hinf_assumptions(make(rows({{0, 0}, {0, 0}}), B2, C1, C2, D12, D21), 1, 1); })
                 .find("(A, B1, C2, D21) has a zero on the imaginary axis"),
             std::string::npos);
-  // gamma_max below the optimum.
+  // gamma_max below the optimum: not an input error but a search that found nothing.
   HinfOptions o;
   o.gamma_max = 1e-3;
-  EXPECT_NE(message_of([&] { hinf_synthesis(sb10fd_example_plant(), 2, 2, o); })
-                .find("no stabilising controller for any gamma <= gamma_max"),
-            std::string::npos);
+  try {
+    hinf_synthesis(sb10fd_example_plant(), 2, 2, o);
+    ADD_FAILURE() << "no NumericalError";
+  } catch (const hinflow::NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("no stabilising controller for any gamma <= gamma_max"), std::string::npos);
+  }
   // Sizes.
   EXPECT_THROW(hinf_synthesis(sb10fd_example_plant(), 0, 2), hinflow::InputError);
 }

@@ -281,24 +281,52 @@ TEST(DesignWarnings, AmplificationDownstreamIsReportedWithItsCause) {
   EXPECT_NE(w[0].find("the objective weighs the shear at the sensors only (Fig. 7)"), std::string::npos) << w[0];
 }
 
-// unconverged_fits: an unconverged row fit is called harmless only when
-// Theorem 1 holds on the data.
+// unconverged_fits: an unconverged row fit is called harmless only when Theorem 1 holds on the
+// data; design.json's "fit" entries say so.
 TEST(DesignFits, UnconvergedRowsAreHarmlessOnlyUnderTheorem1) {
-  const io::Json fit = {{"rows",
-                         {{{"row", 1}, {"converged", true}, {"relative_error_in_band", 0.03}},
-                          {{"row", 3}, {"converged", false}, {"relative_error_in_band", 0.12}}}}};
-  io::Json val = {{"final_consistent", true}, {"frequencies", 320}, {"final_worst_norm_ratio", 0.99999}};
-  auto j = design::unconverged_fits(fit, val);
+  design::RowFits fits;
+  fits.error_band_lo = 0.1;
+  fits.error_band_hi = 0.3;
+  fits.orders = {8, 8, 8};
+  fits.fit.rows.resize(3);
+  for (auto& r : fits.fit.rows) {
+    r.converged = true;
+    r.omega = {0.2};
+    r.data = Eigen::MatrixXcd::Constant(1, 1, 1.0);
+    r.fitted = Eigen::MatrixXcd::Constant(1, 1, 1.03);
+  }
+  fits.fit.rows[2].converged = false;
+  fits.fit.rows[2].fitted(0, 0) = 1.12;
+  design::UncertaintyModel u;
+  u.validation.all_consistent = true;
+  u.validation.worst_norm_ratio = 0.99999;
+  u.frequencies = 320;
+  auto f = design::unconverged_fits(fits, u);
+  EXPECT_EQ(f.rows, std::vector<int>({3}));
+  EXPECT_TRUE(f.covered);
+  EXPECT_EQ(f.frequencies, 320u);
+  EXPECT_NEAR(f.worst_error, 0.12, 1e-12);  // the unconverged row's error only (the others have 0.03)
+  // design.json's "fit" entries, as written from the typed result
+  design::DesignResult r;
+  r.fits = fits;
+  r.penalty.given = true;
+  r.penalty.uncertainty = u;
+  r.disturbance.fit = fits.fit.rows[0];
+  r.disturbance.fit_lo = 0.1;
+  r.disturbance.fit_hi = 0.3;
+  io::Json j = design::design_report(r)["fit"];
   std::printf("%s\n", j.dump().c_str());
   EXPECT_EQ(j["unconverged_rows"], io::Json::array({3}));
   EXPECT_TRUE(j["unconverged_covered_by_theorem_1"].get<bool>());
   EXPECT_NE(j["unconverged_note"].get<std::string>().find("0.12) are harmless"), std::string::npos);
   EXPECT_NE(j["unconverged_note"].get<std::string>().find("every one of the 320 validation frequencies"), std::string::npos);
-  val["final_consistent"] = false;
-  j = design::unconverged_fits(fit, val);
-  EXPECT_FALSE(j["unconverged_covered_by_theorem_1"].get<bool>());
+  u.validation.all_consistent = false;
+  EXPECT_FALSE(design::unconverged_fits(fits, u).covered);
+  r.penalty.uncertainty = u;
+  j = design::design_report(r)["fit"];
   EXPECT_NE(j["unconverged_note"].get<std::string>().find("not covered"), std::string::npos);
-  EXPECT_TRUE(design::unconverged_fits({{"rows", {{{"row", 1}, {"converged", true}}}}}, val).empty());
+  fits.fit.rows[2].converged = true;
+  EXPECT_TRUE(design::unconverged_fits(fits, u).rows.empty());
 }
 
 namespace {
@@ -326,7 +354,7 @@ TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
   p.rho_tolerance = 0.05;
   p.reduced_orders = {};
   p.smallest_order = false;
-  p.check_paper_weights = false;
+  p.paper_weights_check = false;
   p.objective_points = {10 * M_PI};
   p.analysis_downstream = 10 * M_PI;
   const auto omega = every_4th_frequency();
@@ -335,10 +363,11 @@ TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
   const auto down = design::run_design(chan, p, omega, false);
   ASSERT_TRUE(sensors.guaranteed) << sensors.status;
   ASSERT_TRUE(down.guaranteed) << down.status;
+  const io::Json Js = design::design_report(sensors), Jd = design::design_report(down);
   const int k = p.sensors, m = p.pairs, nf = 1, nmeas = k + 1;
-  const auto& obj = down.report["objective"];
+  const auto& obj = Jd["objective"];
   std::printf("%s\n", obj.dump(1).c_str());
-  EXPECT_EQ(sensors.report["objective"]["z1_rows"].get<int>(), k);
+  EXPECT_EQ(Js["objective"]["z1_rows"].get<int>(), k);
   EXPECT_EQ(obj["z1_rows"].get<int>(), k + nf);
   EXPECT_EQ(down.plant.outputs(), k + nf + m + nmeas);
   EXPECT_EQ(sensors.plant.outputs(), k + m + nmeas);
@@ -347,7 +376,7 @@ TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
   // The far rows z1_f <- u, divided by q_f w2, against the channel's response at x_k + d_f
   // (design units), with the error of the fit (relative_error_in over the error band).
   const auto data = design::channel_data(chan, p, omega, false);
-  const double s = down.shear_scale, rho = down.report["synthesis"]["rho"].get<double>();
+  const double s = down.shear_scale, rho = Jd["synthesis"]["rho"].get<double>();
   const int iw2 = k, iu = down.plant.inputs() - m;
   const double last = data.geometry.sensors.back();
   for (int f = 0; f < nf; ++f) {
@@ -363,8 +392,8 @@ TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
       const cd w2 = down.weights.w2.eval(jw)(0, 0), W4 = down.weights.W4.eval(jw)(0, 0);
       // disturbance row: q_f w2 F_f rho W4 with F_f = F_2pi^stages (the fitted F_2pi)
       const cd Ff = std::pow(down.f2pi_fit.eval(jw)(0, 0), stages);
-      if (omega[i] >= down.analysis.report["growth_band"][0].get<double>() &&
-          omega[i] <= down.analysis.report["growth_band"][1].get<double>())  // where |F_2pi| > 1
+      if (omega[i] >= down.analysis.band.lo &&
+          omega[i] <= down.analysis.band.hi)  // where |F_2pi| > 1
         dist_err = std::max(dist_err, std::abs(P(k + f, iw2) / (q * w2 * rho * W4) - Ff) / std::abs(Ff));
       if (omega[i] < p.error_band_lo || omega[i] > p.error_band_hi) continue;
       for (int j = 0; j < m; ++j) {
@@ -387,15 +416,15 @@ TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
     EXPECT_NEAR(q, gk / gf, 1e-9 * q);  // reached: ~1e-15
   }
   // the measurements and the robust-stability channel are the sensor rows' (model set (22) unchanged)
-  EXPECT_EQ(down.report["weights"]["q1"], sensors.report["weights"]["q1"]);
+  EXPECT_EQ(Jd["weights"]["q1"], Js["weights"]["q1"]);
 
-  const auto& a_s = sensors.report["closed_loop_analysis"];
-  const auto& a_d = down.report["closed_loop_analysis"];
+  const auto& a_s = Js["closed_loop_analysis"];
+  const auto& a_d = Jd["closed_loop_analysis"];
   const double min_s = a_s["reduction_factor_min_in_growth_band"].get<double>();
   const double min_d = a_d["reduction_factor_min_in_growth_band"].get<double>();
   std::printf("gamma %.6f / %.6f, rho %.5g / %.5g, reduction at 0.22 %.4g / %.4g, min in band %.4g / %.4g\n",
-              sensors.report["synthesis"]["gamma"].get<double>(), down.report["synthesis"]["gamma"].get<double>(),
-              sensors.report["synthesis"]["rho"].get<double>(), rho, a_s["reduction_factor_at_0.22"].get<double>(),
+              Js["synthesis"]["gamma"].get<double>(), Jd["synthesis"]["gamma"].get<double>(),
+              Js["synthesis"]["rho"].get<double>(), rho, a_s["reduction_factor_at_0.22"].get<double>(),
               a_d["reduction_factor_at_0.22"].get<double>(), min_s, min_d);
   EXPECT_GE(min_d, min_s);  // measured: 9.34 (downstream) against 5.69 (sensors); at 0.22: 51.4 against 44.2
 }

@@ -50,6 +50,7 @@ struct Paper {
   channel::ModelParameters chan;
   design::DesignParameters p;
   design::DesignResult r;
+  io::Json report;  ///< design.json as written (design_report of r)
   fs::path dir;
 };
 
@@ -65,7 +66,8 @@ const Paper& paper() {
       fs::remove_all(dir, ec);
     });
     design::write_design(x->dir.string(), x->r, "[design]\n");
-    std::printf("%s\n", x->r.report.dump(1).c_str());
+    x->report = design::design_report(x->r);
+    std::printf("%s\n", x->report.dump(1).c_str());
     return x;
   }();
   return *run;
@@ -194,9 +196,9 @@ design::UncertaintyModel paper_uncertainty() {
   const auto& P = paper();
   design::UncertaintyModel u;
   u.lcf = control::normalized_lcf(P.r.fit);
-  u.q1 = P.r.report["weights"]["q1"].get<std::vector<double>>();
-  u.q2 = P.r.report["weights"]["q2"].get<std::vector<double>>();
-  u.q3 = P.r.report["weights"]["q3"].get<std::vector<double>>();
+  u.q1 = P.report["weights"]["q1"].get<std::vector<double>>();
+  u.q2 = P.report["weights"]["q2"].get<std::vector<double>>();
+  u.q3 = P.report["weights"]["q3"].get<std::vector<double>>();
   return u;
 }
 
@@ -250,7 +252,7 @@ TEST(DesignPipeline, DataAreTranslationInvariant) {
 }
 
 TEST(DesignPipeline, GrowthBandAgreesWithOrrSommerfeld) {
-  const auto& J = paper().r.report["disturbance"];
+  const auto& J = paper().report["disturbance"];
   const auto band = J["growth_band"];
   const auto neutral = stability::OrrSommerfeld(1e4).neutral_frequencies(0.05, 0.6);
   ASSERT_EQ(neutral.size(), 2u);
@@ -274,7 +276,7 @@ TEST(DesignPipeline, GrowthBandAgreesWithOrrSommerfeld) {
 // with 2.8e-4 none passes, and no reading at all gives a gamma below 1e4.
 TEST(DesignPipeline, PrintedWeightsInEveryReading) {
   const auto& P = paper();
-  const io::Json& J = P.r.report["paper_weights"];
+  const io::Json& J = P.report["paper_weights"];
   ASSERT_EQ(J["readings"].size(), 12u) << J.dump();
   const double s = P.p.shear_scale_for(P.chan.re);
   const auto data = design::channel_data(P.chan, P.p, channel::paper_frequencies(), false);
@@ -282,7 +284,7 @@ TEST(DesignPipeline, PrintedWeightsInEveryReading) {
   for (auto& m : g.data) m /= s;
   const auto fits = design::fit_rows(g, P.p);
   const auto dist = design::disturbance_model(data.pair, P.p, channel::paper_frequencies());
-  io::Json direct = design::paper_weights_check(data, fits, dist, P.p, P.chan.re, true);
+  const io::Json direct = design::paper_weights_json(design::paper_weights_check(data, fits, dist, P.p, P.chan.re, true));
   io::Json threaded = J;
   threaded.erase("seconds");
   EXPECT_EQ(threaded, direct) << "second thread:\n" << threaded.dump(1) << "\nthis thread:\n" << direct.dump(1);
@@ -305,7 +307,7 @@ TEST(DesignPipeline, PrintedWeightsInEveryReading) {
 }
 
 TEST(DesignPipeline, FitsConvergeInTheBand) {
-  const auto& J = paper().r.report["fit"];
+  const auto& J = paper().report["fit"];
   EXPECT_EQ(J["model_order"].get<int>(), 46);
   for (const auto& row : J["rows"]) {
     EXPECT_TRUE(row["converged"].get<bool>()) << row.dump();
@@ -315,7 +317,7 @@ TEST(DesignPipeline, FitsConvergeInTheBand) {
 }
 
 TEST(DesignPipeline, ModelSetIsConsistentAndMinimal) {
-  const auto& J = paper().r.report;
+  const auto& J = paper().report;
   EXPECT_TRUE(J["validation"]["final_consistent"].get<bool>());
   const double ratio = J["validation"]["final_worst_norm_ratio"].get<double>();
   // the LMI optimum is on the Theorem 1 boundary: some frequency needs all of W1
@@ -332,7 +334,7 @@ TEST(DesignPipeline, LmiAnswerDoesNotDependOnItsFloor) {
   control::FrequencyResponse g = data.G;
   for (auto& m : g.data) m /= P.r.shear_scale;
   const auto& w = P.r.weights;
-  const std::vector<double> q2 = P.r.report["weights"]["q2"], q3 = P.r.report["weights"]["q3"];
+  const std::vector<double> q2 = P.report["weights"]["q2"], q3 = P.report["weights"]["q3"];
   std::vector<double> s1[2];
   int n = 0;
   for (double eps : {1e-12, 1e-8}) {
@@ -348,7 +350,7 @@ TEST(DesignPipeline, LmiAnswerDoesNotDependOnItsFloor) {
 
 TEST(DesignPipeline, GammaVerifiedIndependently) {
   const auto& P = paper();
-  const auto& S = P.r.report["synthesis"];
+  const auto& S = P.report["synthesis"];
   const double gamma = S["gamma"].get<double>();
   EXPECT_TRUE(P.r.guaranteed);
   EXPECT_LE(gamma, P.p.gamma_target * (1 + 1e-6));
@@ -381,8 +383,8 @@ TEST(DesignPipeline, GammaVerifiedIndependently) {
   for (const auto& pr : S["probes"])
     if (!pr["feasible"].get<bool>() && pr["rho"].get<double>() <= rho * (1 + 1.01 * P.p.rho_tolerance)) failed_above = true;
   EXPECT_TRUE(failed_above) << S["probes"].dump();
-  // the paper configuration: at least 40x less downstream shear at omega = 0.22 (issue target)
-  EXPECT_GE(P.r.report["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>(), 40.0);
+  // the paper configuration: at least 40x less downstream shear at omega = 0.22 (the target of the design)
+  EXPECT_GE(P.report["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>(), 40.0);
 }
 
 TEST(DesignPipeline, ExportedFilesCloseTheLoopAtGamma) {
@@ -391,7 +393,7 @@ TEST(DesignPipeline, ExportedFilesCloseTheLoopAtGamma) {
   const StateSpace plant(pm.matrix("A"), pm.matrix("B"), pm.matrix("C"), pm.matrix("D"));
   const int nmeas = static_cast<int>(pm.scalar("nmeas")), ncon = static_cast<int>(pm.scalar("ncon"));
   const StateSpace K = control::read_statespace_mat((P.dir / "controller.mat").string());
-  const double gamma = P.r.report["synthesis"]["gamma"].get<double>();
+  const double gamma = P.report["synthesis"]["gamma"].get<double>();
   const double g = closed_loop_norm(plant, K, nmeas, ncon);
   std::printf("exported pair: %.8f vs design.json %.8f\n", g, gamma);
   EXPECT_NEAR(g / gamma, 1.0, 1e-6);
@@ -399,7 +401,7 @@ TEST(DesignPipeline, ExportedFilesCloseTheLoopAtGamma) {
     if (!red.error.empty() || !red.norms.stable) continue;
     const double gr = closed_loop_norm(P.r.plant, design::to_physical_controller(red.controller, P.r.shear_scale),
                                        nmeas, ncon);
-    EXPECT_NEAR(gr / red.norms.total, 1.0, 1e-6) << red.method << " " << red.order << ", AB13DD peak at omega = "
+    EXPECT_NEAR(gr / red.norms.total, 1.0, 1e-6) << design::method_label(red) << " " << red.order << ", AB13DD peak at omega = "
                                                  << control::hinf_norm(control::lft(P.r.plant, design::to_physical_controller(red.controller, P.r.shear_scale), nmeas, ncon)).peak_frequency;
   }
 }
@@ -412,13 +414,13 @@ TEST(DesignPipeline, ExportedFilesCloseTheLoopAtGamma) {
 // measured; README).
 TEST(DesignPipeline, ReducedControllersKeepTheGuarantee) {
   const auto& P = paper();
-  const double gamma = P.r.report["synthesis"]["gamma"].get<double>();
+  const double gamma = P.report["synthesis"]["gamma"].get<double>();
   const design::ReducedController *r32 = nullptr, *smallest = nullptr;
   for (const auto& red : P.r.reduced) {
-    std::printf("%-22s %3d states: gamma %.5f (%.4f gamma_full)%s\n", red.method.c_str(), red.order, red.norms.total,
+    std::printf("%-22s %3d states: gamma %.5f (%.4f gamma_full)%s\n", design::method_label(red).c_str(), red.order, red.norms.total,
                 red.norms.total / gamma, red.gamma_p > 0 ? (", gamma_p " + std::to_string(red.gamma_p)).c_str() : "");
-    if (red.method == "performance" && red.order == 32) r32 = &red;
-    if (red.method == "performance_smallest") smallest = &red;
+    if (red.method == control::ReductionMethod::Performance && !red.smallest && red.order == 32) r32 = &red;
+    if (red.method == control::ReductionMethod::Performance && red.smallest) smallest = &red;
   }
   ASSERT_NE(r32, nullptr);
   ASSERT_TRUE(r32->error.empty()) << r32->error;
@@ -441,19 +443,19 @@ TEST(DesignPipeline, LowerPerformanceLevelKeepsTheGuaranteeWith32States) {
   design::DesignParameters p;
   p.gamma_target = 0.6;
   p.reduced_orders = {32};
-  p.reduction_methods = {"closed_loop"};
+  p.reduction_methods = {control::ReductionMethod::ClosedLoop};
   p.smallest_order = false;
-  p.check_paper_weights = false;
+  p.paper_weights_check = false;
   const auto r = design::run_design(chan, p, channel::paper_frequencies(), false);
   ASSERT_TRUE(r.guaranteed);
-  const double gamma = r.report["synthesis"]["gamma"].get<double>();
-  const double reduction = r.report["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>();
+  const double gamma = r.gamma();
+  const double reduction = r.analysis.reduction_022;
   ASSERT_EQ(r.reduced.size(), 1u);
   const auto& red = r.reduced[0];
   ASSERT_TRUE(red.error.empty()) << red.error;
   const double g32 = closed_loop_norm(r.plant, design::to_physical_controller(red.controller, r.shear_scale), r.nmeas, r.ncon);
   std::printf("gamma_target 0.6: rho %.5g, gamma %.6f, gamma_32 %.6f (direct %.6f), reduction at 0.22 %.2f\n",
-              r.report["synthesis"]["rho"].get<double>(), gamma, red.norms.total, g32, reduction);
+              r.performance.rho, gamma, red.norms.total, g32, reduction);
   EXPECT_LE(gamma, 0.6 * (1 + 1e-6));
   EXPECT_NEAR(g32 / red.norms.total, 1.0, 1e-6);  // reached: < 1e-7 (as ExportedFilesCloseTheLoopAtGamma)
   EXPECT_LT(red.norms.total, 1.0);                // 0.682 measured
@@ -579,7 +581,7 @@ TEST(DesignPipeline, PredictedReductionIsMeasuredInTheNonlinearLoop) {
   const double x0 = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/cfd_controller.toml")
                         .get("cfd.actuators.x0", std::vector<double>{})
                         .at(0);
-  const auto& points = P.r.report.at("/closed_loop_analysis/probes/points"_json_pointer);
+  const auto& points = P.report.at("/closed_loop_analysis/probes/points"_json_pointer);
   ASSERT_EQ(points.size(), xs.size());  // [upstream, 1..4] and the two probes, in the same order
   for (std::size_t i = 0; i < xs.size(); ++i) {
     const auto& pt = points[i];
@@ -679,11 +681,11 @@ TEST(DesignPipeline, CoverReCoversTheNeighbourData) {
   const double full = theorem1_ratio(P.r.mimo_data, u0, P.r.weights);
   std::printf("paper model set, by hand: Theorem 1 ratio on its data %.10f (design.json %.10f), on the 80-point "
               "grid %.10f, on the Re = 12000 data %.4f\n", full,
-              P.r.report["validation"]["final_worst_norm_ratio"].get<double>(), r0, r12);
+              P.report["validation"]["final_worst_norm_ratio"].get<double>(), r0, r12);
   const double lib12 = design::model_set_worst_ratio(g12, u0, P.r.weights);
   std::printf("by hand against the library: %.2e (design data), %.2e (Re = 12000)\n",
-              full / P.r.report["validation"]["final_worst_norm_ratio"].get<double>() - 1, lib12 / r12 - 1);
-  EXPECT_NEAR(full / P.r.report["validation"]["final_worst_norm_ratio"].get<double>(), 1.0, 3e-10);  // measured 2.8e-11
+              full / P.report["validation"]["final_worst_norm_ratio"].get<double>() - 1, lib12 / r12 - 1);
+  EXPECT_NEAR(full / P.report["validation"]["final_worst_norm_ratio"].get<double>(), 1.0, 3e-10);  // measured 2.8e-11
   EXPECT_NEAR(lib12 / r12, 1.0, 6e-11);                                                              // measured 6.1e-12
   EXPECT_GT(r12, 1.0);  // the neighbour is outside the paper's model set: covering it changes W1
   const auto u = design::uncertainty_model({g0, g12}, P.r.fit, P.r.weights, u0.q2, u0.q3, P.p);
@@ -711,7 +713,7 @@ TEST(DesignPipeline, DisturbanceReIsASecondDisturbanceInput) {
   const auto dist = design::disturbance_model(data_at(1e4).pair, P.p, robustness_grid());
   auto d = dist;
   d.F_extra = {d12.F};
-  const double rho = P.r.report["synthesis"]["rho"].get<double>();
+  const double rho = P.report["synthesis"]["rho"].get<double>();
   const StateSpace plain = design::generalized_plant(design::plant_blocks(P.r.fit, u0, dist, P.r.weights, P.p, rho));
   const StateSpace two = design::generalized_plant(design::plant_blocks(P.r.fit, u0, d, P.r.weights, P.p, rho));
   const int k = P.p.sensors, m = P.p.pairs;
@@ -756,12 +758,12 @@ TEST(DesignPipeline, ReynoldsRobustnessAgainstIndependentReferences) {
   const auto& P = paper();
   const auto u0 = paper_uncertainty();
   design::DesignParameters p = P.p;
-  p.robustness_re = {1e4, 12000};
+  p.analyse_re = {1e4, 12000};
   p.analysis_points = 101;
   const StateSpace plant = design_plant();
   const StateSpace K = design::to_design_controller(P.r.controller, P.r.shear_scale);
-  const io::Json J = design::reynolds_robustness(P.chan, p, plant, K, P.r.nmeas, P.r.ncon, P.r.shear_scale,
-                                                 robustness_grid(), false, u0, P.r.weights, P.r.guaranteed);
+  const io::Json J = design::robustness_json(design::reynolds_robustness(P.chan, p, plant, K, P.r.nmeas, P.r.ncon, P.r.shear_scale,
+                                                 robustness_grid(), false, u0, P.r.weights, P.r.guaranteed));
   std::printf("%s\n", J.dump(1).c_str());
   const int nmeas = P.r.nmeas, ncon = P.r.ncon;
   const StateSpace P22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas), plant.D.bottomRightCorner(nmeas, ncon));
@@ -819,7 +821,7 @@ TEST(DesignPipeline, ReynoldsRobustnessAgainstIndependentReferences) {
   EXPECT_TRUE(r0["in_model_set"].get<bool>());
   EXPECT_TRUE(r0["certified_stable"].get<bool>());
   EXPECT_NEAR(r0["reduction_factor_at_0.22"].get<double>() /
-                  P.r.report["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>(), 1.0, 1e-9);
+                  P.report["closed_loop_analysis"]["reduction_factor_at_0.22"].get<double>(), 1.0, 1e-9);
   EXPECT_TRUE(J["nominal_certified"].get<bool>());
 }
 
@@ -846,12 +848,12 @@ TEST(DesignPipeline, ModelSetDecisionAgreesWithTheValidationAtItsTolerance) {
       {1e-7});
   const double w_worst = v.omega[std::size_t(v.worst_index)];
   design::DesignParameters p = P.p;
-  p.robustness_re = {P.chan.re};
+  p.analyse_re = {P.chan.re};
   p.analysis_points = 5;
-  const io::Json J = design::reynolds_robustness(P.chan, p, design_plant(),
+  const io::Json J = design::robustness_json(design::reynolds_robustness(P.chan, p, design_plant(),
                                                  design::to_design_controller(P.r.controller, P.r.shear_scale),
                                                  P.r.nmeas, P.r.ncon, P.r.shear_scale, {w_worst}, false, u,
-                                                 P.r.weights, true);
+                                                 P.r.weights, true));
   const auto& row = J["reynolds"][0];
   std::printf("W1 / (1 + 5e-7): worst ratio %.10f at omega %.6f; Theorem 1 validation (tolerance 1e-7): consistent %d, "
               "worst normalised eigenvalue %.3e; reynolds_robustness at Re = %.0f: ratio %.10f, in_model_set %d\n",

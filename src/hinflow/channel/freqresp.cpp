@@ -10,6 +10,7 @@
 #include "hinflow/channel/modes.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/progress.hpp"
+#include "hinflow/numerics/grid.hpp"
 
 extern "C" {
 // Fortran LAPACK banded solver.
@@ -44,10 +45,11 @@ std::vector<double> paper_frequencies() {
   // Section II-B: 320 unevenly distributed points, 240 of them in [0.1, 1]. The paper gives no
   // more detail; we take 40 log-spaced points in [0.001, 0.1), 240 linearly spaced in [0.1, 1]
   // (the band of spatial growth, ~[0.17, 0.27], gets ~27 of them) and 40 log-spaced in (1, 10].
-  std::vector<double> w;
-  for (int i = 0; i < 40; ++i) w.push_back(std::pow(10.0, -3.0 + 2.0 * i / 40.0));
-  for (int i = 0; i < 240; ++i) w.push_back(0.1 + 0.9 * i / 239.0);
-  for (int i = 1; i <= 40; ++i) w.push_back(std::pow(10.0, 0.0 + 1.0 * i / 40.0));
+  std::vector<double> w = numerics::decade_grid(-3.0, -1.0, 41);
+  w.pop_back();  // 0.1 starts the linear part
+  const auto lin = numerics::linear_grid(0.1, 1.0, 240), high = numerics::decade_grid(0.0, 1.0, 41);
+  w.insert(w.end(), lin.begin(), lin.end());
+  w.insert(w.end(), high.begin() + 1, high.end());  // 1 ends the linear part
   return w;
 }
 

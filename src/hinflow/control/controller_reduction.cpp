@@ -150,18 +150,18 @@ MatrixXd inverse_sqrt(const MatrixXd& x, const std::string& what) {
   return es.eigenvectors() * e.cwiseSqrt().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
 }
 
-// Stabilising X >= 0 of A' X + X A - X G X + Q = 0, or InputError saying which equation failed.
+// Stabilising X >= 0 of A' X + X A - X G X + Q = 0, or NumericalError saying which equation failed.
 MatrixXd riccati_psd(const MatrixXd& a, const MatrixXd& g, const MatrixXd& q, const char* name, double gamma) {
   MatrixXd x;
   try {
     x = solve_care(a, g, q).X;
-  } catch (const InputError& e) {
-    throw InputError(std::string("hinf_parametrisation: no stabilising ") + name + "-Riccati solution at gamma = " +
+  } catch (const NumericalError& e) {
+    throw NumericalError(std::string("hinf_parametrisation: no stabilising ") + name + "-Riccati solution at gamma = " +
                      std::to_string(gamma) + " (gamma at or below the optimum?): " + e.what());
   }
   const Eigen::VectorXd e = Eigen::SelfAdjointEigenSolver<MatrixXd>(x).eigenvalues();
   if (e.size() > 0 && e.minCoeff() < -1e-6 * std::max(1.0, e.cwiseAbs().maxCoeff()))
-    throw InputError(std::string("hinf_parametrisation: the ") + name + "-Riccati solution is not positive semidefinite at gamma = " +
+    throw NumericalError(std::string("hinf_parametrisation: the ") + name + "-Riccati solution is not positive semidefinite at gamma = " +
                      std::to_string(gamma) + " (gamma below the optimum)");
   return x;
 }
@@ -195,7 +195,7 @@ HinfParametrisation hinf_parametrisation(const StateSpace& p, int nmeas, int nco
   const Eigen::VectorXcd ev = (X * Y).eigenvalues();
   for (Eigen::Index i = 0; i < ev.size(); ++i) r.rho_xy = std::max(r.rho_xy, std::abs(ev(i)) / g2);
   if (!(r.rho_xy < 1.0))
-    throw InputError("hinf_parametrisation: rho(X Y) / gamma^2 = " + std::to_string(r.rho_xy) + " >= 1 at gamma = " +
+    throw NumericalError("hinf_parametrisation: rho(X Y) / gamma^2 = " + std::to_string(r.rho_xy) + " >= 1 at gamma = " +
                      std::to_string(gamma) + " (gamma at or below the optimum)");
   const MatrixXd F = -(D12.transpose() * C1 + B2.transpose() * X);
   const MatrixXd L = -(B1 * D21.transpose() + Y * C2.transpose());
@@ -223,7 +223,7 @@ double level_without_d11(const StateSpace& p, int nmeas, int ncon, double gamma_
   const MatrixXd d11 = p.D.topLeftCorner(p.outputs() - nmeas, p.inputs() - ncon);
   const double s = d11.size() ? Eigen::JacobiSVD<MatrixXd>(d11).singularValues()(0) : 0.0;
   if (!(gamma_p > s))
-    throw InputError("performance reduction: gamma_p = " + std::to_string(gamma_p) +
+    throw NumericalError("performance reduction: gamma_p = " + std::to_string(gamma_p) +
                      " is not above sigma_max(D11) = " + std::to_string(s) + " (the loop's gain at infinity)");
   return gamma_p - s;
 }
@@ -249,7 +249,7 @@ PerformanceLadder::PerformanceLadder(const StateSpace& p, int nmeas, int ncon, d
     l.gamma_p = level * gamma_ref;
     try {
       l.reduction = std::make_shared<const PerformanceReduction>(p, nmeas, ncon, l.gamma_p);
-    } catch (const InputError& e) {
+    } catch (const NumericalError& e) {
       l.error = e.what();
     }
     levels_.push_back(std::move(l));
@@ -277,7 +277,7 @@ PerformanceChoice PerformanceLadder::best(int order) const {
     }
   }
   if (!have)
-    throw InputError("performance reduction: no parametrisation at any level (largest gamma_p " +
+    throw NumericalError("performance reduction: no parametrisation at any level (largest gamma_p " +
                      std::to_string(levels_.back().gamma_p) + "): " + why +
                      "; try larger levels (design.reduction.performance_levels, --levels) or method closed_loop");
   return c;

@@ -109,8 +109,9 @@ ControllerReduction closed_loop_reduction(const StateSpace& p, int nmeas, int nc
 //             zero: M parametrises the controllers of P0 = P with D11 = 0. Since D11 enters the
 //             closed loop only additively, F_l(P, K) = F_l(P0, K) + D11, a controller from M has
 //             ||F_l(P, K)|| < gamma + sigma_max(D11) (PerformanceReduction uses this).
-//   Errors    InputError: sizes, D12 / D21 not of full rank, no stabilising X or Y >= 0, or
-//             rho(X Y) >= g^2 (gamma at or below the optimum) — the message says which.
+//   Errors    InputError: sizes, D12 / D21 not of full rank; NumericalError: no stabilising
+//             X or Y >= 0, or rho(X Y) >= g^2 (gamma at or below the optimum) — the message
+//             says which.
 //   References Glover & Doyle, Systems & Control Letters 11 (1988); Zhou, Doyle & Glover,
 //             Robust and Optimal Control (1996), ch. 16-17 (all suboptimal controllers).
 struct HinfParametrisation {

@@ -34,7 +34,7 @@ CoprimeFactors normalized_lcf(const StateSpace& g) {
   CareResult care;
   try {
     care = solve_care(Ar.transpose(), Gr, Qr);
-  } catch (const InputError& e) {
+  } catch (const NumericalError& e) {  // the model has no normalised LCF: an assumption on the input fails
     throw InputError(std::string("normalized_lcf: filter Riccati equation: ") + e.what());
   }
   CoprimeFactors f;

@@ -25,8 +25,8 @@ struct CoprimeFactors {
 ///      free of uncontrollable modes on the imaginary axis.
 /// Errors
 ///   InputError when g is inconsistent or has non-finite entries, or when the
-///   filter Riccati equation has no stabilising solution (message from
-///   solve_care, prefixed "normalized_lcf").
+///   filter Riccati equation has no stabilising solution (g has no normalised LCF;
+///   message from solve_care, prefixed "normalized_lcf").
 /// Method
 ///   R = I + D D^T, Ar = A - B D^T R^{-1} C. Y >= 0 solves the filter Riccati
 ///     Ar Y + Y Ar^T - Y C^T R^{-1} C Y + B (I + D^T D)^{-1} B^T = 0

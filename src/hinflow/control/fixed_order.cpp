@@ -10,6 +10,7 @@
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
 #include "hinflow/io/error.hpp"
+#include "hinflow/numerics/grid.hpp"
 
 namespace hinflow::control {
 namespace {
@@ -409,8 +410,7 @@ MultiRefineResult refine_controller(const std::vector<StateSpace>& plants, int n
   res.worst = res.worst_start;
   res.gamma = res.gamma_start;
   PlantSet prob(plants, nmeas, ncon, k0.states());
-  for (int i = 0; i < o.grid_points; ++i)
-    prob.add_frequency(o.omega_lo * std::pow(o.omega_hi / o.omega_lo, double(i) / (o.grid_points - 1)));
+  for (double w : numerics::log_grid(o.omega_lo, o.omega_hi, o.grid_points)) prob.add_frequency(w);
   for (double w : o.extra_omega) prob.add_frequency(w);
   const int n = prob.size();
   const int max_peaks = 24, max_flat = 40;

@@ -227,7 +227,7 @@ HinfResult hinf_synthesis(const StateSpace& p, int nmeas, int ncon, const HinfOp
     a = run(o.gamma_max, true);
   }
   if (!a.feasible)
-    throw InputError("hinf_synthesis: no stabilising controller for any gamma <= gamma_max = " + fmt_g(o.gamma_max) +
+    throw NumericalError("hinf_synthesis: no stabilising controller for any gamma <= gamma_max = " + fmt_g(o.gamma_max) +
                      " (" + a.reason + ")");
   auto accept = [&](HinfAttempt&& t) {
     hi = o.use_norm_bound && t.norm_verified ? std::min(t.gamma, std::max(t.closed_loop_norm, 0.0)) : t.gamma;

@@ -26,8 +26,8 @@
 //               "D12 does not have full column rank", "D21 does not have full row rank",
 //               "(A, B2) is not stabilisable", "(C2, A) is not detectable",
 //               "(A, B2, C1, D12) has a zero on the imaginary axis",
-//               "(A, B1, C2, D21) has a zero on the imaginary axis",
-//               "no stabilising controller for any gamma <= gamma_max", bad sizes.
+//               "(A, B1, C2, D21) has a zero on the imaginary axis", bad sizes;
+//             NumericalError: "no stabilising controller for any gamma <= gamma_max".
 //   Method    Assumptions are checked first (SVD ranks; PBH tests on A; the pencil
 //             zeros as unobservable/uncontrollable modes of the projected pairs, see
 //             hinf.cpp). Scaling: the plant's (A, B, C) are balanced with SLICOT

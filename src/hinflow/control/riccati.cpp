@@ -48,7 +48,7 @@ CareResult solve_care(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const 
   sb02md_("C", "D", "U", "G", "S", &n, a.data(), &n, g.data(), &n, q.data(), &n, &r.rcond, wr.data(), wi.data(),
           s.data(), &n2, u.data(), &n2, iwork.data(), dwork.data(), &ldwork, bwork.data(), &info, 1, 1, 1, 1, 1);
   if (info != 0)
-    throw InputError("solve_care: SLICOT SB02MD INFO = " + std::to_string(info) + ": " + sb02md_info(info));
+    throw NumericalError("solve_care: SLICOT SB02MD INFO = " + std::to_string(info) + ": " + sb02md_info(info));
   r.X = 0.5 * (q + q.transpose());
   r.closed_loop.resize(n);
   for (int i = 0; i < n; ++i) r.closed_loop(i) = {wr[i], wi[i]};

@@ -20,9 +20,9 @@ struct CareResult {
 /// Arguments
 ///   A  n x n;  G  n x n symmetric (>= 0);  Q  n x n symmetric.
 /// Errors
-///   InputError when sizes disagree, data are not finite, or no stabilising
-///   solution exists (Hamiltonian has eigenvalues on the imaginary axis, fewer
-///   than n stable eigenvalues, singular U11) — the message names the SLICOT
+///   InputError when sizes disagree or data are not finite; NumericalError when no
+///   stabilising solution exists (Hamiltonian has eigenvalues on the imaginary axis,
+///   fewer than n stable eigenvalues, singular U11) — the message names the SLICOT
 ///   INFO code and its meaning.
 /// Method
 ///   SLICOT SB02MD (Laub's Schur-vector method on the Hamiltonian

@@ -7,6 +7,7 @@
 #include "hinflow/io/error.hpp"
 
 #include "hinflow/design/design.hpp"
+#include "hinflow/numerics/grid.hpp"
 
 namespace hinflow::design {
 
@@ -63,40 +64,13 @@ std::vector<ProbeReduction> probe_reductions(const ClosedLoopAnalysis& r, const 
   return out;
 }
 
-io::Json probes_json(const ClosedLoopAnalysis& r, const GrowthBand& band) {
-  io::Json list = io::Json::array();
-  for (const auto& pr : r.probes) {
-    io::Json w = io::Json::array(), f = io::Json::array();
-    for (std::size_t q = 0; q < r.omega.size(); ++q)
-      if (r.omega[q] >= r.listed_lo - 1e-12 && r.omega[q] <= r.listed_hi + 1e-12) {
-        w.push_back(r.omega[q]);
-        f.push_back(pr.reduction[q]);
-      }
-    list.push_back({{"name", pr.name},
-                    {"x", pr.x},
-                    {"fed_back", pr.fed_back},
-                    {"reduction_min_in_growth_band", pr.min_in_band},
-                    {"omega_of_min", pr.omega_of_min},
-                    {"reduction_band_rms_flat_spectrum", pr.band_rms},
-                    {"omega", w},
-                    {"reduction", f}});
-  }
-  return {{"quantity", "|shear uncontrolled| / |shear controlled| for a TS wave from far upstream (the disturbing "
-                       "pair at analysis.disturbance_pair), per omega; x relative to x0 of pair 1"},
-          {"growth_band", {band.lo, band.hi}},
-          {"listed_band", {r.listed_lo, r.listed_hi}},
-          {"listed_band_rule", "the growth band widened by half its width on each side, within the analysis range"},
-          {"points", list}};
-}
-
 }  // namespace
 
 PairResponse analysis_response(const channel::ModelParameters& chan, const Geometry& g, const DesignParameters& p,
                                bool progress) {
-  std::vector<double> wa;
-  for (int i = 0; i < p.analysis_points; ++i)
-    wa.push_back(p.analysis_lo + (p.analysis_hi - p.analysis_lo) * i / (p.analysis_points - 1));
-  if (std::none_of(wa.begin(), wa.end(), [](double v) { return std::abs(v - 0.22) < 1e-12; })) wa.push_back(0.22);
+  std::vector<double> wa = numerics::linear_grid(p.analysis_lo, p.analysis_hi, p.analysis_points);
+  if (std::none_of(wa.begin(), wa.end(), [](double v) { return std::abs(v - kReferenceOmega) < 1e-12; }))
+    wa.push_back(kReferenceOmega);
   std::sort(wa.begin(), wa.end());
   return pair_response(chan, g.xi_lo, g.xi_hi, wa, progress);
 }
@@ -143,7 +117,9 @@ ClosedLoopAnalysis closed_loop_analysis(const PairResponse& pa, const Geometry& 
     if (std::abs(r.x[static_cast<std::size_t>(i)] - xd) < std::abs(r.x[static_cast<std::size_t>(id)] - xd)) id = i;
   for (int q = 0; q < nw; ++q)
   {
-    if (std::abs(wa[static_cast<std::size_t>(q)] - 0.22) < std::abs(wa[static_cast<std::size_t>(i22)] - 0.22)) i22 = q;
+    if (std::abs(wa[static_cast<std::size_t>(q)] - kReferenceOmega) <
+        std::abs(wa[static_cast<std::size_t>(i22)] - kReferenceOmega))
+      i22 = q;
     if (std::abs(wa[static_cast<std::size_t>(q)] - band.peak) < std::abs(wa[static_cast<std::size_t>(ipk)] - band.peak)) ipk = q;
   }
   r.downstream_x = r.x[static_cast<std::size_t>(id)];
@@ -159,16 +135,9 @@ ClosedLoopAnalysis closed_loop_analysis(const PairResponse& pa, const Geometry& 
   r.probes = probe_reductions(r, g, p, band);
   r.listed_lo = std::max(wa.front(), band.lo - 0.5 * (band.hi - band.lo));
   r.listed_hi = std::min(wa.back(), band.hi + 0.5 * (band.hi - band.lo));
-  r.report = {{"reduction_factor_at_0.22", r.reduction_022},
-              {"reduction_factor_at_growth_peak", r.reduction_peak},
-              {"growth_peak_omega", wa[static_cast<std::size_t>(ipk)]},
-              {"growth_band", {band.lo, band.hi}},
-              {"reduction_factor_min_in_growth_band", r.reduction_min},
-              {"reduction_factor_max_in_growth_band", r.reduction_max},
-              {"peak_control_effort", r.peak_effort},
-              {"disturbance_pair", p.disturbance_pair},
-              {"downstream_x", r.downstream_x},
-              {"probes", probes_json(r, band)}};
+  r.band = band;
+  r.growth_peak_omega = wa[static_cast<std::size_t>(ipk)];
+  r.disturbance_pair = p.disturbance_pair;
   if (!keep_fields) {
     r.Zu.resize(0, 0);
     r.Zc.resize(0, 0);

@@ -186,19 +186,10 @@ DisturbanceModel disturbance_model(const PairResponse& pair, const DesignParamet
   for (std::size_t q = 0; q < omega.size(); ++q)
     if (std::abs(r.f2pi[q]) > fpeak && omega[q] >= r.fit_lo && omega[q] <= r.fit_hi)
       fpeak = std::abs(r.f2pi[q]), fpeak_w = omega[q];
-  r.report = {{"x", x},
-              {"order_F2pi", r.fit.model.states()},
-              {"order_F", r.F.states()},
-              {"fit_band", {r.fit_lo, r.fit_hi}},
-              {"fit_relative_error", r.fit.relative_error_in(r.fit_lo, r.fit_hi)},
-              {"fit_converged", r.fit.converged},
-              {"peak_gain", fpeak},
-              {"peak_omega", fpeak_w},
-              {"growth_band", {r.band_lo, r.band_hi}},
-              {"peak_growth_per_2pi", r.peak_growth},
-              {"peak_growth_omega", r.peak_omega},
-              {"growth_band_centre", r.band_centre},
-              {"weight_shift", shift}};
+  r.x = x;
+  r.weight_shift = shift;
+  r.fit_peak_gain = fpeak;
+  r.fit_peak_omega = fpeak_w;
   return r;
 }
 
@@ -243,28 +234,10 @@ RowFits fit_rows(const control::FrequencyResponse& data, const DesignParameters&
     }
     r.fit = control::fit_mimo(data, r.orders, weight, fo);
   }
-  io::Json rows = io::Json::array();
-  for (std::size_t i = 0; i < r.fit.rows.size(); ++i) {
-    const auto& f = r.fit.rows[i];
-    double mx = -1e300;
-    for (const auto& z : f.poles) mx = std::max(mx, z.real());
-    rows.push_back({{"row", i + 1},
-                    {"order", r.orders[i]},
-                    {"relative_error_in_band", f.relative_error_in(p.error_band_lo, p.error_band_hi)},
-                    {"weighted_relative_error", f.relative_error},
-                    {"converged", f.converged},
-                    {"convergence", f.convergence},
-                    {"iterations", f.iterations},
-                    {"last_pole_change", f.last_pole_change},
-                    {"max_pole_real_part", mx}});
-  }
-  r.report = {{"orders", r.orders},
-              {"automatic_orders", p.row_orders.empty()},
-              {"model_order", r.fit.model.states()},
-              {"weighted_relative_error", r.fit.relative_error},
-              {"rows", rows},
-              {"error_band", {p.error_band_lo, p.error_band_hi}},
-              {"warm_started", !p.warm_start_poles.empty()}};
+  r.automatic_orders = p.row_orders.empty();
+  r.warm_started = !p.warm_start_poles.empty();
+  r.error_band_lo = p.error_band_lo;
+  r.error_band_hi = p.error_band_hi;
   if (!control::is_stable(r.fit.model)) throw std::runtime_error("design: the fitted model is not stable");
   return r;
 }

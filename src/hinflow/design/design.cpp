@@ -51,15 +51,6 @@ control::FrequencyResponse far_point_data(const ChannelData& d, const Disturbanc
   return r;
 }
 
-io::Json loop_json(const LoopNorms& n) {
-  auto num = [](double x) { return std::isfinite(x) ? io::Json(x) : io::Json("inf"); };
-  return {{"gamma", num(n.total)},
-          {"closed_loop_stable", n.stable},
-          {"robust_stability_norm", num(n.robust_stability)},
-          {"performance_norm", num(n.performance)},
-          {"robust_stability_guaranteed", n.stable && n.total < 1.0}};
-}
-
 }  // namespace
 
 std::vector<std::string> downstream_warnings(const ClosedLoopAnalysis& a, const Geometry& g, const DesignParameters& p,
@@ -97,28 +88,6 @@ std::vector<std::string> downstream_warnings(const ClosedLoopAnalysis& a, const 
   return out;
 }
 
-io::Json unconverged_fits(const io::Json& fit, const io::Json& validation) {
-  io::Json rows = io::Json::array();
-  double worst = 0;
-  for (const auto& r : fit.value("rows", io::Json::array()))
-    if (!r.value("converged", true)) {
-      rows.push_back(r.value("row", 0));
-      worst = std::max(worst, r.value("relative_error_in_band", 0.0));
-    }
-  if (rows.empty()) return io::Json::object();
-  const bool covered = validation.value("final_consistent", false);
-  const std::string which = "the unconverged rows (largest relative error in the band " + number_text(worst, 3) + ")";
-  return {{"unconverged_rows", rows},
-          {"unconverged_covered_by_theorem_1", covered},
-          {"unconverged_note",
-           covered ? which + " are harmless for the guarantee: Theorem 1 holds on the data at every one of the " +
-                         std::to_string(validation.value("frequencies", 0)) + " validation frequencies (worst norm ratio " +
-                         number_text(validation.value("final_worst_norm_ratio", NAN), 4) +
-                         " <= 1), so the data lie in the model set (22) whatever the fit error; its cost is a larger "
-                         "uncertainty weight W1, i.e. less performance"
-                   : which + " are not covered: Theorem 1 fails on the data"}};
-}
-
 std::vector<double> per_channel(const std::vector<double>& v, int n, const char* what) {
   if (v.size() == 1) return std::vector<double>(static_cast<std::size_t>(n), v.front());
   if (static_cast<int>(v.size()) != n)
@@ -150,7 +119,7 @@ PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyRespons
   if (!p.control_penalty.empty()) {
     out.c = per_channel(p.control_penalty, m, "control_penalty");
     out.uncertainty = uncertainty_model(sets, model, w, q2, control_penalty_scalings(model, w, out.c, q2), p);
-    out.report = {{"rule", "given (design.weights.control_penalty)"}, {"c", out.c}};
+    out.given = true;
     return out;
   }
   // Rule (b): maximise rho*(c) over one c for all pairs, c = 10^l. Where no c of the walk reaches
@@ -177,7 +146,7 @@ PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyRespons
     try {
       t.unc = uncertainty_model(sets, model, w, q2, control_penalty_scalings(model, w, c, q2), p);
       t.has_model = true;
-    } catch (const InputError&) {  // W3 too small to cover the data at all (e.g. more pairs than sensors)
+    } catch (const NumericalError&) {  // W3 too small to cover the data at all (e.g. more pairs than sensors)
     }
     if (t.has_model) {
       t.rho = rho_search(model, t.unc, d, w, p, p.penalty_rho_tolerance, hint).rho;
@@ -190,7 +159,7 @@ PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyRespons
           t.gamma_min = control::hinf_synthesis(generalized_plant(plant_blocks(model, t.unc, d, w, p, p.rho_min)),
                                                 model.outputs() + 1, m, ho)
                             .gamma;
-        } catch (const InputError&) {
+        } catch (const NumericalError&) {  // no controller at rho_min: the trial keeps gamma_min = +inf
         }
       }
     }
@@ -217,247 +186,205 @@ PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyRespons
   if (!trials.at(best).has_model)
     throw InputError("design: no control penalty in [1e-10, 100] gives a model set (22) that covers the data: W3 "
                      "must carry the input-direction mismatch (more pairs than sensors?); give design.weights.control_penalty");
-  io::Json tr = io::Json::array();
-  for (const auto& [l, t] : trials) {
-    io::Json e = {{"c", std::pow(10.0, l)}, {"rho", t.rho}};
-    if (t.rho == 0) e["gamma_at_rho_min"] = std::isfinite(t.gamma_min) ? io::Json(t.gamma_min) : io::Json("none");
-    tr.push_back(e);
-  }
+  for (const auto& [l, t] : trials) out.trials.push_back({std::pow(10.0, l), t.rho, t.gamma_min});
   out.c.assign(static_cast<std::size_t>(m), std::pow(10.0, best));
   out.rho_hint = trials.at(best).rho;
   out.uncertainty = std::move(trials.at(best).unc);
-  out.report = {{"rule", "c maximising rho* (largest performance weighting with verified gamma <= gamma_target)"},
-                {"c", out.c.front()},
-                {"rho_at_c", out.rho_hint},
-                {"rho_tolerance", p.penalty_rho_tolerance},
-                {"trials", tr}};
+  out.rho_tolerance = p.penalty_rho_tolerance;
   return out;
 }
 
+namespace {
+
+using clock = std::chrono::steady_clock;
+
+double seconds_since(clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); }
+
+// The stage line on stderr and each stage's wall time (design.json "seconds", keyed by the stage's
+// number and first word); a stop request (SIGINT, SIGTERM) ends the design between stages.
+class StageClock {
+ public:
+  explicit StageClock(bool progress) : progress_(progress) {}
+  void operator()(const std::string& what) {
+    io::throw_if_stop_requested("design");
+    if (!stage_.empty()) seconds_.emplace_back(stage_, seconds_since(t_stage_));
+    stage_ = what.substr(0, what.find(' ', 4));
+    t_stage_ = clock::now();
+    if (progress_) std::fprintf(stderr, "design: %s\n", what.c_str());
+  }
+  std::vector<std::pair<std::string, double>> seconds() const { return seconds_; }
+  double total() const { return seconds_since(t_start_); }
+
+ private:
+  bool progress_;
+  std::string stage_;
+  clock::time_point t_start_ = clock::now(), t_stage_ = clock::now();
+  std::vector<std::pair<std::string, double>> seconds_;
+};
+
+// The channel's data at the design's Reynolds number and at further ones (cover_re,
+// disturbance_re), each computed once.
+class DataByRe {
+ public:
+  DataByRe(const channel::ModelParameters& chan, const DesignParameters& p, const std::vector<double>& omega, bool progress)
+      : chan_(chan), p_(p), omega_(omega), progress_(progress) {}
+  const ChannelData& at(double re) {
+    if (auto it = data_.find(re); it != data_.end()) return it->second;
+    channel::ModelParameters c = chan_;
+    c.re = re;
+    return data_.emplace(re, channel_data(c, p_, omega_, progress_)).first->second;
+  }
+
+ private:
+  const channel::ModelParameters& chan_;
+  const DesignParameters& p_;
+  const std::vector<double>& omega_;
+  bool progress_;
+  std::map<double, ChannelData> data_;
+};
+
+// Rule (e): the far points' rows, fitted like the sensor rows (automatic orders), and their
+// weights q_f; sets d.far.G and d.far.q.
+RowFits fit_far_rows(const ChannelData& data, const RowFits& fits, DisturbanceModel& d, const DesignParameters& p,
+                     double s) {
+  DesignParameters pf = p;
+  pf.row_orders.clear();
+  pf.warm_start_poles.clear();
+  RowFits far = fit_rows(far_point_data(data, d.far, s), pf);
+  d.far.G = far.fit.model;
+  const int k = p.sensors;
+  const auto q2k = per_channel(p.q2, k, "q2");
+  const MatrixXcd Gc = fits.fit.model.eval({0.0, d.band_centre});
+  const MatrixXcd Fc = far.fit.model.eval({0.0, d.band_centre});
+  const double ref = q2k[static_cast<std::size_t>(k - 1)] * Gc.row(k - 1).norm();
+  d.far.q.clear();
+  for (int f = 0; f < Fc.rows(); ++f) d.far.q.push_back(p.objective_weight * ref / Fc.row(f).norm());
+  return far;
+}
+
+// The printed-weights diagnostic needs only the data, the fits and the disturbance model and
+// takes about as long as the stages after it on one core (its 12 readings and up to 12
+// syntheses): it runs beside them on a second thread, joined at the end. It reads objects that are
+// not changed after it starts; the fits, SLICOT and LAPACK keep no state between calls, and the
+// check never calls DSDP, whose globals (options, event counters) would make the LMI of stage 5
+// unsafe to run beside it. The result is the same as run in turn
+// (DesignPipeline.PrintedWeightsInEveryReading compares it with a direct call).
+std::future<PaperWeightsCheck> start_paper_weights(const ChannelData& data, const RowFits& fits,
+                                                   const DisturbanceModel& sensors_objective, const DesignParameters& p,
+                                                   double re, bool progress) {
+  if (!p.paper_weights_check) return {};
+  if (progress)
+    std::fprintf(stderr, "design: the printed weights in several readings of their units (Theorem 1), beside the stages below\n");
+  return std::async(std::launch::async, [&data, &fits, &sensors_objective, &p, re] {
+    const auto t0 = clock::now();
+    PaperWeightsCheck c = paper_weights_check(data, fits, sensors_objective, p, re, true);
+    c.seconds = seconds_since(t0);
+    return c;
+  });
+}
+
+// Stage 9 for the reduced controllers: each stable one analysed like the full-order controller.
+std::vector<ReducedAnalysis> analyse_reduced(const DesignResult& r, const PairResponse& pa, const DesignParameters& p) {
+  std::vector<ReducedAnalysis> out;
+  for (const auto& red : r.reduced) {
+    ReducedAnalysis a;
+    if (red.error.empty() && red.norms.stable) {
+      a.analysed = true;
+      a.analysis = closed_loop_analysis(pa, r.geometry, p, to_physical_controller(red.controller, r.shear_scale),
+                                        r.disturbance.band(), false);
+    }
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+// The data behind the figures (design_data.h5, closedloop.h5).
+void keep_figure_data(DesignResult& r, const control::FrequencyResponse& data, const std::vector<double>& omega) {
+  r.sensors = r.geometry.measured();
+  r.panel_centres = r.geometry.pairs;
+  r.f2pi_omega = omega;
+  r.f2pi_data = r.disturbance.f2pi;
+  r.f2pi_fit = r.disturbance.fit.model;
+  r.fit = r.fits.fit.model;
+  for (const auto& row : r.fits.fit.rows) r.row_poles.push_back(row.poles);
+  r.mimo_data = data;
+}
+
+}  // namespace
+
 DesignResult run_design(const channel::ModelParameters& chan, const DesignParameters& p,
                         const std::vector<double>& omega, bool progress) {
-  using clock = std::chrono::steady_clock;
-  const auto t_start = clock::now();
-  io::Json stage_seconds = io::Json::object();
-  std::string stage;
-  auto t_stage = clock::now();
-  auto say = [&](const char* what) {
-    io::throw_if_stop_requested("design");
-    if (!stage.empty()) stage_seconds[stage] = std::chrono::duration<double>(clock::now() - t_stage).count();
-    stage = std::string(what).substr(0, std::string(what).find(' ', 4));
-    t_stage = clock::now();
-    if (progress) std::fprintf(stderr, "design: %s\n", what);
-  };
-  const int k = p.sensors, m = p.pairs, nmeas = 1 + k, ncon = m;
+  StageClock stage(progress);
+  const int k = p.sensors, nmeas = 1 + k, ncon = p.pairs;
   DesignResult res;
-  io::Json& J = res.report;
-  const double s = p.shear_scale_for(chan.re);
-  res.shear_scale = s;
-  J["units"] = {{"shear", "du/dy at the lower wall (nondimensional: U0/h), physical"},
-                {"design_shear_scale", s},
-                {"design_shear_rule", p.shear_scale > 0 ? "given (design.weights.shear_scale)" : "shear_scale = Re"},
-                {"controls", "pump inputs u of eqs. (18)-(19), one per pair"}};
-
-  say("1/9 frequency responses of the channel");
-  ChannelData data = channel_data(chan, p, omega, progress);
-  std::vector<control::FrequencyResponse> sets = {scaled(data.G, s)};
-  std::map<double, ChannelData> other;  // data at further Reynolds numbers, by Re
-  auto data_at = [&](double re) -> const ChannelData& {
-    if (auto it = other.find(re); it != other.end()) return it->second;
-    channel::ModelParameters c = chan;
-    c.re = re;
-    return other.emplace(re, channel_data(c, p, omega, progress)).first->second;
-  };
-  for (double re : p.cover_re) sets.push_back(scaled(data_at(re).G, s));
-
-  say("2/9 disturbance model (F_2pi, growth band)");
-  DisturbanceModel dist = disturbance_model(data.pair, p, omega);
-  for (double re : p.disturbance_re) {
-    const DisturbanceModel e = disturbance_model(data_at(re).pair, p, omega);
-    dist.F_extra.push_back(e.far.empty() ? e.F : e.far.F);
-    dist.extra_report.push_back({{"re", re}, {"report", e.report}});
-  }
-  J["disturbance"] = dist.report;
-  J["disturbance"]["extra_models"] = dist.extra_report;
-
-  say("3/9 rational fits of the rows");
-  const RowFits fits = fit_rows(sets.front(), p);
-  J["fit"] = fits.report;
-  // Rule (e): the far points' rows, fitted like the sensor rows (automatic orders), and their weights.
-  RowFits far_fits;
-  if (!dist.far.empty()) {
-    DesignParameters pf = p;
-    pf.row_orders.clear();
-    pf.warm_start_poles.clear();
-    far_fits = fit_rows(far_point_data(data, dist.far, s), pf);
-    dist.far.G = far_fits.fit.model;
-    const auto q2k = per_channel(p.q2, k, "q2");
-    const MatrixXcd Gc = fits.fit.model.eval({0.0, dist.band_centre});
-    const MatrixXcd Fc = far_fits.fit.model.eval({0.0, dist.band_centre});
-    const double ref = q2k[static_cast<std::size_t>(k - 1)] * Gc.row(k - 1).norm();
-    dist.far.q.clear();
-    for (int f = 0; f < Fc.rows(); ++f) dist.far.q.push_back(p.objective_weight * ref / Fc.row(f).norm());
-  }
-  // The printed weights are checked on the paper's objective, the shear at the sensors.
-  DisturbanceModel dist_sensors = dist;
-  dist_sensors.far = {};
-
-  // The printed-weights diagnostic needs only the data, the fits and the disturbance model and
-  // takes about as long as the stages below on one core (its 12 readings and up to 12 syntheses):
-  // it runs beside them on a second thread, whose result is joined at the end (it reads the
-  // objects above, which are not changed after this point; the fits, SLICOT and LAPACK keep no
-  // state between calls, and the check never calls DSDP, whose globals (options, event counters)
-  // would make the LMI of stage 5 unsafe to run beside it). The report is the same as run in turn
-  // (DesignPipeline.PrintedWeightsInEveryReading compares it with a direct call).
-  std::future<io::Json> printed;
-  if (p.check_paper_weights) {
-    if (progress) std::fprintf(stderr, "design: the printed weights in several readings of their units (Theorem 1), beside the stages below\n");
-    printed = std::async(std::launch::async, [&data, &fits, &dist_sensors, &p, re = chan.re] {
-      const auto t0 = clock::now();
-      io::Json j = paper_weights_check(data, fits, dist_sensors, p, re, true);
-      j["seconds"] = std::chrono::duration<double>(clock::now() - t0).count();
-      return j;
-    });
-  }
-
-  say("4/9 weights");
-  const double shift = p.band_shift ? dist.band_centre / p.band_reference : 1.0;
-  const Weights w = design_weights(shift, dist.band_centre);
-  const std::vector<double> q2 = per_channel(p.q2, k, "q2");
-
-  say("5/9 coprime factors, Theorem 1, the uncertainty LMI and the control penalty (rule b)");
-  PenaltyChoice pen = choose_control_penalty(sets, fits.fit.model, w, q2, dist, p);
-  const UncertaintyModel& unc = pen.uncertainty;
-  J["control_penalty_search"] = pen.report;
-  J["scalings"] = unc.report["scalings"];
-  J["validation"] = unc.report["validation"];
-  J["validation"]["cover_re"] = p.cover_re;
-  J["fit"].update(unconverged_fits(J["fit"], J["validation"]));
-  J["weights"] = {{"q1", unc.q1},
-                  {"q2", unc.q2},
-                  {"q3", unc.q3},
-                  {"control_penalty", pen.c},
-                  {"w5", p.w5},
-                  {"w6", p.w6},
-                  {"band_shift", shift},
-                  {"growth_band_centre", dist.band_centre},
-                  {"w2_order", w.w2.states()},
-                  {"w3_order", w.w3.states()},
-                  {"W4_order", w.W4.states()}};
-
-  say("6/9 generalised plant (Fig. 7) and 7/9 performance level rho (bisection, verified syntheses)");
-  const auto t_syn = clock::now();
-  PerformanceLevel perf = performance_level(fits.fit.model, unc, dist, w, p, pen.rho_hint);
-  J["synthesis"] = perf.report;
-  J["synthesis"]["seconds"] = std::chrono::duration<double>(clock::now() - t_syn).count();
-  res.guaranteed = perf.guaranteed;
-  res.status = perf.status;
+  res.parameters = p;
   res.nmeas = nmeas;
   res.ncon = ncon;
-  const int order_F = (dist.far.empty() ? dist.F : dist.far.F).states(), order_far = dist.far.G.states();
-  const int nf = static_cast<int>(dist.far.distance.size());
-  J["plant"] = {{"order", perf.plant.states()},
-                {"order_model", fits.fit.model.states()},
-                {"order_disturbance", order_F},
-                {"order_weights", perf.plant.states() - fits.fit.model.states() - order_F - order_far},
-                {"inputs", perf.plant.inputs()},
-                {"outputs", perf.plant.outputs()},
-                {"z1_rows", k + nf},
-                {"nmeas", nmeas},
-                {"ncon", ncon}};
-  J["objective"] = {{"kind", objective_name(p.objective)}, {"z1_rows", k + nf}, {"plant_order", perf.plant.states()}};
-  if (!dist.far.empty()) {
-    io::Json pts = io::Json::array();
-    const double last = data.geometry.sensors.back();
-    for (int f = 0; f < nf; ++f) {
-      const auto fz = static_cast<std::size_t>(f);
-      const auto& row = far_fits.fit.rows[fz];
-      pts.push_back({{"distance_past_last_sensor", dist.far.distance[fz]},
-                     {"distance_past_last_sensor_over_pi", dist.far.distance[fz] / M_PI},
-                     {"x", last + dist.far.distance[fz]},
-                     {"F2pi_stages_past_upstream_sensor", dist.far.stages[fz]},
-                     {"q", dist.far.q[fz]},
-                     {"q_rule", dist.far.q[fz] / p.objective_weight},
-                     {"fit_order", far_fits.orders[fz]},
-                     {"fit_relative_error_in_band", row.relative_error_in(p.error_band_lo, p.error_band_hi)},
-                     {"fit_converged", row.converged}});
-    }
-    J["objective"].update({{"rule", "rule (e) of design.hpp: q_f = objective_weight * q2_k ||G_k(j w_c)|| / "
-                                    "||G_f(j w_c)|| (fitted row norms at the growth band centre w_c)"},
-                           {"objective_weight", p.objective_weight},
-                           {"growth_band_centre", dist.band_centre},
-                           {"points", pts},
-                           {"order_far_rows", order_far},
-                           {"order_disturbance", order_F},
-                           {"far_fit", far_fits.report}});
+  const double s = res.shear_scale = p.shear_scale_for(chan.re);
+
+  stage("1/9 frequency responses of the channel");
+  const ChannelData data = channel_data(chan, p, omega, progress);
+  res.geometry = data.geometry;
+  DataByRe other(chan, p, omega, progress);
+  std::vector<control::FrequencyResponse> sets = {scaled(data.G, s)};
+  for (double re : p.cover_re) sets.push_back(scaled(other.at(re).G, s));
+
+  stage("2/9 disturbance model (F_2pi, growth band)");
+  res.disturbance = disturbance_model(data.pair, p, omega);
+  for (double re : p.disturbance_re) {
+    DisturbanceModel e = disturbance_model(other.at(re).pair, p, omega);
+    res.disturbance.F_extra.push_back(e.far.empty() ? e.F : e.far.F);
+    res.disturbance_extra.emplace_back(re, std::move(e));
   }
+
+  stage("3/9 rational fits of the rows");
+  res.fits = fit_rows(sets.front(), p);
+  if (!res.disturbance.far.empty()) res.far_fits = fit_far_rows(data, res.fits, res.disturbance, p, s);
+  DisturbanceModel sensors_objective = res.disturbance;  // the printed weights are checked on the paper's objective
+  sensors_objective.far = {};
+  auto printed = start_paper_weights(data, res.fits, sensors_objective, p, chan.re, progress);
+
+  stage("4/9 weights");
+  res.weights = design_weights(p.band_shift ? res.disturbance.band_centre / p.band_reference : 1.0,
+                               res.disturbance.band_centre);
+
+  stage("5/9 coprime factors, Theorem 1, the uncertainty LMI and the control penalty (rule b)");
+  const StateSpace& model = res.fits.fit.model;
+  res.penalty = choose_control_penalty(sets, model, res.weights, per_channel(p.q2, k, "q2"), res.disturbance, p);
+
+  stage("6/9 generalised plant (Fig. 7) and 7/9 performance level rho (bisection, verified syntheses)");
+  const auto t_syn = clock::now();
+  res.performance = performance_level(model, res.penalty.uncertainty, res.disturbance, res.weights, p, res.penalty.rho_hint);
+  res.performance.seconds = seconds_since(t_syn);
+  const PerformanceLevel& perf = res.performance;
+  res.guaranteed = perf.guaranteed;
+  res.status = perf.status;
   res.plant = to_physical_plant(perf.plant, nmeas, s);
   res.controller = to_physical_controller(perf.hinf.controller, s);
 
-  say(("8/9 controller reduction (" + p.reduction_methods.front() + " first), each verified").c_str());
+  stage("8/9 controller reduction (" + control::reduction_method_name(p.reduction_methods.front()) + " first), each verified");
   res.reduced = reduce_controllers(perf.plant, perf.hinf.controller, k, nmeas, ncon, p);
 
-  say("9/9 closed-loop frequency analysis (Figs. 9-11)");
+  stage("9/9 closed-loop frequency analysis (Figs. 9-11)");
   const PairResponse pa = analysis_response(chan, data.geometry, p, progress);
-  res.analysis = closed_loop_analysis(pa, data.geometry, p, res.controller, dist.band());
-  J["closed_loop_analysis"] = res.analysis.report;
+  res.analysis = closed_loop_analysis(pa, data.geometry, p, res.controller, res.disturbance.band());
   res.warnings = downstream_warnings(res.analysis, data.geometry, p,
                                      chan.actuator == "pair" ? chan.panel_gap + chan.panel_length : 0.0);
-  J["warnings"] = res.warnings;
-  io::Json jred = io::Json::array();
-  for (const auto& r : res.reduced) {
-    io::Json e = {{"order", r.order}, {"method", r.method}, {"primary", r.primary}};
-    if (r.gamma_p > 0) {
-      e["gamma_p"] = r.gamma_p;
-      io::Json lv = io::Json::array();
-      for (const auto& [gp, g] : r.levels)
-        lv.push_back({{"gamma_p", gp},
-                      {"gamma", std::isnan(g)      ? io::Json("no parametrisation")
-                                : std::isfinite(g) ? io::Json(g)
-                                                   : io::Json("inf")}});
-      e["levels"] = lv;
-    }
-    if (!r.error.empty()) {
-      e["error"] = r.error;
-    } else {
-      e.update(loop_json(r.norms));
-      e["gamma_ratio_to_full"] = r.norms.total / perf.hinf.gamma;
-      if (r.norms.stable) {
-        const auto a = closed_loop_analysis(pa, data.geometry, p, to_physical_controller(r.controller, s), dist.band(), false);
-        e["reduction_factor_at_0.22"] = a.reduction_022;
-        e["reduction_factor_at_growth_peak"] = a.reduction_peak;
-        e["peak_control_effort"] = a.peak_effort;
-        e["file"] = controller_file_name(r) + ".mat";
-        e["probes"] = a.report["probes"];
-      }
-    }
-    jred.push_back(e);
-  }
-  J["reduction"] = jred;
-  if (!p.robustness_re.empty()) {
-    say("robustness to the Reynolds number (nu-gap certificate, downstream reduction)");
-    J["reynolds_robustness"] =
-        reynolds_robustness(chan, p, perf.plant, perf.hinf.controller, nmeas, ncon, s, omega, false, unc, w,
-                            perf.guaranteed);
+  res.reduced_analysis = analyse_reduced(res, pa, p);
+  if (!p.analyse_re.empty()) {
+    stage("robustness to the Reynolds number (nu-gap certificate, downstream reduction)");
+    res.robustness = reynolds_robustness(chan, p, perf.plant, perf.hinf.controller, nmeas, ncon, s, omega, false,
+                                         res.penalty.uncertainty, res.weights, perf.guaranteed);
   }
   if (printed.valid()) {
-    say("the printed weights (waiting for the check beside the stages)");
-    J["paper_weights"] = printed.get();
+    stage("the printed weights (waiting for the check beside the stages)");
+    res.paper_weights = printed.get();
+    res.has_paper_weights = true;
   }
-  J["status"] = res.status;
-  J["robust_stability_guaranteed"] = res.guaranteed;
-  res.weights = w;
-  res.sensors = data.geometry.measured();
-  res.panel_centres = data.geometry.pairs;
-  res.f2pi_omega = omega;
-  res.f2pi_data = dist.f2pi;
-  res.f2pi_fit = dist.fit.model;
-  res.fit = fits.fit.model;
-  for (const auto& r : fits.fit.rows) res.row_poles.push_back(r.poles);
-  res.mimo_data = sets.front();
-  say("done");
-  J["seconds"] = stage_seconds;
-  J["seconds_total"] = std::chrono::duration<double>(clock::now() - t_start).count();
+  keep_figure_data(res, sets.front(), omega);
+  stage("done");
+  res.stage_seconds = stage.seconds();
+  res.seconds_total = stage.total();
   return res;
 }
 

@@ -58,6 +58,7 @@
 
 #include "hinflow/channel/freqresp.hpp"
 #include "hinflow/control/statespace.hpp"
+#include "hinflow/control/robustness.hpp"
 #include "hinflow/design/stages.hpp"
 #include "hinflow/io/config.hpp"
 #include "hinflow/io/json.hpp"
@@ -139,9 +140,11 @@ struct DesignParameters {
   /// false (default): the controller is the verified central controller at gamma_target and rho*
   /// (the last feasible probe); true: the gamma-optimal controller at rho*.
   bool gamma_optimal = false;
-  // ---- reduction (Section III-A, issue: closed-loop-aware reduction)
+  // ---- reduction (Section III-A: closed-loop-aware reduction)
   std::vector<int> reduced_orders = {32, 24};
-  std::vector<std::string> reduction_methods = {"performance", "closed_loop", "hankel"};  ///< the first is primary
+  std::vector<control::ReductionMethod> reduction_methods = {
+      control::ReductionMethod::Performance, control::ReductionMethod::ClosedLoop,
+      control::ReductionMethod::Hankel};  ///< the first is primary
   /// Method "performance": gamma_p / gamma of the parametrisations tried (the best verified is kept).
   std::vector<double> performance_levels = {1.005, 1.01, 1.02, 1.05, 1.1};
   bool smallest_order = true;            ///< also search the smallest order with gamma < 1
@@ -149,7 +152,7 @@ struct DesignParameters {
   /// control/controller_reduction.hpp); costly (minutes per order at the paper size), off by default.
   bool refine_reduced = false;
   int refine_rounds = 6, refine_iterations = 80;
-  bool check_paper_weights = true;       ///< design.json "paper_weights" (4 sensors, 4 pairs only)
+  bool paper_weights_check = true;       ///< design.json "paper_weights" (4 sensors, 4 pairs only)
   // ---- closed-loop analysis (Section III-B)
   double disturbance_pair = -80 * M_PI;  ///< x0 of the disturbing pair relative to x0 of pair 1
   double analysis_lo = 0.1, analysis_hi = 0.35;
@@ -166,7 +169,7 @@ struct DesignParameters {
   std::vector<double> disturbance_re;
   /// Reynolds numbers at which the finished controller is analysed: nu-gap certificate of
   /// stability and the linear downstream reduction (design.json "reynolds_robustness").
-  std::vector<double> robustness_re;
+  std::vector<double> analyse_re;
 
   /// The shear scale actually used (rule when shear_scale = 0).
   double shear_scale_for(double re) const { return shear_scale > 0 ? shear_scale : re; }
@@ -183,15 +186,74 @@ control::StateSpace fit_weight();            ///< (30 s + 1)/(2.5 s + 1)^2
 /// g(s / a): the frequency axis of g scaled by a (a > 1 moves features to higher frequency).
 control::StateSpace frequency_scaled(const control::StateSpace& g, double a);
 
+/// One Reynolds number of the robustness analysis (design.robustness.analyse_re).
+struct ReynoldsPoint {
+  double re = 0;
+  double model_set_worst_ratio = 0;  ///< Theorem 1 on the data at re with the design's model set
+  bool in_model_set = false;         ///< ratio <= 1 + kModelSetRatioTolerance
+  control::NuGap gap;                ///< nominal measured model against the data at re
+  bool certified_stable = false;     ///< (guaranteed and in the model set) or gap < b(P22, K)
+  ClosedLoopAnalysis analysis;       ///< the downstream reduction at re (no fields kept)
+  double growth_peak_omega = 0;      ///< of the disturbance model at re
+  std::string analysis_error;        ///< non-empty: no analysis at re (e.g. no growth there)
+};
+struct ReynoldsRobustness {
+  double stability_margin_b = 0;     ///< b(P22, K) of the nominal loop
+  std::vector<ReynoldsPoint> points;  ///< in the order of design.robustness.analyse_re
+  bool has_interval = false;         ///< some Re around the design's is certified
+  double certified_lo = 0, certified_hi = 0;
+  bool nominal_certified = false;
+};
+
+/// One reading of the printed weights' units (paper_weights_check).
+struct PaperReading {
+  std::string input, shear;
+  double w2_gain = 0, worst_norm_ratio = 0, worst_omega = 0;
+  bool passes_theorem_1 = false;
+  bool synthesised = false;  ///< the printed design was synthesised (readings that pass)
+  double gamma = 0;          ///< its gamma (when synthesised without error)
+  std::string synthesis_error;
+};
+struct PaperWeightsCheck {
+  bool applicable = false;   ///< 4 sensors and 4 pairs
+  std::vector<PaperReading> readings;
+  int closest = -1;          ///< the reading with the smallest Theorem 1 ratio
+  bool any_passes = false;
+  double seconds = 0;
+};
+
+/// The numbers of a reduced controller's closed loop beside its norms (stage 8's controllers
+/// analysed like the full-order one, stage 9).
+struct ReducedAnalysis {
+  bool analysed = false;     ///< the loop is stable and was analysed
+  ClosedLoopAnalysis analysis;
+};
+
+/// Everything a design computes, typed; design.json is written from it by design_report()
+/// (design_json.cpp), the one place that knows the file's layout.
 struct DesignResult {
-  io::Json report;                      ///< everything design.json holds
+  DesignParameters parameters;          ///< as used
   bool guaranteed = false;              ///< gamma < 1, closed loop stable: robust stability for (22)
   std::string status;                   ///< "ok" or why there is no guarantee
   double shear_scale = 1;
   control::StateSpace plant;            ///< PHYSICAL units (measurements in du/dy), see stages.hpp
   control::StateSpace controller;       ///< physical units
   std::vector<ReducedController> reduced;  ///< design units inside; written out physical
+  std::vector<ReducedAnalysis> reduced_analysis;  ///< one per reduced
   int nmeas = 0, ncon = 0;
+  // the stages' results
+  Geometry geometry;
+  DisturbanceModel disturbance;
+  std::vector<std::pair<double, DisturbanceModel>> disturbance_extra;  ///< by design.robustness.disturbance_re
+  RowFits fits, far_fits;               ///< far_fits: the downstream objective's rows (empty otherwise)
+  PenaltyChoice penalty;                ///< the control penalty and the uncertainty model (stage 5)
+  PerformanceLevel performance;         ///< stages 6-7 (design plant and controller, design units)
+  ClosedLoopAnalysis analysis;          ///< stage 9, the full-order controller
+  ReynoldsRobustness robustness;        ///< empty points when design.robustness.analyse_re is empty
+  bool has_paper_weights = false;
+  PaperWeightsCheck paper_weights;
+  std::vector<std::pair<std::string, double>> stage_seconds;
+  double seconds_total = 0;
   // data behind the figures (written to design_data.h5 and closedloop.h5)
   control::StateSpace fit, f2pi_fit;
   std::vector<std::vector<std::complex<double>>> row_poles;  ///< poles of each row fit (warm start of a neighbour)
@@ -199,15 +261,31 @@ struct DesignResult {
   std::vector<double> f2pi_omega;
   std::vector<std::complex<double>> f2pi_data;
   Weights weights;
-  ClosedLoopAnalysis analysis;
   std::vector<double> sensors, panel_centres;  ///< x relative to x0 of pair 1 ([upstream, 1..k])
   std::vector<std::string> warnings;    ///< design.json "warnings": see downstream_warnings
+  /// The verified gamma of the full-order controller.
+  double gamma() const { return performance.hinf.gamma; }
 };
 
-/// design.json "fit" entries for row fits that stopped before converging (none: an empty object):
-/// the rows, and whether the remaining mismatch is harmless for the guarantee, which it is when
-/// Theorem 1 holds on the data at every validation frequency (validation "final_consistent").
-io::Json unconverged_fits(const io::Json& fit_report, const io::Json& validation_report);
+/// design.json: every entry, in its order, from the typed result.
+io::Json design_report(const DesignResult& r);
+/// design.json's pieces that other files repeat: the closed-loop analysis ("closed_loop_analysis"),
+/// its probes ("probes", also per reduced controller and per Reynolds number), the printed weights.
+io::Json analysis_json(const ClosedLoopAnalysis& a);
+io::Json probes_json(const ClosedLoopAnalysis& a);
+io::Json paper_weights_json(const PaperWeightsCheck& c);
+io::Json robustness_json(const ReynoldsRobustness& r);
+
+/// Row fits that stopped before converging, and whether the remaining mismatch is harmless for
+/// the guarantee, which it is when Theorem 1 holds on the data at every validation frequency.
+struct UnconvergedFits {
+  std::vector<int> rows;        ///< 1-based; empty when every row converged
+  double worst_error = 0;       ///< largest relative error in the error band among them
+  bool covered = false;         ///< Theorem 1 holds on the data (validation all consistent)
+  std::size_t frequencies = 0;  ///< of the validation
+  double worst_norm_ratio = 0;  ///< of the validation
+};
+UnconvergedFits unconverged_fits(const RowFits& fits, const UncertaintyModel& u);
 
 /// Warnings about a design that keeps its guarantee but fails its purpose downstream: the
 /// closed-loop analysis (stage 9) finds the controller amplifying the shear past the last sensor
@@ -231,20 +309,20 @@ void write_design(const std::string& dir, const DesignResult& r, const std::stri
 
 /// [upstream; sensors] <- pairs from a channel's data, in design units (the measured plant P22).
 control::FrequencyResponse measured_data(const ChannelData& d, double shear_scale);
-/// The controller (design units) at other Reynolds numbers (p.robustness_re), two certificates of
+/// The controller (design units) at other Reynolds numbers (p.analyse_re), two certificates of
 /// closed-loop stability there and the downstream reduction:
 ///   - the model set (22) covers the data at Re (Theorem 1, worst ratio <= 1: unc and w as designed);
 ///     with gamma < 1 the loop is then robustly stable there (the design's own guarantee);
 ///   - the nu-gap between the nominal measured model and the data there below b(P22, K).
-io::Json reynolds_robustness(const channel::ModelParameters& channel, const DesignParameters& p,
-                             const control::StateSpace& plant, const control::StateSpace& controller, int nmeas,
-                             int ncon, double shear_scale, const std::vector<double>& omega, bool progress,
-                             const UncertaintyModel& unc, const Weights& w, bool guaranteed);
+ReynoldsRobustness reynolds_robustness(const channel::ModelParameters& channel, const DesignParameters& p,
+                                       const control::StateSpace& plant, const control::StateSpace& controller,
+                                       int nmeas, int ncon, double shear_scale, const std::vector<double>& omega,
+                                       bool progress, const UncertaintyModel& unc, const Weights& w, bool guaranteed);
 
 /// The printed weights of Section III-A tested on the data in several readings of their units
 /// (shear as du/dy or as (1/Re) du/dy, w2 gain 2.8e4 as printed, 2.8 or 2.8e-4, input u or q):
 /// Theorem 1 worst ratio for each, and gamma of the printed design in the readings that pass.
-io::Json paper_weights_check(const ChannelData& data, const RowFits& fits, const DisturbanceModel& d,
-                             const DesignParameters& p, double re, bool synthesise);
+PaperWeightsCheck paper_weights_check(const ChannelData& data, const RowFits& fits, const DisturbanceModel& d,
+                                      const DesignParameters& p, double re, bool synthesise);
 
 }  // namespace hinflow::design

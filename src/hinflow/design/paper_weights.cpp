@@ -25,16 +25,12 @@ const std::vector<double> kQ3 = {1.95, 2.5, 1.72, 1.44};
 
 }  // namespace
 
-io::Json paper_weights_check(const ChannelData& data, const RowFits& fits, const DisturbanceModel& d,
-                             const DesignParameters& p, double re, bool synthesise) {
-  io::Json out;
-  if (p.sensors != 4 || p.pairs != 4) {
-    out["note"] = "the printed weights are for 4 sensors and 4 pairs: not applicable";
-    return out;
-  }
-  io::Json rows = io::Json::array();
+PaperWeightsCheck paper_weights_check(const ChannelData& data, const RowFits& fits, const DisturbanceModel& d,
+                                      const DesignParameters& p, double re, bool synthesise) {
+  PaperWeightsCheck out;
+  out.applicable = p.sensors == 4 && p.pairs == 4;
+  if (!out.applicable) return out;
   double best_ratio = 1e300;
-  io::Json best;
   for (const char* input : {"u", "q"}) {
     // data in the reading's input units; the fit of the rows in those units
     control::FrequencyResponse g = data.G;
@@ -55,12 +51,13 @@ io::Json paper_weights_check(const ChannelData& data, const RowFits& fits, const
         const auto ud = control::evaluate_uncertainty_data(gs, lcf, w1, diagonal_weight(weight_w2(w2gain), kQ2),
                                                            diagonal_weight(weight_w3(), kQ3));
         const auto v = control::validate_consistency(ud);
-        io::Json r = {{"input", input},
-                      {"shear", shear},
-                      {"w2_gain", w2gain},
-                      {"worst_norm_ratio", v.worst_norm_ratio},
-                      {"worst_omega", v.worst_index >= 0 ? ud.omega[static_cast<std::size_t>(v.worst_index)] : 0.0},
-                      {"passes_theorem_1", v.all_consistent}};
+        PaperReading r;
+        r.input = input;
+        r.shear = shear;
+        r.w2_gain = w2gain;
+        r.worst_norm_ratio = v.worst_norm_ratio;
+        r.worst_omega = v.worst_index >= 0 ? ud.omega[static_cast<std::size_t>(v.worst_index)] : 0.0;
+        r.passes_theorem_1 = v.all_consistent;
         if (v.all_consistent && synthesise) {
           // the printed design: W4, W5 = 20 sqrt 2, W6 = 20, rho = 1, unshifted printed shapes
           UncertaintyModel u;
@@ -76,25 +73,23 @@ io::Json paper_weights_check(const ChannelData& data, const RowFits& fits, const
           DesignParameters pp = p;
           pp.w5 = 20 * std::sqrt(2.0);
           pp.w6 = 20.0;
+          r.synthesised = true;
           try {
             const auto plant = generalized_plant(plant_blocks(f.fit.model, u, d, w, pp, 1.0));
             control::HinfOptions ho;
             ho.gamma_max = 1e14;  // the printed levels can make the problem very badly scaled
             ho.gamma_tolerance = 1e-3;
-            const auto h = control::hinf_synthesis(plant, 5, 4, ho);
-            r["gamma"] = h.gamma;
+            r.gamma = control::hinf_synthesis(plant, 5, 4, ho).gamma;
           } catch (const std::exception& e) {
-            r["synthesis_error"] = e.what();
+            r.synthesis_error = e.what();
           }
         }
-        if (v.worst_norm_ratio < best_ratio) best_ratio = v.worst_norm_ratio, best = r;
-        rows.push_back(r);
+        if (v.worst_norm_ratio < best_ratio) best_ratio = v.worst_norm_ratio, out.closest = static_cast<int>(out.readings.size());
+        out.readings.push_back(std::move(r));
       }
     }
   }
-  out["readings"] = rows;
-  out["closest_reading"] = best;
-  out["any_passes"] = best_ratio <= 1.0;
+  out.any_passes = best_ratio <= 1.0;
   return out;
 }
 

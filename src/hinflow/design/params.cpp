@@ -81,6 +81,7 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.q2 = r.per_channel("weights.q2", k);
   if (auto c = r.auto_per_channel("weights.control_penalty", m)) p.control_penalty = *c;  // else "auto": empty
   p.penalty_start = r.number("weights.penalty_start");
+  p.penalty_rho_tolerance = r.number("weights.penalty_rho_tolerance");
   p.w5 = r.number("weights.w5");
   p.w6 = r.number("weights.w6");
   p.lmi_prime = r.number("lmi.prime");
@@ -88,10 +89,14 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.gamma_target = r.number("gamma_target");
   p.rho = r.number("rho");
   p.rho_tolerance = r.number("rho_tolerance");
+  p.rho_min = r.number("rho_min");
+  p.rho_max = r.number("rho_max");
+  if (!(p.rho_max > p.rho_min)) r.invalid("rho_max", "must be larger than design.rho_min");
   p.gamma_optimal = r.flag("gamma_optimal");
   p.gamma_tolerance = r.number("gamma_tolerance");
   p.reduced_orders = r.integers("reduction.orders");
-  p.reduction_methods = r.strings("reduction.methods");  // performance, closed_loop, sb16ad, hankel, balanced
+  p.reduction_methods.clear();
+  for (const auto& name : r.strings("reduction.methods")) p.reduction_methods.push_back(control::parse_reduction_method(name));
   if (p.reduction_methods.empty()) r.invalid("reduction.methods", "name at least one method");
   p.performance_levels = r.numbers("reduction.performance_levels");
   if (p.performance_levels.empty()) r.invalid("reduction.performance_levels", "give at least one level > 1");
@@ -99,7 +104,7 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.refine_reduced = r.flag("reduction.refine");
   p.refine_rounds = r.integer("reduction.refine_rounds");
   p.refine_iterations = r.integer("reduction.refine_iterations");
-  p.check_paper_weights = r.flag("paper_weights_check");
+  p.paper_weights_check = r.flag("paper_weights_check");
   p.disturbance_pair = r.number("analysis.disturbance_pair");
   p.analysis_lo = r.number("analysis.omega_lo");
   p.analysis_hi = r.number("analysis.omega_hi");
@@ -112,7 +117,7 @@ DesignParameters read_design_parameters(io::Config& cfg) {
       r.invalid("analysis.probes", "each probe in (0, analysis.downstream + 10 pi] past the last sensor (the analysis range)");
   p.cover_re = r.numbers("robustness.cover_re");
   p.disturbance_re = r.numbers("robustness.disturbance_re");
-  p.robustness_re = r.numbers("robustness.analyse_re");
+  p.analyse_re = r.numbers("robustness.analyse_re");
   return p;
 }
 

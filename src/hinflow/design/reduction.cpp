@@ -13,10 +13,17 @@
 
 namespace hinflow::design {
 
+using control::ReductionMethod;
+
+std::string method_label(const ReducedController& r) {
+  return control::reduction_method_name(r.method) + (r.refined ? "_refined" : "") + (r.smallest ? "_smallest" : "");
+}
+
 std::vector<ReducedController> reduce_controllers(const control::StateSpace& plant, const control::StateSpace& K,
                                                   int k, int nmeas, int ncon, const DesignParameters& p) {
   std::vector<ReducedController> out;
-  const std::string& primary = p.reduction_methods.front();
+  const ReductionMethod primary = p.reduction_methods.front();
+  const bool in_loop = primary == ReductionMethod::ClosedLoop || primary == ReductionMethod::Performance;
   // Built on first use, then shared by every order: the closed-loop weights and the
   // parametrisations (their Gramians do not depend on the order).
   control::ClosedLoopReduction cl;
@@ -43,36 +50,33 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
   };
   const control::StateSpace P22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas),
                                 plant.D.bottomRightCorner(nmeas, ncon));
-  auto one = [&](int order, const std::string& method, bool refine) {
+  auto one = [&](int order, ReductionMethod method, bool refine) {
     ReducedController r;
     r.order = order;
     r.method = method;
     r.primary = method == primary;
     try {
-      if (method == "closed_loop") {
-        r.controller = closed_loop().reduce(order).controller;
-      } else if (method == "performance") {
-        // every level's reduction verified; the smallest closed-loop gamma is kept
-        auto c = performance().best(order);
-        r.controller = std::move(c.controller);
-        r.gamma_p = c.gamma_p;
-        r.levels = std::move(c.levels);
-      } else if (method == "sb16ad") {
-        r.controller = control::sb16ad_reduction(P22, K, order, 'P').controller;
-      } else if (method == "hankel") {
-        r.controller = control::hankel_reduction(K, order).model;
-      } else if (method == "balanced") {
-        r.controller = control::balanced_truncation(K, order).model;
-      } else {
-        throw std::runtime_error("unknown reduction method '" + method + "'");
+      switch (method) {
+        case ReductionMethod::ClosedLoop: r.controller = closed_loop().reduce(order).controller; break;
+        case ReductionMethod::Performance: {
+          // every level's reduction verified; the smallest closed-loop gamma is kept
+          auto c = performance().best(order);
+          r.controller = std::move(c.controller);
+          r.gamma_p = c.gamma_p;
+          r.levels = std::move(c.levels);
+          break;
+        }
+        case ReductionMethod::Sb16ad: r.controller = control::sb16ad_reduction(P22, K, order, 'P').controller; break;
+        case ReductionMethod::Hankel: r.controller = control::hankel_reduction(K, order).model; break;
+        case ReductionMethod::Balanced: r.controller = control::balanced_truncation(K, order).model; break;
       }
-      if (refine && (method == "closed_loop" || method == "performance") &&
+      if (refine && (method == ReductionMethod::ClosedLoop || method == ReductionMethod::Performance) &&
           control::is_stable(control::lft(plant, r.controller, nmeas, ncon))) {
         control::RefineOptions ro;
         ro.rounds = p.refine_rounds;
         ro.iterations = p.refine_iterations;
         r.controller = control::refine_controller(plant, nmeas, ncon, r.controller, ro).controller;
-        r.method += "_refined";
+        r.refined = true;
       }
       r.order = r.controller.states();
       r.norms = loop_norms(plant, r.controller, k, nmeas, ncon);
@@ -83,8 +87,8 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
   };
   // Each (order, method, refine) reduced and verified once: the smallest-order search below asks
   // again for orders the list above has (and bisection ends on an order it has just verified).
-  std::map<std::tuple<int, std::string, bool>, ReducedController> done;
-  auto reduced = [&](int order, const std::string& method, bool refine) -> const ReducedController& {
+  std::map<std::tuple<int, ReductionMethod, bool>, ReducedController> done;
+  auto reduced = [&](int order, ReductionMethod method, bool refine) -> const ReducedController& {
     const auto key = std::make_tuple(order, method, refine);
     auto it = done.find(key);
     if (it == done.end()) it = done.emplace(key, one(order, method, refine)).first;
@@ -92,9 +96,9 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
   };
   for (int order : p.reduced_orders) {
     if (order >= K.states()) continue;
-    for (const auto& m : p.reduction_methods) out.push_back(reduced(order, m, p.refine_reduced));
+    for (const ReductionMethod m : p.reduction_methods) out.push_back(reduced(order, m, p.refine_reduced));
   }
-  if (p.smallest_order && (primary == "closed_loop" || primary == "performance")) {
+  if (p.smallest_order && in_loop) {
     // Smallest order with a verified gamma < 1 by the primary method: bisection on the order
     // between an order that fails and one that passes (the full order passes when gamma < 1).
     auto passes = [&](int order) {
@@ -110,7 +114,7 @@ std::vector<ReducedController> reduce_controllers(const control::StateSpace& pla
     }
     if (hi < K.states()) {
       ReducedController r = reduced(hi, primary, false);
-      r.method = primary + "_smallest";
+      r.smallest = true;
       out.push_back(std::move(r));
     }
   }

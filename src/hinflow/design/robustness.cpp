@@ -1,7 +1,8 @@
-// Robustness of a design to the Reynolds number (issue: one controller for Re in [8000, 12000]):
+// Robustness of a design to the Reynolds number:
 // the nu-gap between the nominal model and the channel's data at another Re against the
 // generalised stability margin b(P, K) (a certificate of closed-loop stability there), and the
 // linear downstream reduction factor at that Re (Section III-B analysis with that Re's data).
+#include <algorithm>
 #include <cmath>
 
 #include "hinflow/control/robustness.hpp"
@@ -26,56 +27,43 @@ control::FrequencyResponse measured_data(const ChannelData& d, double shear_scal
   return r;
 }
 
-io::Json reynolds_robustness(const channel::ModelParameters& chan, const DesignParameters& p,
-                             const control::StateSpace& plant, const control::StateSpace& controller, int nmeas,
-                             int ncon, double shear_scale, const std::vector<double>& omega, bool progress,
-                             const UncertaintyModel& unc, const Weights& w, bool guaranteed) {
+ReynoldsRobustness reynolds_robustness(const channel::ModelParameters& chan, const DesignParameters& p,
+                                       const control::StateSpace& plant, const control::StateSpace& controller,
+                                       int nmeas, int ncon, double shear_scale, const std::vector<double>& omega,
+                                       bool progress, const UncertaintyModel& unc, const Weights& w, bool guaranteed) {
   // nominal measured plant P22 (design units): [upstream; sensors] <- pump inputs
   const control::StateSpace P22(plant.A, plant.B.rightCols(ncon), plant.C.bottomRows(nmeas),
                                 plant.D.bottomRightCorner(nmeas, ncon));
-  const double b = control::stability_margin(P22, controller);
+  ReynoldsRobustness out;
+  out.stability_margin_b = control::stability_margin(P22, controller);
   const control::StateSpace Kphys = to_physical_controller(controller, shear_scale);
-  io::Json rows = io::Json::array();
-  double cert_lo = 0, cert_hi = 0;
-  bool nominal_inside = false;
-  for (double re : p.robustness_re) {
+  for (double re : p.analyse_re) {
     io::throw_if_stop_requested("design");
     channel::ModelParameters c = chan;
     c.re = re;
     const ChannelData d = channel_data(c, p, omega, progress);
-    const auto gap = control::nu_gap(P22, measured_data(d, shear_scale));
+    ReynoldsPoint pt;
+    pt.re = re;
+    pt.gap = control::nu_gap(P22, measured_data(d, shear_scale));
     control::FrequencyResponse g = d.G;
     for (auto& m : g.data) m /= shear_scale;
-    const double ratio = model_set_worst_ratio(g, unc, w);
-    const bool inside = ratio <= 1 + kModelSetRatioTolerance;
-    const bool in_set = guaranteed && inside;
-    const bool certified = in_set || gap.gap < b;
-    io::Json row = {{"re", re},
-                    {"model_set_worst_ratio", ratio},
-                    {"in_model_set", inside},
-                    {"nu_gap", gap.gap},
-                    {"chordal_max", gap.chordal_max},
-                    {"chordal_peak_omega", gap.peak_omega},
-                    {"winding", gap.winding},
-                    {"certified_stable", certified}};
+    pt.model_set_worst_ratio = model_set_worst_ratio(g, unc, w);
+    pt.in_model_set = pt.model_set_worst_ratio <= 1 + kModelSetRatioTolerance;
+    pt.certified_stable = (guaranteed && pt.in_model_set) || pt.gap.gap < out.stability_margin_b;
     try {
       const DisturbanceModel dm = disturbance_model(d.pair, p, omega);
       const PairResponse pa = analysis_response(c, d.geometry, p, progress);
-      const auto a = closed_loop_analysis(pa, d.geometry, p, Kphys, dm.band(), false);
-      row["reduction_factor_at_0.22"] = a.reduction_022;
-      row["probes"] = a.report["probes"];
-      row["reduction_factor_at_growth_peak"] = a.reduction_peak;
-      row["growth_peak_omega"] = dm.peak_omega;
-      row["reduction_factor_min_in_growth_band"] = a.reduction_min;
+      pt.analysis = closed_loop_analysis(pa, d.geometry, p, Kphys, dm.band(), false);
+      pt.growth_peak_omega = dm.peak_omega;
     } catch (const InputError& e) {
-      row["analysis_error"] = e.what();
+      pt.analysis_error = e.what();
     }
-    rows.push_back(row);
-    if (std::abs(re - chan.re) < 1e-9 * chan.re) nominal_inside = certified;
+    if (std::abs(re - chan.re) < 1e-9 * chan.re) out.nominal_certified = pt.certified_stable;
+    out.points.push_back(std::move(pt));
   }
   // the certified interval: the run of certified Reynolds numbers around the design's (sorted list)
   std::vector<std::pair<double, bool>> cs;
-  for (const auto& r : rows) cs.emplace_back(r["re"].get<double>(), r["certified_stable"].get<bool>());
+  for (const auto& r : out.points) cs.emplace_back(r.re, r.certified_stable);
   std::sort(cs.begin(), cs.end());
   int i0 = -1;
   for (int i = 0; i < static_cast<int>(cs.size()); ++i)
@@ -86,15 +74,11 @@ io::Json reynolds_robustness(const channel::ModelParameters& chan, const DesignP
     int lo = i0, hi = i0;
     while (lo > 0 && cs[static_cast<std::size_t>(lo - 1)].second) --lo;
     while (hi + 1 < static_cast<int>(cs.size()) && cs[static_cast<std::size_t>(hi + 1)].second) ++hi;
-    cert_lo = cs[static_cast<std::size_t>(lo)].first;
-    cert_hi = cs[static_cast<std::size_t>(hi)].first;
+    out.has_interval = true;
+    out.certified_lo = cs[static_cast<std::size_t>(lo)].first;
+    out.certified_hi = cs[static_cast<std::size_t>(hi)].first;
   }
-  return {{"stability_margin_b", b},
-          {"rule", "stable at Re (on the data) if the model set (22) covers the data at Re (Theorem 1 ratio <= 1 + 1e-6, "
-                   "with gamma < 1) or nu-gap(nominal model, data at Re) < b(P, K)"},
-          {"reynolds", rows},
-          {"certified_interval", i0 >= 0 ? io::Json({cert_lo, cert_hi}) : io::Json(nullptr)},
-          {"nominal_certified", nominal_inside}};
+  return out;
 }
 
 }  // namespace hinflow::design

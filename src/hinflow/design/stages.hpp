@@ -30,6 +30,7 @@
 #include "hinflow/control/fit.hpp"
 #include "hinflow/control/hinf.hpp"
 #include "hinflow/control/lmi.hpp"
+#include "hinflow/control/reduce_model.hpp"
 #include "hinflow/control/statespace.hpp"
 #include "hinflow/control/validation.hpp"
 #include "hinflow/io/json.hpp"
@@ -89,7 +90,7 @@ struct DisturbanceModel {
   /// F(s) of further configurations (DesignParameters::disturbance_re), each its own disturbance
   /// input of the plant: the controller must handle the wave propagation of every one.
   std::vector<control::StateSpace> F_extra;
-  io::Json extra_report = io::Json::array();
+  double x = 0;                            ///< F_2pi from x to x + 2 pi (design.disturbance_x on the grid)
   double band_lo = 0, band_hi = 0;         ///< growth band: growth per 2 pi > 1 (interpolated crossings)
   double band_centre = 0;                  ///< sqrt(band_lo band_hi)
   double peak_omega = 0;                   ///< where the spatial growth peaks
@@ -97,7 +98,8 @@ struct DisturbanceModel {
   std::vector<double> growth;              ///< growth per 2 pi at each omega (ln|G| slope before x)
   GrowthBand band() const { return {band_lo, band_hi, peak_omega}; }
   double fit_lo = 0, fit_hi = 0;           ///< fitting range actually used (shifted with the band)
-  io::Json report;
+  double weight_shift = 1;                 ///< the band shift of the weights (rule of design_weights)
+  double fit_peak_gain = 0, fit_peak_omega = 0;  ///< max |F_2pi| over the fitting range, and where
   /// The unmeasured points of the downstream objective (rule (e) of design.hpp); empty for the
   /// sensors objective. disturbance_model sets distance, stages and F; run_design sets G and q
   /// after the row fits, so that every plant of the design (plant_blocks) penalises them.
@@ -121,7 +123,9 @@ DisturbanceModel disturbance_model(const PairResponse& pair, const DesignParamet
 struct RowFits {
   control::MimoFit fit;     ///< in design units (shear / shear_scale)
   std::vector<int> orders;  ///< the orders used (given or chosen by the automatic rule)
-  io::Json report;
+  bool automatic_orders = false;
+  bool warm_started = false;
+  double error_band_lo = 0, error_band_hi = 0;  ///< where relative_error_in_band is measured
 };
 /// Purpose  Stage 3: fit each row of the (scaled) data with a common denominator.
 /// Method   Orders as given; automatic orders (row_orders empty): the smallest even order in
@@ -159,13 +163,18 @@ struct UncertaintyModel {
   std::vector<double> q1, q2, q3;    ///< W1 = diag(q1), W2 = diag(q2) w2, W3 = diag(q3) w3
   control::ConsistencyResult validation;  ///< Theorem 1 with the final weights, all data sets
   control::ScalingResult scalings;   ///< the LMI result (S1 of W1 = W1' sqrt(S1))
-  io::Json report;
+  /// How W1 was reached: the primed W1' = w1_prime I (Theorem 1 ratio primed_worst_ratio there),
+  /// enlarged by `enlargement` before the LMI, the LMI's answer enlarged by `lmi_correction`
+  /// where it violated Theorem 1.
+  double w1_prime = 0, primed_worst_ratio = 0, enlargement = 1, lmi_correction = 1, lmi_epsilon = 0;
+  std::size_t data_sets = 0, frequencies = 0;
+  std::vector<double> binding_omega;  ///< where the LMI's constraints bind
 };
 /// Purpose  Stage 5: the coprime-factor model set (22) and the smallest W1 for which every data
 ///          set is consistent with it (Theorem 1), W2 and W3 given.
 /// Arguments data: one or more k x m data sets in design units (several: models at other
 ///          Reynolds numbers that the set must cover); model: the fitted model.
-/// Errors   InputError when the data are inconsistent even with the primed W1' (names omega).
+/// Errors   NumericalError when the data are inconsistent even with the primed W1' (names omega).
 UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>& data,
                                    const control::StateSpace& model, const Weights& w,
                                    const std::vector<double>& q2, const std::vector<double>& q3,
@@ -223,10 +232,15 @@ LoopNorms loop_norms(const control::StateSpace& plant, const control::StateSpace
 
 /// The rho bisection alone: the largest rho (to `tolerance`, relative) whose verified gamma <=
 /// gamma_target, starting from the bracket guess `hint` (0: rho = 1).
+struct RhoProbe {
+  double rho = 0;
+  bool feasible = false;
+  std::string reason;  ///< why gamma_target was rejected (empty when feasible)
+};
 struct RhoSearch {
   double rho = 0;                  ///< 0 when no rho >= rho_min reaches the target
   control::HinfAttempt attempt;    ///< the verified controller at rho (gamma = gamma_target)
-  io::Json probes = io::Json::array();
+  std::vector<RhoProbe> probes;
   int probes_run = 0;
 };
 RhoSearch rho_search(const control::StateSpace& model, const UncertaintyModel& u, const DisturbanceModel& d,
@@ -239,7 +253,11 @@ struct PerformanceLevel {
   LoopNorms norms;
   bool guaranteed = false;         ///< gamma < 1 and closed loop stable
   std::string status;              ///< "ok", or why no guarantee exists
-  io::Json report;
+  std::string rho_rule;            ///< how rho was chosen
+  bool gamma_optimal = false;      ///< the gamma-optimal controller (else the central one at gamma_target)
+  double gamma_target = 0;
+  std::vector<RhoProbe> probes;    ///< the bisection's syntheses
+  double seconds = 0;              ///< wall time of stages 6-7 (set by run_design)
 };
 /// Purpose  Stage 7: the largest rho whose verified gamma <= gamma_target (rho_search), and the
 ///          controller there: the verified central controller at gamma_target (default), or the
@@ -253,11 +271,17 @@ PerformanceLevel performance_level(const control::StateSpace& model, const Uncer
 
 /// The control penalty of rule (b) and the uncertainty model that goes with it: the given c, or
 /// the c maximising rho* (design.hpp). rho_hint: rho* at the chosen c (a bracket for stage 7).
+struct PenaltyTrial {
+  double c = 0, rho = 0;
+  double gamma_at_rho_min = 0;  ///< where rho = 0: the gamma-optimal level at rho_min (+inf: none)
+};
 struct PenaltyChoice {
   std::vector<double> c;
   UncertaintyModel uncertainty;
   double rho_hint = 0;
-  io::Json report;
+  bool given = false;                 ///< design.weights.control_penalty given (no search)
+  double rho_tolerance = 0;           ///< of the search's rho bisections
+  std::vector<PenaltyTrial> trials;   ///< the search, by increasing c
 };
 PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyResponse>& sets,
                                      const control::StateSpace& model, const Weights& w, const std::vector<double>& q2,
@@ -267,7 +291,9 @@ PenaltyChoice choose_control_penalty(const std::vector<control::FrequencyRespons
 
 struct ReducedController {
   int order = 0;
-  std::string method;
+  control::ReductionMethod method = control::ReductionMethod::Performance;
+  bool refined = false;            ///< then refined by the fixed-order descent (design.reduction.refine)
+  bool smallest = false;           ///< the smallest order with gamma < 1 by the primary method
   bool primary = false;            ///< by the first of DesignParameters::reduction_methods
   control::StateSpace controller;  ///< design units
   LoopNorms norms;                 ///< on the design plant
@@ -284,10 +310,16 @@ struct ReducedController {
 /// Rule     Method performance reduces the central controller of the parametrisation at
 ///          gamma_p = level x gamma (the full-order controller's verified gamma) for each level of
 ///          performance_levels and keeps, at each order, the one with the smallest verified gamma.
+/// "performance", "closed_loop_refined", "performance_smallest": the method and how it was used.
+std::string method_label(const ReducedController& r);
 std::vector<ReducedController> reduce_controllers(const control::StateSpace& plant, const control::StateSpace& k,
                                                   int nz1, int nmeas, int ncon, const DesignParameters& p);
 
 // ---- 9. closed-loop analysis ----------------------------------------------------------------------
+
+/// The frequency of the paper's closed-loop figures (Figs. 10-11) and of design.json's
+/// "reduction_factor_at_0.22": the analysis grid always contains it.
+inline constexpr double kReferenceOmega = 0.22;
 
 /// The reduction |Zu| / |Zc| at one probe of the closed-loop analysis, at every analysis omega.
 /// The probes are the sensors ([upstream, 1..k], fed back) and the unmeasured points
@@ -318,7 +350,9 @@ struct ClosedLoopAnalysis {
   /// its width on each side (clipped to the analysis range), so that the band's edges and what
   /// lies just outside them (where a packet still carries energy) are seen.
   double listed_lo = 0, listed_hi = 0;
-  io::Json report;
+  GrowthBand band;                ///< the growth band the reductions are measured over
+  double growth_peak_omega = 0;   ///< the analysis frequency nearest band.peak
+  double disturbance_pair = 0;    ///< x0 of the disturbing pair (DesignParameters::disturbance_pair)
 };
 /// Purpose  Stage 9: shear along the channel for a panel-pair disturbance upstream, without and
 ///          with the (physical-unit) controller K, from the channel's exact responses (Figs. 9-11).

@@ -44,7 +44,7 @@ RhoSearch rho_search(const StateSpace& model, const UncertaintyModel& u, const D
     auto a = control::hinf_controller(generalized_plant(plant_blocks(model, u, d, w, p, rho)), nmeas, ncon,
                                       p.gamma_target, ho);
     ++r.probes_run;
-    r.probes.push_back({{"rho", rho}, {"feasible", a.feasible}, {"reason", a.reason}});
+    r.probes.push_back({rho, a.feasible, a.reason});
     if (a.feasible && rho > r.rho) {
       r.rho = rho;
       r.attempt = std::move(a);
@@ -90,7 +90,7 @@ PerformanceLevel performance_level(const StateSpace& model, const UncertaintyMod
   ho.gamma_tolerance = p.gamma_tolerance;
   PerformanceLevel r;
   std::string note;
-  io::Json probes = io::Json::array();
+  std::vector<RhoProbe> probes;
   bool optimal = p.gamma_optimal;
   if (p.rho > 0) {
     r.rho = p.rho;
@@ -136,23 +136,10 @@ PerformanceLevel performance_level(const StateSpace& model, const UncertaintyMod
                  "to shrink the uncertainty W1, give a larger design.weights.control_penalty, or place the sensors "
                  "closer to the pairs";
   }
-  r.report = {{"rho", r.rho},
-              {"rho_rule", note},
-              {"gamma_target", p.gamma_target},
-              {"controller", optimal ? "gamma-optimal" : "central controller at gamma_target (verified)"},
-              {"probes", probes},
-              {"gamma", r.hinf.gamma},
-              {"gamma_lower", r.hinf.gamma_lower},
-              {"closed_loop_norm", r.hinf.closed_loop_norm},
-              {"closed_loop_stable", r.hinf.closed_loop_stable},
-              {"closed_loop_abscissa", r.hinf.closed_loop_abscissa},
-              {"robust_stability_norm", r.norms.robust_stability},
-              {"robust_stability_margin", 1.0 / r.norms.robust_stability},
-              {"performance_norm", r.norms.performance},
-              {"controller_order", r.hinf.controller.states()},
-              {"robust_stability_guaranteed", r.guaranteed},
-              {"status", r.status},
-              {"iterations", r.hinf.iterations}};
+  r.rho_rule = note;
+  r.gamma_optimal = optimal;
+  r.gamma_target = p.gamma_target;
+  r.probes = std::move(probes);
   return r;
 }
 

@@ -36,12 +36,6 @@ control::UncertaintyData evaluate(const std::vector<control::FrequencyResponse>&
   return all;
 }
 
-io::Json vec_json(const Eigen::VectorXd& v) {
-  io::Json a = io::Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
-  return a;
-}
-
 }  // namespace
 
 UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>& data, const StateSpace& model,
@@ -58,7 +52,7 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
   const auto v0 = control::validate_consistency(ud);
   double enlarge = 1.0;
   if (!std::isfinite(v0.worst_norm_ratio))
-    throw InputError("design: the data cannot be covered by the model set (22): at omega = " +
+    throw NumericalError("design: the data cannot be covered by the model set (22): at omega = " +
                      std::to_string(v0.omega[v0.worst_index]) +
                      " W3*W3 + G*W2*W2 G is singular (raise design.control_penalty or the shear weight q2)");
   if (v0.worst_norm_ratio > 0.5) enlarge = 2 * v0.worst_norm_ratio;  // S1 = 1/4 is feasible inside the box
@@ -77,31 +71,20 @@ UncertaintyModel uncertainty_model(const std::vector<control::FrequencyResponse>
   double correction = 1.0;
   if (r.validation.worst_norm_ratio > 1 + kModelSetRatioTolerance) {
     if (!std::isfinite(r.validation.worst_norm_ratio))
-      throw InputError("design: the model set (22) cannot cover the data with these W2, W3 (singular at omega = " +
+      throw NumericalError("design: the model set (22) cannot cover the data with these W2, W3 (singular at omega = " +
                        std::to_string(r.validation.omega[r.validation.worst_index]) + ")");
     correction = r.validation.worst_norm_ratio * (1 + 1e-9);
     for (double& q : r.q1) q *= correction;
     r.validation = control::validate_consistency(evaluate(data, r.lcf, r.q1, w.w2, q2, w.w3, q3), {1e-7});
   }
-  io::Json bind = io::Json::array();
-  for (int i : r.scalings.binding_frequencies) bind.push_back(ud.omega[static_cast<std::size_t>(i)]);
-  r.report["scalings"] = {{"problem", "minimise trace S1 s.t. Lambda_i(S1) >= 0 (W2, W3 fixed), eps <= S1 <= 1"},
-                          {"W1_prime", q1p.front()},
-                          {"S1", vec_json(r.scalings.S1)},
-                          {"cost", r.scalings.cost},
-                          {"converged", r.scalings.converged},
-                          {"solver_status", r.scalings.solver_status},
-                          {"active_bounds", r.scalings.active_bounds},
-                          {"binding_frequencies", bind},
-                          {"epsilon", p.lmi_epsilon}};
-  r.report["validation"] = {{"data_sets", data.size()},
-                            {"frequencies", ud.omega.size()},
-                            {"primed_worst_norm_ratio", v0.worst_norm_ratio},
-                            {"primed_enlargement", enlarge},
-                            {"lmi_correction", correction},
-                            {"final_consistent", r.validation.all_consistent},
-                            {"final_worst_norm_ratio", r.validation.worst_norm_ratio},
-                            {"riccati_residual", r.lcf.riccati_residual}};
+  for (int i : r.scalings.binding_frequencies) r.binding_omega.push_back(ud.omega[static_cast<std::size_t>(i)]);
+  r.w1_prime = q1p.front();
+  r.primed_worst_ratio = v0.worst_norm_ratio;
+  r.enlargement = enlarge;
+  r.lmi_correction = correction;
+  r.lmi_epsilon = p.lmi_epsilon;
+  r.data_sets = data.size();
+  r.frequencies = ud.omega.size();
   return r;
 }
 

@@ -2,8 +2,13 @@
 // hinflow::io — errors shared by every stage.
 //
 // InputError is what a user can fix: a bad key, a bad value, a missing file, a
-// plant that breaks an assumption. The CLI prints its message (one line, naming
-// the culprit) and exits with status 2. Anything else is a bug and exits with 3.
+// plant that breaks an assumption. NumericalError is a method that cannot go on with
+// these numbers: a Riccati equation without a stabilising solution at this gamma, a
+// level at or below the optimum, a search that found no controller. It is neither bad
+// input nor a bug, and it is what the library's callers catch and record (a rejected
+// gamma, a level without parametrisation); they never catch InputError. The CLI prints
+// either message (one line, naming the culprit and what to change) and exits with
+// status 2. Anything else is a bug and exits with 3.
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -11,6 +16,11 @@
 namespace hinflow {
 
 class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class NumericalError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };

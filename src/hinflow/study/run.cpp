@@ -256,7 +256,7 @@ io::Json compute_point(const fs::path& dir, const PointPlan& p, const io::Json* 
     }
     const auto r = design::run_design(p.channel, dp, p.job.omega, false);
     design::write_design(tmp.string(), r, p.resolved_toml);
-    const auto n = design_numbers(r.report);
+    const auto n = design_numbers(r);
     rec["status"] = n.status;
     rec["error"] = n.note;
     rec["design"] = design_json(n);

@@ -152,7 +152,7 @@ std::vector<int> deal_chains(const std::vector<int>& work, int ranks);
 
 // ---- results ------------------------------------------------------------------------------
 
-/// The numbers of one design, read from its design.json (DesignResult::report).
+/// The numbers of one design that the study table holds.
 struct DesignNumbers {
   std::string status;  ///< "ok" or "no_guarantee"
   std::string note;    ///< why no guarantee
@@ -168,9 +168,9 @@ struct DesignNumbers {
   /// primary one, design.reduction.methods[0]) and the closed-loop gamma of each, in the same order
   std::string reduced_orders, reduced_gamma;
 };
-/// THE adapter between design.json and the study table: every number a study reports about a
-/// design is read here (keep in sync with design::run_design's report). Missing entries give NaN.
-DesignNumbers design_numbers(const io::Json& design_report);
+/// The study table's numbers of a design: every number a study reports about a design is taken
+/// here, from the typed result.
+DesignNumbers design_numbers(const design::DesignResult& design);
 
 /// Table columns in order for a study (id, name, the grid keys, status, ..., times, rank).
 std::vector<std::string> table_columns(const StudySpec& spec);
