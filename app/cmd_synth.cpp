@@ -15,14 +15,6 @@
 
 namespace hinflow::app {
 namespace {
-int read_size(const io::MatReader& r, const std::string& name, int given) {
-  if (given >= 0) return given;
-  require(r.has(name), r.path() + ": no --" + name + " given and no variable '" + name + "' in the file");
-  const double v = r.scalar(name);
-  require(v >= 0 && v == std::floor(v), r.path() + ": variable '" + name + "' must be a non-negative integer");
-  return static_cast<int>(v);
-}
-
 struct Args {
   std::string plant, out;
   int nmeas = -1, ncon = -1;
@@ -44,7 +36,11 @@ Register reg("synth", "gamma-optimal H-infinity controller for a generalised pla
     require(a->gamma_max > 0, "--gamma-max must be positive");
     const control::StateSpace p = control::read_statespace_mat(a->plant);
     io::MatReader r(a->plant);
-    const int nmeas = read_size(r, "nmeas", a->nmeas), ncon = read_size(r, "ncon", a->ncon);
+    const auto size = [&](const std::string& name, int given) {
+      return given >= 0 ? given
+                        : read_size(r, name, a->plant, "no --" + name + " given and no variable '" + name + "' in the file");
+    };
+    const int nmeas = size("nmeas", a->nmeas), ncon = size("ncon", a->ncon);
     io::Config cfg = load_config("", {});
     cfg.get("synth.plant", a->plant);
     cfg.get("synth.nmeas", nmeas);

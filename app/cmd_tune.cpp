@@ -21,13 +21,6 @@
 namespace hinflow::app {
 namespace {
 
-int size_in(const io::MatReader& r, const std::string& name) {
-  require(r.has(name), fmt::format("--plant {}: no variable '{}' (the design's plant.mat has it)", r.path(), name));
-  const double v = r.scalar(name);
-  require(v >= 0 && v == std::floor(v), fmt::format("--plant {}: '{}' must be a non-negative integer", r.path(), name));
-  return static_cast<int>(v);
-}
-
 struct Args {
   std::vector<std::string> plants;
   std::string start, out;
@@ -54,7 +47,10 @@ Register reg("tune", "one fixed-order controller for a set of generalised plants
     for (const auto& path : a->plants) {
       plants.push_back(control::read_statespace_mat(path));
       const io::MatReader r(path);
-      const int nm = size_in(r, "nmeas"), nc = size_in(r, "ncon");
+      const auto size = [&](const std::string& name) {
+        return read_size(r, name, "--plant " + path, "no variable '" + name + "' (the design's plant.mat has it)");
+      };
+      const int nm = size("nmeas"), nc = size("ncon");
       require(nmeas < 0 || (nm == nmeas && nc == ncon),
               fmt::format("--plant {}: nmeas = {}, ncon = {}, the first plant has {}, {}", path, nm, nc, nmeas, ncon));
       nmeas = nm, ncon = nc;

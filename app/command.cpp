@@ -1,6 +1,10 @@
 #include "command.hpp"
 
+#include <cmath>
 #include <iostream>
+
+#include "hinflow/io/error.hpp"
+#include "hinflow/io/matfile.hpp"
 
 namespace hinflow::app {
 
@@ -24,6 +28,13 @@ void describe_keys(CLI::App& sub, std::vector<std::string> sections) {
 }
 
 void print_json(const io::Json& j) { std::cout << j.dump(2) << std::endl; }
+
+int read_size(const io::MatReader& r, const std::string& name, const std::string& file, const std::string& absent) {
+  require(r.has(name), file + ": " + absent);
+  const double v = r.scalar(name);
+  require(v >= 0 && v == std::floor(v), file + ": variable '" + name + "' must be a non-negative integer");
+  return static_cast<int>(v);
+}
 
 std::string h5_sibling(const std::string& path) {
   const auto dot = path.find_last_of('.');

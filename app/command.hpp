@@ -11,6 +11,10 @@
 #include "hinflow/io/json.hpp"
 #include "schema.hpp"
 
+namespace hinflow::io {
+class MatReader;
+}
+
 namespace hinflow::app {
 
 /// setup() adds the subcommand's options and returns the function that runs it.
@@ -36,6 +40,11 @@ void describe_keys(CLI::App& sub, std::vector<std::string> sections);
 
 /// The .h5 file written beside a .mat output: PATH with its extension replaced by .h5.
 std::string h5_sibling(const std::string& path);
+
+/// The scalar NAME of a .mat file as a model size (nmeas, ncon of a generalised plant): a
+/// non-negative integer. The errors name the file as `file`; `absent` is the message's end when the
+/// file has no variable NAME.
+int read_size(const io::MatReader& r, const std::string& name, const std::string& file, const std::string& absent);
 
 /// Prints JSON to stdout.
 void print_json(const io::Json& j);

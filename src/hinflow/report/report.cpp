@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -246,297 +247,339 @@ void add_prediction_section(Document& body, const fs::path& dir, ReportResult& r
   add_figures(body, dir, figs, "From " + file_link(dir, dir / "downstream.json") + ".", shown);
 }
 
-}  // namespace
 
-ReportResult make_report(const std::string& dir_in) {
-  fs::path dir(dir_in);
-  if (!fs::is_directory(dir)) throw InputError("results folder not found: '" + dir_in + "'");
-  ReportResult res;
-  // head and body: summary.md and the page; the figures (page only) stand in the body's sections
-  Document head, body;
-  std::vector<PaperRow> paper;
-  std::set<std::string> shown;  // figures on the page, relative to dir
+/// The title of summary.md and of the page: the version, the time and the folder.
+Document report_head(const fs::path& dir) {
+  Document head;
   head.heading(1) << "hinflow results";
   head.paragraph() << io::version_string() << ", report made " << io::utc_timestamp() << " from the data in `" << dir.string()
                    << "`.";
-  bool any = false;
+  return head;
+}
 
-  // ---- stability -----------------------------------------------------------------------
-  if (fs::exists(dir / "os_temporal_alpha1.json") || fs::exists(dir / "os_w022.json")) {
-    any = true;
-    body.heading(2) << "Orr–Sommerfeld (stability stage)";
-    auto& l = body.list();
-    if (fs::exists(dir / "os_temporal_alpha1.json")) {
-      auto j = read_json(dir / "os_temporal_alpha1.json");
-      const std::string re = str(j.value("re", 0.0)), c = str(j["c"][0].get<double>(), " + ", j["c"][1].get<double>(), "i");
-      const std::string orszag = "0.23752649 + 0.00373967i";
-      l.item() << "temporal, Re = " << re << ", alpha = 1: c = " << c << " (Orszag 1971: " << orszag << ")";
-      paper.push_back({"temporal eigenvalue c, Re = " + re + ", alpha = 1", orszag + " (Orszag 1971)", c,
-                       file_link(dir, dir / "os_temporal_alpha1.json")});
-    }
-    if (fs::exists(dir / "os_w022.json")) {
-      auto j = read_json(dir / "os_w022.json");
-      const std::string growth = str(j["growth_per_2pi"].get<double>());
-      l.item() << "spatial, omega = 0.22: alpha = " << j["alpha"][0].get<double>() << " " << j["alpha"][1].get<double>()
-               << "i, growth " << growth << " per 2 pi (paper: about 1.08)";
-      paper.push_back({"spatial TS mode, omega = 0.22: growth per 2 pi", "about 1.08", growth,
-                       file_link(dir, dir / "os_w022.json")});
-    }
-    if (fs::exists(dir / "os_neutral.json")) {
-      auto j = read_json(dir / "os_neutral.json");
-      std::string w;
-      for (auto& v : j["neutral_frequencies"]) w += str(" ", v.get<double>());
-      l.item() << "neutral frequencies:" << w << " (paper: about 0.17 and 0.27)";
-      paper.push_back({"neutral frequencies", "about 0.17 and 0.27", w.empty() ? w : w.substr(1),
-                       file_link(dir, dir / "os_neutral.json")});
-    }
-  }
-
-  // ---- channel frequency responses -------------------------------------------------------
-  if (fs::exists(dir / "freqresp.h5") && fs::exists(dir / "freqresp_w022.h5") && fs::exists(dir / "os_w022.json")) {
-    any = true;
-    run_plot("plot_freqresp.py", {(dir / "freqresp.h5").string(), (dir / "freqresp_w022.h5").string(),
-                                  (dir / "os_w022.json").string(), dir.string()});
-    for (const char* f : {"fig3_magnitude_map.png", "fig4_bode.png", "fig5_along_x.png"})
-      res.figures.push_back((dir / f).string());
-    io::H5Reader r((dir / "freqresp_w022.h5").string());
-    auto x = r.read("x");
-    auto g = r.read_complex("G_uz");
-    const auto fit = channel::fit_downstream(x, g, 40 * M_PI, 90 * M_PI);
-    const double growth = fit.growth_per_2pi, ar = fit.alpha_r;
-    io::H5Reader rf((dir / "freqresp.h5").string());
-    const std::string phase = str(ar * 170 * 180 / M_PI);
-    const std::string size = str(rf.dims("omega")[0], " frequencies x ", rf.dims("x")[0], " points, method ",
-                                 rf.attr_string("/", "method"));
-    body.heading(2) << "Frequency responses of the channel (Figs. 3–5)";
-    auto& l = body.list();
-    l.item() << size;
-    l.item() << "omega = 0.22, x - x0 in [40 pi, 90 pi]: growth " << growth << " per 2 pi, alpha_r " << ar
-             << ", phase change over x = 170: " << phase << " degrees (paper: about 9240)";
-    l.item() << "figures: fig3_magnitude_map.png, fig4_bode.png, fig5_along_x.png";
-    paper.push_back({"phase change of G_uz over x = 170 at omega = 0.22 (degrees)", "about 9240", phase,
-                     file_link(dir, dir / "freqresp_w022.h5")});
-    if (fs::exists(dir / "freqresp.json")) {
-      auto j = read_json(dir / "freqresp.json");
-      body.list().item() << "wall time of the 320-frequency run: " << j.value("seconds", 0.0) << " s";
-    }
-    const std::string model = describe_configuration(rf.attr_string("/", "configuration"), dir / "freqresp.h5");
-    add_figures(body, dir, {dir / "fig3_magnitude_map.png", dir / "fig4_bode.png", dir / "fig5_along_x.png"},
-                (model.empty() ? std::string() : model + "; ") + size + " (" + file_link(dir, dir / "freqresp.h5") + ", " +
-                    file_link(dir, dir / "freqresp_w022.h5") + ").",
-                shown);
-  }
-
-  // ---- design --------------------------------------------------------------------------
-  if (fs::exists(dir / "design" / "design.json")) {
-    any = true;
-    auto j = read_json(dir / "design" / "design.json");
-    std::string context = describe_configuration(j.value("configuration", ""), dir / "design" / "design.json");
-    body.heading(2) << "Robust H-infinity design (design/design.json)";
-    try {
-      auto& l = body.list();
-      const auto& s = j.at("synthesis");
-      const std::string gamma = str(s.at("gamma").get<double>()), rho = str(s.at("rho").get<double>());
-      l.item() << "gamma = " << gamma << " (closed loop " << (s.at("closed_loop_stable").get<bool>() ? "stable" : "UNSTABLE")
-               << "; robust stability guaranteed: " << (s.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no")
-               << "; paper: 0.945) at the performance level rho = " << rho << " (" << s.at("rho_rule").get<std::string>()
-               << ")";
-      paper.push_back({"gamma of the robust H-infinity controller", "0.945", gamma, file_link(dir, dir / "design" / "design.json")});
-      context += (context.empty() ? "gamma = " : ", gamma = ") + gamma + " at rho = " + rho;
-      l.item() << "robust-stability channel alone: " << s.at("robust_stability_norm").get<double>() << " (margin "
-               << s.at("robust_stability_margin").get<double>() << ")";
-      if (j.contains("control_penalty_search")) {
-        const auto& c = j.at("control_penalty_search").at("c");  // one number, or one per pair
-        l.item() << "control penalty c = " << (c.is_number() ? fmt::format("{:.3g}", c.get<double>()) : c.dump()) << " ("
-                 << j.at("control_penalty_search").at("rule").get<std::string>() << ")";
-      }
-      const std::string plant_order = str(j.at("plant").at("order").get<int>());
-      l.item() << "plant order " << plant_order << " (paper: 142), controller order " << s.at("controller_order").get<int>();
-      paper.push_back({"order of the generalised plant", "142", plant_order, file_link(dir, dir / "design" / "design.json")});
-      auto& fits = l.item() << "row fits (orders";
-      for (const auto& r : j.at("fit").at("rows")) fits << " " << r.at("order").get<int>();
-      fits << "): relative errors in [0.03, 0.4]:";
-      for (const auto& r : j.at("fit").at("rows")) fits << " " << r.at("relative_error_in_band").get<double>();
-      l.item() << "model set consistent with the data (Theorem 1): "
-               << (j.at("validation").at("final_consistent").get<bool>() ? "yes" : "no");
-      const auto& a = j.at("closed_loop_analysis");
-      l.item() << "downstream shear reduction at omega = 0.22: " << a.at("reduction_factor_at_0.22").get<double>()
-               << "x (full controller), peak control effort |v_w| / |tau_upstream| = " << a.at("peak_control_effort").get<double>();
-      if (j.contains("warnings")) {
-        l.item() << "warnings: " << (j.at("warnings").empty() ? "none" : "");
-        for (const auto& w : j.at("warnings")) l.item(1) << w.get<std::string>();
-      }
-      if (j.contains("seconds_total"))
-        l.item() << "wall time of the design: " << fmt::format("{:.1f}", j.at("seconds_total").get<double>()) << " s";
-      auto& t = body.table({"reduced controller", "states", "closed-loop gamma", "guarantee (gamma < 1)", "reduction at 0.22"});
-      for (const auto& r : j.at("reduction")) {
-        std::vector<std::string> row{
-            r.at("method").get<std::string>() +
-                (r.contains("gamma_p") ? fmt::format(" (gamma_p {:.4g})", r.at("gamma_p").get<double>()) : std::string()),
-            str(r.at("order").get<int>())};
-        if (r.contains("error")) {
-          row.insert(row.end(), {"failed: " + r.at("error").get<std::string>(), "", ""});
-          t.rows.push_back(row);
-          continue;
-        }
-        const auto& g = r.at("gamma");  // a number, or "inf" for a loop the controller does not stabilise
-        row.insert(row.end(),
-                   {g.is_number() ? fmt::format("{:.4g}", g.get<double>()) : "∞ (closed loop unstable)",
-                    r.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no",
-                    r.contains("reduction_factor_at_0.22") ? fmt::format("{:.3g}", r.at("reduction_factor_at_0.22").get<double>())
-                                                           : std::string("–")});
-        t.rows.push_back(row);
-      }
-      if (j.contains("reynolds_robustness")) {
-        const auto& rr = j.at("reynolds_robustness");
-        body.paragraph() << "The controller at other Reynolds numbers (" << rr.at("rule").get<std::string>() << "; b(P, K) = "
-                         << fmt::format("{:.3g}", rr.at("stability_margin_b").get<double>()) << "):";
-        auto& tr = body.table({"Re", "Theorem-1 ratio of its data", "nu-gap", "stability certified", "reduction at 0.22",
-                               "min over its growth band"});
-        for (const auto& r : rr.at("reynolds")) {
-          auto f = [&](const char* k) { return r.contains(k) ? fmt::format("{:.3g}", r.at(k).get<double>()) : std::string("–"); };
-          tr.rows.push_back({str(r.at("re").get<double>()), f("model_set_worst_ratio"), f("nu_gap"),
-                             r.at("certified_stable").get<bool>() ? "yes" : "no", f("reduction_factor_at_0.22"),
-                             f("reduction_factor_min_in_growth_band")});
-        }
-      }
-    } catch (const std::exception& e) {
-      body.paragraph() << "(design.json lacks an expected entry: " << e.what() << ")";
-    }
-    const auto figs = pngs_in(dir / "design");
-    for (const auto& f : figs) res.figures.push_back(f.string());
-    add_figures(body, dir, figs, (context.empty() ? std::string() : context + "; ") + "from " +
-                                     file_link(dir, dir / "design" / "design.json") + ".",
-                shown);
-  }
-
-  // ---- closed loop against open loop: cfd_<case>_uncontrolled vs cfd_<case>_<controller> ----
-  {
-    Document::Table tab;
-    auto num = [](const io::Json& j, const char* key) {  // "–" for summaries written before the key existed
-      return j.contains(key) ? fmt::format("{:.2e}", j.at(key).get<double>()) : std::string("–");
-    };
-    for (const auto& [u, c] : run_pairs(dir)) {
-      const auto ju = read_json(u / "summary.json");
-      if (ju.value("status", "") != "ok") continue;
-      const auto ru = ju.at("sensor_rms_last_quarter").get<std::vector<double>>();
-      const auto xs = ju.at("sensor_x").get<std::vector<double>>();
-      const std::string runs_cell = "`" + c.filename().string() + "` vs `" + u.filename().string() + "`";
-      const auto jc = read_json(c / "summary.json");
-      if (jc.value("status", "") != "ok") {
-        tab.rows.push_back({runs_cell, jc.value("status", "?"), "", "", ""});
-        continue;
-      }
-      const auto rc = jc.at("sensor_rms_last_quarter").get<std::vector<double>>();
-      const auto xc = jc.at("sensor_x").get<std::vector<double>>();
-      // sensors common to both runs (same x); the most downstream one is reported separately
-      std::vector<std::pair<std::size_t, std::size_t>> common;  // (index in open loop, in closed loop)
-      for (std::size_t i = 0; i < xs.size() && i < ru.size(); ++i)
-        for (std::size_t q = 0; q < xc.size() && q < rc.size(); ++q)
-          if (std::abs(xs[i] - xc[q]) < 1e-6) common.emplace_back(i, q);
-      if (common.empty()) continue;
-      std::size_t last = 0;
-      for (std::size_t i = 1; i < common.size(); ++i)
-        if (xs[common[i].first] > xs[common[last].first]) last = i;
-      auto factor = [&](const std::pair<std::size_t, std::size_t>& p) {
-        return rc[p.second] > 0 ? ru[p.first] / rc[p.second] : 0.0;
-      };
-      std::ostringstream fac;
-      for (std::size_t i = 0; i < common.size(); ++i)
-        fac << (i ? ", " : "") << fmt::format("{:.3g} (x = {:.1f})", factor(common[i]), xs[common[i].first]);
-      tab.rows.push_back({runs_cell,
-                          fmt::format("{:.3g}", factor(common[last])) + " (x = " +
-                              fmt::format("{:.2f}", xs[common[last].first]) + ")",
-                          fac.str(), num(jc, "max_abs_wall_velocity_last_quarter"),
-                          num(ju, "max_abs_wall_shear_last_quarter") + " → " + num(jc, "max_abs_wall_shear_last_quarter")});
-    }
-    if (!tab.rows.empty()) {
-      body.heading(2) << "Closed loop against open loop (nonlinear runs)";
-      body.paragraph() << "Reduction factor = rms of the sensor shear over the last quarter of the run, uncontrolled / controlled "
-                          "(at the sensors both runs have, probes past the last fed-back sensor included); max |v_w| and "
-                          "max |wall shear| over x < L, same interval.";
-      body.table({"runs", "reduction at the most downstream sensor", "all sensors", "max abs v_w",
-                  "max abs shear, open → closed"})
-          .rows = tab.rows;
-    }
-  }
-  add_prediction_section(body, dir, res, shown);
-
-  // ---- cfd (runs in name order) ---------------------------------------------------------
-  std::vector<fs::directory_entry> cfd_runs;
+/// The folders in dir (not below) for which keep(path) holds, in name order.
+template <class Keep>
+std::vector<fs::path> subfolders(const fs::path& dir, Keep keep) {
+  std::vector<fs::path> v;
   for (auto& e : fs::directory_iterator(dir))
-    if (e.is_directory() && e.path().filename().string().rfind("cfd", 0) == 0) cfd_runs.push_back(e);
-  std::sort(cfd_runs.begin(), cfd_runs.end());
-  for (auto& e : cfd_runs) {
-    any = true;
-    const std::string name = e.path().filename().string();
-    body.heading(2) << "Nonlinear simulation `" << name << "`";
-    std::string context;
-    if (fs::exists(e.path() / "summary.json")) {
-      auto j = read_json(e.path() / "summary.json");
-      context = describe_configuration(j.value("configuration", ""), e.path() / "summary.json");
-      j.erase("configuration");  // the resolved TOML stays in the file; here it would bury the numbers
-      body.code("json", "the run's " + file_link(dir, e.path() / "summary.json") + " (without its configuration)") << j.dump(2);
-      body.paragraph() << "(the resolved configuration: `" << name << "/summary.json` and every HDF5 file of the run)";
-    }
-    if (fs::exists(e.path() / "simulation.h5")) {
-      // a controlled run cfd_<case>_<controller> is drawn against its cfd_<case>_uncontrolled sibling
-      const auto cut = name.rfind('_');
-      const fs::path open_loop = cut == std::string::npos ? fs::path() : dir / (name.substr(0, cut) + "_uncontrolled");
-      if (cut != std::string::npos && name.substr(cut) != "_uncontrolled" && fs::exists(open_loop / "simulation.h5")) {
-        run_plot("plot_cfd.py", {e.path().string(), "--compare", open_loop.string()});
-        context += (context.empty() ? "" : " ") + ("Drawn against `" + open_loop.filename().string() + "` (dashed).");
-      } else {
-        run_plot("plot_cfd.py", {e.path().string()});
-      }
-    }
-    const auto figs = pngs_in(e.path());
-    for (const auto& f : figs) res.figures.push_back(f.string());
-    add_figures(body, dir, figs, context, shown);
-  }
+    if (e.is_directory() && keep(e.path())) v.push_back(e.path());
+  std::sort(v.begin(), v.end());
+  return v;
+}
 
-  // ---- design studies (page only): study.json in the folder or in one below it ------------
-  Document studies;
-  {
-    std::vector<fs::path> found;
-    if (fs::exists(dir / "study.json")) found.push_back(dir);
-    for (auto& e : fs::directory_iterator(dir))
-      if (e.is_directory() && fs::exists(e.path() / "study.json")) found.push_back(e.path());
-    std::sort(found.begin(), found.end());
-    for (const auto& s : found) {
-      any = true;
-      add_study(studies, dir, s, shown);
-    }
-  }
+/// The PNG files of folder: figures of the report (res.figures) and on the page with context.
+void add_folder_figures(Document& body, const fs::path& dir, const fs::path& folder, const std::string& context,
+                        ReportResult& res, std::set<std::string>& shown) {
+  const auto figs = pngs_in(folder);
+  for (const auto& f : figs) res.figures.push_back(f.string());
+  add_figures(body, dir, figs, context, shown);
+}
 
-  if (!any) throw InputError("'" + dir_in + "' holds no hinflow results (os_*.json, freqresp.h5, design/, cfd*/)");
+/// "Orr–Sommerfeld (stability stage)": the eigenvalues of os_*.json beside Orszag's and the
+/// paper's values. False when dir holds neither os_temporal_alpha1.json nor os_w022.json.
+bool add_stability(Document& body, const fs::path& dir, std::vector<PaperRow>& paper) {
+  if (!fs::exists(dir / "os_temporal_alpha1.json") && !fs::exists(dir / "os_w022.json")) return false;
+  body.heading(2) << "Orr–Sommerfeld (stability stage)";
+  auto& l = body.list();
+  if (fs::exists(dir / "os_temporal_alpha1.json")) {
+    auto j = read_json(dir / "os_temporal_alpha1.json");
+    const std::string re = str(j.value("re", 0.0)), c = str(j["c"][0].get<double>(), " + ", j["c"][1].get<double>(), "i");
+    const std::string orszag = "0.23752649 + 0.00373967i";
+    l.item() << "temporal, Re = " << re << ", alpha = 1: c = " << c << " (Orszag 1971: " << orszag << ")";
+    paper.push_back({"temporal eigenvalue c, Re = " + re + ", alpha = 1", orszag + " (Orszag 1971)", c,
+                     file_link(dir, dir / "os_temporal_alpha1.json")});
+  }
+  if (fs::exists(dir / "os_w022.json")) {
+    auto j = read_json(dir / "os_w022.json");
+    const std::string growth = str(j["growth_per_2pi"].get<double>());
+    l.item() << "spatial, omega = 0.22: alpha = " << j["alpha"][0].get<double>() << " " << j["alpha"][1].get<double>()
+             << "i, growth " << growth << " per 2 pi (paper: about 1.08)";
+    paper.push_back({"spatial TS mode, omega = 0.22: growth per 2 pi", "about 1.08", growth,
+                     file_link(dir, dir / "os_w022.json")});
+  }
+  if (fs::exists(dir / "os_neutral.json")) {
+    auto j = read_json(dir / "os_neutral.json");
+    std::string w;
+    for (auto& v : j["neutral_frequencies"]) w += str(" ", v.get<double>());
+    l.item() << "neutral frequencies:" << w << " (paper: about 0.17 and 0.27)";
+    paper.push_back({"neutral frequencies", "about 0.17 and 0.27", w.empty() ? w : w.substr(1),
+                     file_link(dir, dir / "os_neutral.json")});
+  }
+  return true;
+}
+
+/// "Frequency responses of the channel (Figs. 3–5)": freqresp.h5 and freqresp_w022.h5, drawn by
+/// plot_freqresp.py. False when one of them or os_w022.json is missing.
+bool add_frequency_responses(Document& body, const fs::path& dir, ReportResult& res, std::vector<PaperRow>& paper,
+                             std::set<std::string>& shown) {
+  if (!(fs::exists(dir / "freqresp.h5") && fs::exists(dir / "freqresp_w022.h5") && fs::exists(dir / "os_w022.json")))
+    return false;
+  run_plot("plot_freqresp.py", {(dir / "freqresp.h5").string(), (dir / "freqresp_w022.h5").string(),
+                                (dir / "os_w022.json").string(), dir.string()});
+  for (const char* f : {"fig3_magnitude_map.png", "fig4_bode.png", "fig5_along_x.png"})
+    res.figures.push_back((dir / f).string());
+  io::H5Reader r((dir / "freqresp_w022.h5").string());
+  auto x = r.read("x");
+  auto g = r.read_complex("G_uz");
+  const auto fit = channel::fit_downstream(x, g, 40 * M_PI, 90 * M_PI);
+  const double growth = fit.growth_per_2pi, ar = fit.alpha_r;
+  io::H5Reader rf((dir / "freqresp.h5").string());
+  const std::string phase = str(ar * 170 * 180 / M_PI);
+  const std::string size = str(rf.dims("omega")[0], " frequencies x ", rf.dims("x")[0], " points, method ",
+                               rf.attr_string("/", "method"));
+  body.heading(2) << "Frequency responses of the channel (Figs. 3–5)";
+  auto& l = body.list();
+  l.item() << size;
+  l.item() << "omega = 0.22, x - x0 in [40 pi, 90 pi]: growth " << growth << " per 2 pi, alpha_r " << ar
+           << ", phase change over x = 170: " << phase << " degrees (paper: about 9240)";
+  l.item() << "figures: fig3_magnitude_map.png, fig4_bode.png, fig5_along_x.png";
+  paper.push_back({"phase change of G_uz over x = 170 at omega = 0.22 (degrees)", "about 9240", phase,
+                   file_link(dir, dir / "freqresp_w022.h5")});
+  if (fs::exists(dir / "freqresp.json")) {
+    auto j = read_json(dir / "freqresp.json");
+    body.list().item() << "wall time of the 320-frequency run: " << j.value("seconds", 0.0) << " s";
+  }
+  const std::string model = describe_configuration(rf.attr_string("/", "configuration"), dir / "freqresp.h5");
+  add_figures(body, dir, {dir / "fig3_magnitude_map.png", dir / "fig4_bode.png", dir / "fig5_along_x.png"},
+              (model.empty() ? std::string() : model + "; ") + size + " (" + file_link(dir, dir / "freqresp.h5") + ", " +
+                  file_link(dir, dir / "freqresp_w022.h5") + ").",
+              shown);
+  return true;
+}
+
+/// The design's results in l: synthesis, fits, validation, closed-loop analysis, warnings, time.
+/// source links design.json; context gains gamma and rho.
+void add_design_results(Document::List& l, const io::Json& j, const std::string& source, std::vector<PaperRow>& paper,
+                        std::string& context) {
+  const auto& s = j.at("synthesis");
+  const std::string gamma = str(s.at("gamma").get<double>()), rho = str(s.at("rho").get<double>());
+  l.item() << "gamma = " << gamma << " (closed loop " << (s.at("closed_loop_stable").get<bool>() ? "stable" : "UNSTABLE")
+           << "; robust stability guaranteed: " << (s.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no")
+           << "; paper: 0.945) at the performance level rho = " << rho << " (" << s.at("rho_rule").get<std::string>()
+           << ")";
+  paper.push_back({"gamma of the robust H-infinity controller", "0.945", gamma, source});
+  context += (context.empty() ? "gamma = " : ", gamma = ") + gamma + " at rho = " + rho;
+  l.item() << "robust-stability channel alone: " << s.at("robust_stability_norm").get<double>() << " (margin "
+           << s.at("robust_stability_margin").get<double>() << ")";
+  if (j.contains("control_penalty_search")) {
+    const auto& c = j.at("control_penalty_search").at("c");  // one number, or one per pair
+    l.item() << "control penalty c = " << (c.is_number() ? fmt::format("{:.3g}", c.get<double>()) : c.dump()) << " ("
+             << j.at("control_penalty_search").at("rule").get<std::string>() << ")";
+  }
+  const std::string plant_order = str(j.at("plant").at("order").get<int>());
+  l.item() << "plant order " << plant_order << " (paper: 142), controller order " << s.at("controller_order").get<int>();
+  paper.push_back({"order of the generalised plant", "142", plant_order, source});
+  auto& fits = l.item() << "row fits (orders";
+  for (const auto& r : j.at("fit").at("rows")) fits << " " << r.at("order").get<int>();
+  fits << "): relative errors in [0.03, 0.4]:";
+  for (const auto& r : j.at("fit").at("rows")) fits << " " << r.at("relative_error_in_band").get<double>();
+  l.item() << "model set consistent with the data (Theorem 1): "
+           << (j.at("validation").at("final_consistent").get<bool>() ? "yes" : "no");
+  const auto& a = j.at("closed_loop_analysis");
+  l.item() << "downstream shear reduction at omega = 0.22: " << a.at("reduction_factor_at_0.22").get<double>()
+           << "x (full controller), peak control effort |v_w| / |tau_upstream| = " << a.at("peak_control_effort").get<double>();
+  if (j.contains("warnings")) {
+    l.item() << "warnings: " << (j.at("warnings").empty() ? "none" : "");
+    for (const auto& w : j.at("warnings")) l.item(1) << w.get<std::string>();
+  }
+  if (j.contains("seconds_total"))
+    l.item() << "wall time of the design: " << fmt::format("{:.1f}", j.at("seconds_total").get<double>()) << " s";
+}
+
+/// The table of the design's reduced controllers (design.json's "reduction").
+void add_reduction_table(Document& body, const io::Json& j) {
+  auto& t = body.table({"reduced controller", "states", "closed-loop gamma", "guarantee (gamma < 1)", "reduction at 0.22"});
+  for (const auto& r : j.at("reduction")) {
+    std::vector<std::string> row{
+        r.at("method").get<std::string>() +
+            (r.contains("gamma_p") ? fmt::format(" (gamma_p {:.4g})", r.at("gamma_p").get<double>()) : std::string()),
+        str(r.at("order").get<int>())};
+    if (r.contains("error")) {
+      row.insert(row.end(), {"failed: " + r.at("error").get<std::string>(), "", ""});
+      t.rows.push_back(row);
+      continue;
+    }
+    const auto& g = r.at("gamma");  // a number, or "inf" for a loop the controller does not stabilise
+    row.insert(row.end(),
+               {g.is_number() ? fmt::format("{:.4g}", g.get<double>()) : "∞ (closed loop unstable)",
+                r.at("robust_stability_guaranteed").get<bool>() ? "yes" : "no",
+                r.contains("reduction_factor_at_0.22") ? fmt::format("{:.3g}", r.at("reduction_factor_at_0.22").get<double>())
+                                                       : std::string("–")});
+    t.rows.push_back(row);
+  }
+}
+
+/// The controller at other Reynolds numbers (design.json's "reynolds_robustness"): a sentence and a table.
+void add_reynolds_table(Document& body, const io::Json& rr) {
+  body.paragraph() << "The controller at other Reynolds numbers (" << rr.at("rule").get<std::string>() << "; b(P, K) = "
+                   << fmt::format("{:.3g}", rr.at("stability_margin_b").get<double>()) << "):";
+  auto& tr = body.table({"Re", "Theorem-1 ratio of its data", "nu-gap", "stability certified", "reduction at 0.22",
+                         "min over its growth band"});
+  for (const auto& r : rr.at("reynolds")) {
+    auto f = [&](const char* k) { return r.contains(k) ? fmt::format("{:.3g}", r.at(k).get<double>()) : std::string("–"); };
+    tr.rows.push_back({str(r.at("re").get<double>()), f("model_set_worst_ratio"), f("nu_gap"),
+                       r.at("certified_stable").get<bool>() ? "yes" : "no", f("reduction_factor_at_0.22"),
+                       f("reduction_factor_min_in_growth_band")});
+  }
+}
+
+/// "Robust H-infinity design (design/design.json)": its results, tables and figures. False when
+/// there is no design/design.json.
+bool add_design(Document& body, const fs::path& dir, ReportResult& res, std::vector<PaperRow>& paper,
+                std::set<std::string>& shown) {
+  const fs::path file = dir / "design" / "design.json";
+  if (!fs::exists(file)) return false;
+  auto j = read_json(file);
+  std::string context = describe_configuration(j.value("configuration", ""), file);
+  body.heading(2) << "Robust H-infinity design (design/design.json)";
+  try {
+    add_design_results(body.list(), j, file_link(dir, file), paper, context);
+    add_reduction_table(body, j);
+    if (j.contains("reynolds_robustness")) add_reynolds_table(body, j.at("reynolds_robustness"));
+  } catch (const std::exception& e) {
+    body.paragraph() << "(design.json lacks an expected entry: " << e.what() << ")";
+  }
+  add_folder_figures(body, dir, dir / "design",
+                     (context.empty() ? std::string() : context + "; ") + "from " + file_link(dir, file) + ".", res, shown);
+  return true;
+}
+
+/// A number of a run's summary.json as "1.23e-04"; "–" for summaries written before the key existed.
+std::string summary_number(const io::Json& j, const char* key) {
+  return j.contains(key) ? fmt::format("{:.2e}", j.at(key).get<double>()) : std::string("–");
+}
+
+/// The sensors common to both runs (same x): pairs (index in the open loop, in the closed loop).
+std::vector<std::pair<std::size_t, std::size_t>> common_sensors(const std::vector<double>& xs, const std::vector<double>& ru,
+                                                                const std::vector<double>& xc, const std::vector<double>& rc) {
+  std::vector<std::pair<std::size_t, std::size_t>> common;
+  for (std::size_t i = 0; i < xs.size() && i < ru.size(); ++i)
+    for (std::size_t q = 0; q < xc.size() && q < rc.size(); ++q)
+      if (std::abs(xs[i] - xc[q]) < 1e-6) common.emplace_back(i, q);
+  return common;
+}
+
+/// The row of the closed-loop table for the run c against its open loop u; none when the open
+/// loop did not end "ok" or the runs have no sensor in common.
+std::optional<std::vector<std::string>> closed_loop_row(const fs::path& u, const fs::path& c) {
+  const auto ju = read_json(u / "summary.json");
+  if (ju.value("status", "") != "ok") return std::nullopt;
+  const auto ru = ju.at("sensor_rms_last_quarter").get<std::vector<double>>();
+  const auto xs = ju.at("sensor_x").get<std::vector<double>>();
+  const std::string runs_cell = "`" + c.filename().string() + "` vs `" + u.filename().string() + "`";
+  const auto jc = read_json(c / "summary.json");
+  if (jc.value("status", "") != "ok") return std::vector<std::string>{runs_cell, jc.value("status", "?"), "", "", ""};
+  const auto rc = jc.at("sensor_rms_last_quarter").get<std::vector<double>>();
+  const auto xc = jc.at("sensor_x").get<std::vector<double>>();
+  // the most downstream common sensor is reported separately
+  const auto common = common_sensors(xs, ru, xc, rc);
+  if (common.empty()) return std::nullopt;
+  std::size_t last = 0;
+  for (std::size_t i = 1; i < common.size(); ++i)
+    if (xs[common[i].first] > xs[common[last].first]) last = i;
+  auto factor = [&](const std::pair<std::size_t, std::size_t>& p) { return rc[p.second] > 0 ? ru[p.first] / rc[p.second] : 0.0; };
+  std::ostringstream fac;
+  for (std::size_t i = 0; i < common.size(); ++i)
+    fac << (i ? ", " : "") << fmt::format("{:.3g} (x = {:.1f})", factor(common[i]), xs[common[i].first]);
+  return std::vector<std::string>{
+      runs_cell,
+      fmt::format("{:.3g}", factor(common[last])) + " (x = " + fmt::format("{:.2f}", xs[common[last].first]) + ")", fac.str(),
+      summary_number(jc, "max_abs_wall_velocity_last_quarter"),
+      summary_number(ju, "max_abs_wall_shear_last_quarter") + " → " + summary_number(jc, "max_abs_wall_shear_last_quarter")};
+}
+
+/// "Closed loop against open loop (nonlinear runs)": cfd_<case>_uncontrolled against each
+/// cfd_<case>_<controller>; nothing when no pair has a row.
+void add_closed_loop_table(Document& body, const fs::path& dir) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& [u, c] : run_pairs(dir))
+    if (auto row = closed_loop_row(u, c)) rows.push_back(std::move(*row));
+  if (rows.empty()) return;
+  body.heading(2) << "Closed loop against open loop (nonlinear runs)";
+  body.paragraph() << "Reduction factor = rms of the sensor shear over the last quarter of the run, uncontrolled / controlled "
+                      "(at the sensors both runs have, probes past the last fed-back sensor included); max |v_w| and "
+                      "max |wall shear| over x < L, same interval.";
+  body.table({"runs", "reduction at the most downstream sensor", "all sensors", "max abs v_w", "max abs shear, open → closed"})
+      .rows = rows;
+}
+
+/// Draws a run's figures (plot_cfd.py): a controlled run cfd_<case>_<controller> against its
+/// cfd_<case>_uncontrolled sibling. Returns the sentence that says so, "" for a run drawn alone.
+std::string plot_simulation(const fs::path& dir, const fs::path& run) {
+  const std::string name = run.filename().string();
+  const auto cut = name.rfind('_');
+  const fs::path open_loop = cut == std::string::npos ? fs::path() : dir / (name.substr(0, cut) + "_uncontrolled");
+  if (cut != std::string::npos && name.substr(cut) != "_uncontrolled" && fs::exists(open_loop / "simulation.h5")) {
+    run_plot("plot_cfd.py", {run.string(), "--compare", open_loop.string()});
+    return "Drawn against `" + open_loop.filename().string() + "` (dashed).";
+  }
+  run_plot("plot_cfd.py", {run.string()});
+  return "";
+}
+
+/// "Nonlinear simulation `cfd_...`": the run's summary.json (without its configuration) and figures.
+void add_simulation(Document& body, const fs::path& dir, const fs::path& run, ReportResult& res, std::set<std::string>& shown) {
+  const std::string name = run.filename().string();
+  body.heading(2) << "Nonlinear simulation `" << name << "`";
+  std::string context;
+  if (fs::exists(run / "summary.json")) {
+    auto j = read_json(run / "summary.json");
+    context = describe_configuration(j.value("configuration", ""), run / "summary.json");
+    j.erase("configuration");  // the resolved TOML stays in the file; here it would bury the numbers
+    body.code("json", "the run's " + file_link(dir, run / "summary.json") + " (without its configuration)") << j.dump(2);
+    body.paragraph() << "(the resolved configuration: `" << name << "/summary.json` and every HDF5 file of the run)";
+  }
+  if (fs::exists(run / "simulation.h5")) {
+    const std::string drawn = plot_simulation(dir, run);
+    if (!drawn.empty()) context += (context.empty() ? "" : " ") + drawn;
+  }
+  add_folder_figures(body, dir, run, context, res, shown);
+}
+
+/// A section for each nonlinear run (the folders cfd*, in name order). False when there is none.
+bool add_simulations(Document& body, const fs::path& dir, ReportResult& res, std::set<std::string>& shown) {
+  const auto runs = subfolders(dir, [](const fs::path& p) { return p.filename().string().rfind("cfd", 0) == 0; });
+  for (const auto& run : runs) add_simulation(body, dir, run, res, shown);
+  return !runs.empty();
+}
+
+/// The design studies (page only): study.json in dir or in a folder in it. False when there is none.
+bool add_studies(Document& studies, const fs::path& dir, std::set<std::string>& shown) {
+  auto found = subfolders(dir, [](const fs::path& p) { return fs::exists(p / "study.json"); });
+  if (fs::exists(dir / "study.json")) found.insert(found.begin(), dir);  // dir sorts before the folders in it
+  for (const auto& s : found) add_study(studies, dir, s, shown);
+  return !found.empty();
+}
+
+/// Writes summary.md: the head, the sections and the list of the figures written; returns its path.
+std::string write_summary(const fs::path& dir, const Document& head, const Document& body,
+                          const std::vector<std::string>& figures) {
   Document list;
   list.heading(2) << "Figures";
   auto& fl = list.list();
-  for (const auto& f : res.figures) fl.item() << fs::path(f).lexically_relative(dir).string();
+  for (const auto& f : figures) fl.item() << fs::path(f).lexically_relative(dir).string();
   Document summary;
   summary.append(head);
   summary.append(body);
   summary.append(list);
-  res.summary = (dir / "summary.md").string();
-  io::write_text_atomic(res.summary, summary.markdown());
+  const std::string path = (dir / "summary.md").string();
+  io::write_text_atomic(path, summary.markdown());
+  return path;
+}
 
-  // ---- the page: summary.md's sections with their figures, the paper's values, the studies, and
-  // every other figure found below dir ------------------------------------------------------
-  Document page;
-  page.append(head);
-  page.paragraph() << "This page shows what `hinflow report` found in this folder: every figure (the PNG files beside it, "
-                      "each with what it shows), the paper's values beside hinflow's and the tables of "
-                   << file_link(dir, res.summary) << ", all read from the stored files named in each section.";
-  if (!paper.empty()) {
-    page.heading(2) << "The paper against hinflow";
-    page.paragraph() << "Values stated by Baramov, Tutty & Rogers (IEEE TCST 12(1), 2004) and, for the Orr–Sommerfeld "
-                        "eigenvalue, by Orszag (1971), beside hinflow's, read from the file in the last column.";
-    auto& t = page.table({"quantity", "paper (reference)", "hinflow", "from"});
-    for (const auto& p : paper) t.rows.push_back({p.quantity, p.paper, p.hinflow, p.source});
-  }
-  page.append(body);
-  page.append(studies);
+/// "The paper against hinflow" (page only); nothing when no value was found.
+void add_paper_table(Document& page, const std::vector<PaperRow>& paper) {
+  if (paper.empty()) return;
+  page.heading(2) << "The paper against hinflow";
+  page.paragraph() << "Values stated by Baramov, Tutty & Rogers (IEEE TCST 12(1), 2004) and, for the Orr–Sommerfeld "
+                      "eigenvalue, by Orszag (1971), beside hinflow's, read from the file in the last column.";
+  auto& t = page.table({"quantity", "paper (reference)", "hinflow", "from"});
+  for (const auto& p : paper) t.rows.push_back({p.quantity, p.paper, p.hinflow, p.source});
+}
+
+/// "Other figures in this folder" (page only): every PNG below dir not shown yet, hidden files
+/// and folders left out.
+void add_other_figures(Document& page, const fs::path& dir, std::set<std::string>& shown) {
   std::vector<fs::path> others;
   for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied);
        it != fs::recursive_directory_iterator(); ++it) {
@@ -548,18 +591,56 @@ ReportResult make_report(const std::string& dir_in) {
         !shown.count(it->path().lexically_relative(dir).generic_string()))
       others.push_back(it->path());
   }
-  if (!others.empty()) {
-    page.heading(2) << "Other figures in this folder";
-    std::sort(others.begin(), others.end());
-    for (const auto& f : others) {
-      const fs::path parent = f.parent_path().lexically_relative(dir);
-      add_figures(page, dir, {f}, parent == "." ? std::string() : "In the folder `" + parent.generic_string() + "`.", shown);
-    }
+  if (others.empty()) return;
+  page.heading(2) << "Other figures in this folder";
+  std::sort(others.begin(), others.end());
+  for (const auto& f : others) {
+    const fs::path parent = f.parent_path().lexically_relative(dir);
+    add_figures(page, dir, {f}, parent == "." ? std::string() : "In the folder `" + parent.generic_string() + "`.", shown);
   }
-  res.page = (dir / "index.html").string();
+}
+
+/// The page's title: the folder's name ("results" also for "results/").
+std::string page_title(const fs::path& dir) {
   fs::path named = fs::absolute(dir).lexically_normal();
   if (named.filename().empty()) named = named.parent_path();  // "results/"
-  io::write_text_atomic(res.page, page.html("hinflow results: " + named.filename().string()));
+  return "hinflow results: " + named.filename().string();
+}
+
+}  // namespace
+
+ReportResult make_report(const std::string& dir_in) {
+  fs::path dir(dir_in);
+  if (!fs::is_directory(dir)) throw InputError("results folder not found: '" + dir_in + "'");
+  ReportResult res;
+  // head and body: summary.md and the page; the figures (page only) stand in the body's sections
+  const Document head = report_head(dir);
+  Document body, studies;
+  std::vector<PaperRow> paper;
+  std::set<std::string> shown;  // figures on the page, relative to dir
+  bool any = add_stability(body, dir, paper);
+  any |= add_frequency_responses(body, dir, res, paper, shown);
+  any |= add_design(body, dir, res, paper, shown);
+  add_closed_loop_table(body, dir);
+  add_prediction_section(body, dir, res, shown);
+  any |= add_simulations(body, dir, res, shown);
+  any |= add_studies(studies, dir, shown);
+  if (!any) throw InputError("'" + dir_in + "' holds no hinflow results (os_*.json, freqresp.h5, design/, cfd*/)");
+  res.summary = write_summary(dir, head, body, res.figures);
+
+  // the page: summary.md's sections with their figures, the paper's values, the studies, and every
+  // other figure found below dir
+  Document page;
+  page.append(head);
+  page.paragraph() << "This page shows what `hinflow report` found in this folder: every figure (the PNG files beside it, "
+                      "each with what it shows), the paper's values beside hinflow's and the tables of "
+                   << file_link(dir, res.summary) << ", all read from the stored files named in each section.";
+  add_paper_table(page, paper);
+  page.append(body);
+  page.append(studies);
+  add_other_figures(page, dir, shown);
+  res.page = (dir / "index.html").string();
+  io::write_text_atomic(res.page, page.html(page_title(dir)));
   return res;
 }
 
