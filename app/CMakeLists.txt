@@ -4,7 +4,7 @@
 add_library(hinflow_schema_all schema.cpp)
 add_library(hinflow::schema_all ALIAS hinflow_schema_all)
 target_include_directories(hinflow_schema_all PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hinflow_schema_all PUBLIC hinflow::design hinflow::cfd hinflow::channel hinflow::stability
+target_link_libraries(hinflow_schema_all PUBLIC hinflow::study hinflow::design hinflow::cfd hinflow::channel hinflow::stability
                       hinflow::io)
 
 file(GLOB HINFLOW_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)

@@ -29,7 +29,11 @@ Register reg("config", "check a configuration file, or write the complete commen
   check->add_flag("--json", a->json, "print the result and the sections found as JSON");
   CLI::App* defaults = sub.add_subcommand("defaults", "write every configuration key with its default, type, range and meaning");
   defaults->add_option("--out", a->out, "file to write (default: standard output)");
-  sub.footer([] { return "\n" + config_schema().help({"stability", "channel", "freqresp", "design", "cfd"}); });
+  sub.footer([] {
+    std::vector<std::string> sections;
+    for (const auto& s : config_schema().sections()) sections.push_back(s.name());
+    return "\n" + config_schema().help(sections);
+  });
   return [a, check, defaults]() {
     if (check->parsed()) {
       io::Config cfg = load_config(a->file, a->sets);

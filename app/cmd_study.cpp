@@ -45,12 +45,14 @@ Register reg("study", "a grid of robust designs with optional nonlinear checks; 
   sub.add_flag("--json", a->json, "print the summary (study.json without the configuration) to stdout");
   sub.add_flag("--no-figures", a->no_figures, "skip the figures");
   sub.add_flag("--retry-failed", a->retry_failed, "compute the points that failed in an earlier run again");
-  sub.footer(
-      "Restart: run the same command again; finished points are skipped. SIGINT/SIGTERM stop after the current\n"
-      "point with the table written (exit 130/143). MPI: mpirun -n 2 hinflow study S.toml --out DIR (as root add\n"
-      "--allow-run-as-root; more ranks than cores: --oversubscribe); each rank runs max(1, cores/ranks) threads\n"
-      "unless OMP_NUM_THREADS is set. Under mpirun send the signal to the ranks (pgrep -f 'hinflow study'):\n"
-      "mpirun itself kills them on a signal (nothing half-written; run again to continue).");
+  sub.footer([] {
+    return "Restart: run the same command again; finished points are skipped. SIGINT/SIGTERM stop after the current\n"
+           "point with the table written (exit 130/143). MPI: mpirun -n 2 hinflow study S.toml --out DIR (as root add\n"
+           "--allow-run-as-root; more ranks than cores: --oversubscribe); each rank runs max(1, cores/ranks) threads\n"
+           "unless OMP_NUM_THREADS is set. Under mpirun send the signal to the ranks (pgrep -f 'hinflow study'):\n"
+           "mpirun itself kills them on a signal (nothing half-written; run again to continue).\n\n" +
+           config_schema().help({"study"});
+  });
   return [a]() {
     study::Parallel par;  // MPI only when started by mpirun
     par.apply_thread_policy();

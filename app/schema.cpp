@@ -4,6 +4,7 @@
 #include "hinflow/channel/schema.hpp"
 #include "hinflow/design/schema.hpp"
 #include "hinflow/stability/schema.hpp"
+#include "hinflow/study/schema.hpp"
 
 namespace hinflow::app {
 
@@ -15,6 +16,7 @@ const io::Schema& config_schema() {
     s.add(channel::freqresp_section());
     s.add(design::config_section());
     s.add(cfd::config_section());
+    s.add(study::config_section());
     return s;
   }();
   return schema;

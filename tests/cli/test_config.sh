@@ -100,6 +100,10 @@ expect_error "$cfg: unknown section or key 'report'" config check "$cfg" --set r
 expect_error "stability.n: must be in [20, 1000], got 10" config check "$cfg" --set stability.n=10
 expect_error "channel.actuator: must be \"pair\" or \"single\", got \"triple\"" config check "$cfg" --set channel.actuator=triple
 expect_error "cannot read configuration file 'missing.toml'" config check missing.toml
+# [study] is a section of the schema like the others (hinflow study reads it; every command checks it)
+expect_error "$cfg: unknown key 'study.chain_lenght' (did you mean 'study.chain_length'?)" config check "$cfg" --set study.chain_lenght=2
+expect_error "study.warm_start: expected a boolean (true/false), got an integer" config check "$cfg" --set study.warm_start=3
+"$HINFLOW" config check "$cfg" --set 'study.grid.channel.re=[8000.0, 9000.0]' > "$tmp/out"  # [study.grid]: any axes
 expect_error "--set 'channel.re': expected key=value" config check "$cfg" --set channel.re
 
 # --help lists the keys of the sections the command reads, from the schema
@@ -114,4 +118,7 @@ grep -q "stability.n = 100  \[integer in \[20, 1000\]\]" "$tmp/help.txt"
 grep -q "\[design\]" "$tmp/help.txt"
 "$HINFLOW" config --help > "$tmp/help.txt"
 grep -q "check" "$tmp/help.txt"
+grep -q "study.chain_length = 0  \[integer >= 0\]" "$tmp/help.txt"
+"$HINFLOW" study --help > "$tmp/help.txt"
+grep -q "study.check.enabled = false  \[true/false\]" "$tmp/help.txt"
 echo "test_config: all checks passed"

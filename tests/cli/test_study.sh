@@ -45,6 +45,12 @@ expect_error "unknown key 'design.pairz' (did you mean 'design.pairs'?)" "$HF" s
 printf '[study]\n[study.grid]\n"design.pairz" = [3, 4]\n' > "$T/grid_key.toml"
 expect_error "study.grid: 'design.pairz' is not a configuration key of this study (did you mean 'design.pairs'?)" \
   "$HF" study "$T/grid_key.toml" --out "$T/bad"
+# [study] through the configuration schema: the shared "did you mean", a wrong type naming file and key
+expect_error "$EX: unknown key 'study.chain_lenght' (did you mean 'study.chain_length'?)" \
+  "$HF" study "$EX" --out "$T/bad" --set study.chain_lenght=2
+printf '[study]\nwarm_start = 3\n[study.grid]\n"channel.re" = [1e4]\n' > "$T/wrong_type.toml"
+expect_error "$T/wrong_type.toml: study.warm_start: expected a boolean (true/false), got an integer" \
+  "$HF" study "$T/wrong_type.toml" --out "$T/bad"
 printf '[study]\n[study.grid]\n"channel.re" = []\n' > "$T/empty_list.toml"
 expect_error "study.grid.channel.re: empty list of values" "$HF" study "$T/empty_list.toml" --out "$T/bad"
 printf '[study]\nwarm_start = true\n' > "$T/empty_grid.toml"
@@ -233,6 +239,7 @@ for n in ("p002", "p003"):
     assert r[n]["status"] == "failed" and "channel.re" in r[n]["error"], r[n]
     assert json.load(open(f"{T}/f/points/{n}/point.json"))["error"] == r[n]["error"]
 assert s["counts"]["failed"] == 3 and s["counts"]["pending"] == 0, s["counts"]
+assert all(row["check_status"] == "off" for row in s["rows"]), "--set study.check.enabled=false takes effect"
 print("test_study: failing points recorded:", r["p001"]["error"], "|", r["p002"]["error"])
 PY
 echo "test_study: all passed"

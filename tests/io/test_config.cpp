@@ -121,3 +121,35 @@ TEST(Config, EditDistance) {
   EXPECT_EQ(io::edit_distance("channel.rey", "channel.re"), 1);
   EXPECT_EQ(io::strip_indices("a.panel[12].x0"), "a.panel.x0");
 }
+
+// The one "did you mean" rule (every message that suggests a name uses it).
+TEST(Config, ClosestNameWithinTheDistanceLimit) {
+  const std::vector<std::string> keys{"study.base", "study.warm_start", "study.chain_length", "study.check",
+                                      "study.check.enabled"};
+  EXPECT_EQ(io::kSuggestDistance, 3);
+  EXPECT_EQ(io::closest_name("study.chain_lenght", keys), "study.chain_length");  // 2 edits
+  EXPECT_EQ(io::closest_name("study.chek", keys), "study.check");                 // 1 edit
+  EXPECT_EQ(io::closest_name("study.basexyz", keys), "study.base");               // 3 edits: at the limit
+  EXPECT_EQ(io::closest_name("study.basewxyz", keys), "");                        // 4 edits: beyond it
+  EXPECT_NE(io::closest_name("study.check", keys), "study.check") << "never the name itself";
+  EXPECT_EQ(io::closest_name("xyz", {}), "");
+  // ties go to the earlier candidate
+  EXPECT_EQ(io::closest_name("a.c", {"a.b", "a.d"}), "a.b");
+  EXPECT_EQ(io::closest_name("a.c", {"a.d", "a.b"}), "a.d");
+  // the same last component wins over the edit distance: a key put into the wrong table
+  EXPECT_EQ(io::closest_name("channel.omega", {"channel.re", "freqresp.omega"}), "freqresp.omega");
+  EXPECT_EQ(io::closest_name("re", {"design.pairs", "channel.re"}), "channel.re");
+  EXPECT_EQ(io::did_you_mean("a.xy", {"a.x"}), " (did you mean 'a.x'?)");
+  EXPECT_EQ(io::did_you_mean("a.xy", {"b.qqqq"}), "");
+}
+
+TEST(Config, ParseAssignmentAsSetReadsIt) {
+  const auto a = io::parse_assignment(" study.grid.channel.re = [8000, 9000]");
+  EXPECT_EQ(a.key, "study.grid.channel.re");
+  ASSERT_TRUE(a.value.node().is_array());
+  EXPECT_EQ(a.value.node().as_array()->size(), 2u);
+  EXPECT_EQ(*io::parse_assignment("a.word=hello").value.node().value<std::string>(), "hello");  // a bare word
+  EXPECT_EQ(*io::parse_value("\"pi/50\"").node().value<std::string>(), "pi/50");
+  EXPECT_EQ(error_of([] { io::parse_assignment("=3"); }), "--set '=3': expected key=value");
+  EXPECT_EQ(error_of([] { io::parse_assignment("a.x"); }), "--set 'a.x': expected key=value");
+}

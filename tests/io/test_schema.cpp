@@ -328,3 +328,42 @@ TEST(SchemaReader, AutoOrOneValueOrOnePerChannel) {
             std::string::npos)
       << help;
 }
+
+// An open table ([study.grid]): any keys and values inside, checked only to be a table; written
+// to the default file and --help with its doc.
+TEST(SchemaValidate, OpenTableHoldsAnyKeys) {
+  Section s("demo", "");
+  s.number("re", 1, "");
+  s.open_table("grid", "the axes, interpreted by the reader");
+  EXPECT_THROW(s.number("grid.x", 1, ""), std::logic_error);  // its keys are not declared
+  const io::Schema sc = schema_with(s);
+  auto msg = [&](const std::string& toml) {
+    return error_of([&] { sc.validate(Config::from_string(toml, "t.toml")); });
+  };
+  EXPECT_EQ(msg("[demo.grid]\n\"channel.re\" = [1.0, 2.0]\nlinked = [{a = 1}, {a = 2}]\n[demo.grid.sub]\nx = \"y\"\n"), "");
+  EXPECT_EQ(msg("[demo]\ngrid = 3"), "demo.grid: expected a table [demo.grid], got an integer");
+  EXPECT_EQ(msg("[demo]\ngrd = {}"), "t.toml: unknown key 'demo.grd' (did you mean 'demo.grid'?)");
+  const std::string text = sc.defaults_toml();
+  EXPECT_NE(text.find("[demo.grid]"), std::string::npos) << text;
+  EXPECT_NE(text.find("the axes, interpreted by the reader (empty by default)"), std::string::npos) << text;
+  EXPECT_NO_THROW(sc.validate(Config::from_string(text, "defaults.toml")));
+  EXPECT_NE(sc.help({"demo"}).find("[demo.grid]  [table of any keys]  the axes"), std::string::npos) << sc.help({"demo"});
+}
+
+// Section::validate: one section of a file, the others not looked at.
+TEST(SchemaValidate, OneSectionAlone) {
+  Section s = demo();
+  s.check([](Config& c) {
+    static const Section d = demo();
+    SectionReader r(c, d);
+    if (r.number("re") > 1e6) r.invalid("re", "too large for this demo");
+  });
+  auto msg = [&](const std::string& toml) { return error_of([&] { s.validate(Config::from_string(toml, "t.toml")); }); };
+  EXPECT_EQ(msg("[demo]\nre = 5000\n[other]\nanything = 1\n"), "");
+  EXPECT_EQ(msg("[other]\nanything = 1\n"), "");
+  EXPECT_EQ(msg("[demo]\nrey = 5000\n"), "t.toml: unknown key 'demo.rey' (did you mean 'demo.re'?)");
+  EXPECT_EQ(msg("[demo]\nenabled = 3\n"), "demo.enabled: expected a boolean (true/false), got an integer");
+  EXPECT_EQ(msg("[demo]\norder = 2\n"), "demo.order: must be in [4, 400], got 2");
+  EXPECT_EQ(msg("[demo]\nre = 2e6\n"), "demo.re: too large for this demo");
+  EXPECT_EQ(msg("demo = 1\n"), "demo: expected a table [demo], got an integer");
+}

@@ -235,7 +235,14 @@ TEST(StudySpec, BadInputOneClearMessageEach) {
       {"[study]\n[study.check]\nenabled = true\n[study.grid]\n\"cfd.sensors.x\" = [[1.0]]\n", {}, "'cfd.sensors.x' is set by the study"},
       {"[study]\n[study.check]\nenabled = true\n" + grid + "[cfd.sensors]\nx = [1.0]\n", {}, "cfd.sensors.x is set by the study"},
       {"[study]\nbase = \"missing.toml\"\n" + grid, {}, "study.base: cannot read base configuration"},
-      {"[study]\nchain_length = -1\n" + grid, {}, "study.chain_length"},
+      {"[study]\nchain_length = -1\n" + grid, {}, "study.chain_length: must be >= 0, got -1"},
+      {"[study]\n[study.check]\npair_x0 = \"-pi\"\n" + grid, {}, "study.check.pair_x0: must be > 0"},
+      {"[study]\n[study.check]\ncontroller_order = 1.5\n" + grid, {}, "study.check.controller_order: expected an integer"},
+      {"[study]\ngrid = 3\n", {}, "study.grid: expected a table [study.grid], got an integer"},
+      {"[study]\ncheck = true\n" + grid, {}, "study.check: expected a table [study.check], got a boolean"},
+      {"study = 3\n", {}, "study: expected a table [study], got an integer"},
+      {"[study]\n" + grid, {"study=1"}, "study: expected a table [study], got an integer"},
+      {"[study]\n" + grid, {"study.grid"}, "--set 'study.grid': expected key=value"},
       {"[study]\nwarm_start = 3\n" + grid, {}, "study.warm_start: expected a boolean"},
       {"[study]\n" + grid + "[channel]\nre = -5.0\n", {}, "base configuration of the study: channel.re"},
       {"[study]\n[study.grid]\n\"channel.re\" = [1e4]\n\"channel.re \" = [2e4]\n", {}, "is not a configuration key"},
@@ -255,6 +262,43 @@ TEST(StudySpec, BadInputOneClearMessageEach) {
     study::read_study_spec("/nonexistent/study.toml", {}, kSections);
     ADD_FAILURE() << "no error for a missing file";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot read study file '/nonexistent/study.toml'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cannot read configuration file '/nonexistent/study.toml'"), std::string::npos);
   }
+}
+
+// [study] is read through its schema (study/schema.cpp): unknown keys with the shared "did you
+// mean", types and ranges naming the file and the key, --set of study.* keys.
+TEST(StudySpec, StudyKeysThroughTheSchema) {
+  const std::string grid = "[study.grid]\n\"channel.re\" = [1e4]\n";
+  const std::string path = write_file("bad.toml", "");  // the file error_of writes
+  EXPECT_EQ(error_of("[study]\nchain_lenght = 2\n" + grid),
+            path + ": unknown key 'study.chain_lenght' (did you mean 'study.chain_length'?)");
+  EXPECT_EQ(error_of("[study]\n" + grid, {"study.chain_lenght=2"}),
+            path + ": unknown key 'study.chain_lenght' (did you mean 'study.chain_length'?)");
+  EXPECT_EQ(error_of("[study]\nwarm_start = 3\n" + grid),
+            path + ": study.warm_start: expected a boolean (true/false), got an integer");
+  EXPECT_EQ(error_of("[study]\n" + grid, {"study.warm_start=3"}),
+            path + ": study.warm_start: expected a boolean (true/false), got an integer");
+  EXPECT_EQ(error_of("[study]\n" + grid, {"study.chain_length=-2"}), path + ": study.chain_length: must be >= 0, got -2");
+
+  const std::string text = "[study]\n[study.check]\nenabled = false\n" + grid + "[cfd]\nlength = 60.0\n";
+  const auto off = study::read_study_spec(write_file("check_off.toml", text), {}, kSections);
+  EXPECT_FALSE(off.check.enabled);
+  EXPECT_FALSE(study::plan_point(off, 0).check);
+  const auto on = study::read_study_spec(write_file("check_on.toml", text),
+                                         {"study.check.enabled=true", "study.check.pair_x0=5pi", "study.chain_length=3"},
+                                         kSections);
+  EXPECT_TRUE(on.check.enabled);
+  EXPECT_EQ(on.check.pair_x0, 5 * M_PI);
+  EXPECT_EQ(on.chain_length, 3);
+  const auto p = study::plan_point(on, 0);
+  ASSERT_TRUE(p.valid) << p.error;
+  EXPECT_TRUE(p.check);
+  EXPECT_NEAR(p.controlled.actuators[0].x0, 5 * M_PI, 1e-12);
+  // the resolved [study] holds the options as used, defaults included
+  io::Config back = io::Config::from_string(on.resolved_toml);
+  EXPECT_TRUE(back.get("study.check.enabled", false));
+  EXPECT_EQ(back.get("study.chain_length", 0), 3);
+  EXPECT_TRUE(back.get("study.warm_start", false));
+  EXPECT_EQ(back.get("study.base", std::string("x")), "");
 }

@@ -127,6 +127,27 @@ int edit_distance(std::string_view a, std::string_view b) {
   return prev[b.size()];
 }
 
+std::string closest_name(std::string_view name, const std::vector<std::string>& candidates) {
+  auto leaf_of = [](std::string_view k) { return k.substr(k.find_last_of('.') + 1); };
+  const std::string_view leaf = leaf_of(name);
+  std::string best;
+  int bestd = std::numeric_limits<int>::max();
+  for (const auto& c : candidates)
+    if (c != name && leaf_of(c) == leaf)
+      if (int d = edit_distance(name, c); d < bestd) bestd = d, best = c;
+  if (!best.empty()) return best;
+  bestd = kSuggestDistance + 1;
+  for (const auto& c : candidates)
+    if (c != name)
+      if (int d = edit_distance(name, c); d < bestd) bestd = d, best = c;
+  return best;
+}
+
+std::string did_you_mean(std::string_view name, const std::vector<std::string>& candidates) {
+  const std::string best = closest_name(name, candidates);
+  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
 Config Config::from_string(std::string_view text, std::string_view source) {
   Config c;
   c.source_ = std::string(source);
@@ -141,29 +162,38 @@ Config Config::from_string(std::string_view text, std::string_view source) {
   return c;
 }
 
-Config Config::from_file(const std::string& path) {
+Config Config::from_file(const std::string& path, std::string_view source) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read configuration file '" + path + "'");
   std::stringstream ss;
   ss << in.rdbuf();
-  return from_string(ss.str(), path);
+  return from_string(ss.str(), source.empty() ? std::string_view(path) : source);
+}
+
+ParsedValue parse_value(std::string_view text) {
+  ParsedValue v;
+  try {
+    v.holder = toml::parse("v = " + std::string(text));
+  } catch (const toml::parse_error&) {
+    v.holder = toml::table{{"v", std::string(text)}};  // a bare word: take it as a string
+  }
+  return v;
+}
+
+Assignment parse_assignment(std::string_view text) {
+  const auto eq = text.find('=');
+  if (eq == std::string_view::npos || eq == 0) throw InputError("--set '" + std::string(text) + "': expected key=value");
+  Assignment a;
+  a.key = std::string(text.substr(0, eq));
+  a.key.erase(0, a.key.find_first_not_of(" \t"));
+  a.key.erase(a.key.find_last_not_of(" \t") + 1);
+  a.value = parse_value(text.substr(eq + 1));
+  return a;
 }
 
 void Config::set(std::string_view assignment) {
-  auto eq = assignment.find('=');
-  if (eq == std::string_view::npos || eq == 0)
-    throw InputError("--set '" + std::string(assignment) + "': expected key=value");
-  std::string key(assignment.substr(0, eq));
-  std::string value(assignment.substr(eq + 1));
-  key.erase(0, key.find_first_not_of(" \t"));
-  key.erase(key.find_last_not_of(" \t") + 1);
-  toml::table parsed;
-  try {
-    parsed = toml::parse("v = " + value);
-  } catch (const toml::parse_error&) {
-    parsed = toml::table{{"v", value}};  // a bare word: take it as a string
-  }
-  insert_at(table_, key, std::move(*parsed.get("v")));
+  Assignment a = parse_assignment(assignment);
+  insert_at(table_, a.key, std::move(*a.value.holder.get("v")));
 }
 
 const toml::node* Config::find(std::string_view key) const {
@@ -383,13 +413,7 @@ void Config::check_unknown(const std::vector<std::string>& sections,
   for (auto&& [k, v] : table_) {
     std::string name(k.str());
     if (std::find(known_sections.begin(), known_sections.end(), name) != known_sections.end()) continue;
-    std::string best;
-    int bestd = 3;
-    for (const auto& s : known_sections)
-      if (int d = edit_distance(name, s); d < bestd) bestd = d, best = s;
-    std::string msg = source_ + ": unknown section or key '" + name + "'";
-    if (!best.empty()) msg += " (did you mean '" + best + "'?)";
-    throw InputError(msg);
+    throw InputError(source_ + ": unknown section or key '" + name + "'" + did_you_mean(name, known_sections));
   }
   std::vector<std::string> keys;
   collect_leaf_keys(table_, "", keys);
@@ -401,13 +425,7 @@ void Config::check_unknown(const std::vector<std::string>& sections,
     if (used_.count(key)) continue;
     std::string plain = strip_indices(key);
     if (std::find(used_plain.begin(), used_plain.end(), plain) != used_plain.end()) continue;
-    std::string best;
-    int bestd = 4;
-    for (const auto& u : used_plain)
-      if (int d = edit_distance(plain, u); d < bestd) bestd = d, best = u;
-    std::string msg = source_ + ": unknown key '" + key + "'";
-    if (!best.empty()) msg += " (did you mean '" + best + "'?)";
-    throw InputError(msg);
+    throw InputError(source_ + ": unknown key '" + key + "'" + did_you_mean(plain, used_plain));
   }
 }
 

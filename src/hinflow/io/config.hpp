@@ -31,8 +31,9 @@ namespace hinflow::io {
 class Config {
  public:
   Config() = default;
-  /// Parses a TOML file. Throws InputError naming the file on any problem.
-  static Config from_file(const std::string& path);
+  /// Parses a TOML file. Throws InputError naming the file on any problem. source names the
+  /// configuration in later messages (unknown keys); empty: the path.
+  static Config from_file(const std::string& path, std::string_view source = {});
   /// Parses TOML text; source names it in messages.
   static Config from_string(std::string_view text, std::string_view source = "<string>");
 
@@ -88,8 +89,35 @@ class Config {
   std::string source_;
 };
 
+/// A value written as --set takes it: TOML text ("3", "[8000, 9000]", "\"pi/50\""); a bare
+/// word that is not valid TOML is a string.
+struct ParsedValue {
+  toml::table holder;  ///< the value, under "v"
+  const toml::node& node() const { return *holder.get("v"); }
+};
+ParsedValue parse_value(std::string_view text);
+
+/// One "--set key=value" as Config::set reads it: the key (spaces around it trimmed) and its
+/// value. InputError "--set '<text>': expected key=value" when there is no key or no '='.
+struct Assignment {
+  std::string key;
+  ParsedValue value;
+};
+Assignment parse_assignment(std::string_view text);
+
 /// Levenshtein distance, used for "did you mean" suggestions.
 int edit_distance(std::string_view a, std::string_view b);
+
+/// The largest edit distance at which closest_name still suggests a name.
+inline constexpr int kSuggestDistance = 3;
+
+/// The "did you mean" for an unknown name, the one rule of every message that suggests: among
+/// candidates other than name, one with the same last dotted component (a key put into the
+/// wrong table: channel.omega -> freqresp.omega), the closest such; else the closest within
+/// kSuggestDistance edits; "" when none. Ties go to the earlier candidate.
+std::string closest_name(std::string_view name, const std::vector<std::string>& candidates);
+/// " (did you mean '<closest_name>'?)", or "" when there is none.
+std::string did_you_mean(std::string_view name, const std::vector<std::string>& candidates);
 
 /// A length written with pi ("pi/50", "100pi", "2.3*pi", "9 * pi", "-80pi") or a plain
 /// number ("0.5"); nullopt when malformed or not finite.

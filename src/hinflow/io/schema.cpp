@@ -122,24 +122,6 @@ double number_default(const KeySpec& s, const std::string& key) {
   return *n->value<double>();
 }
 
-// Suggestion among candidates: a key with the same last component (a key put into the wrong
-// table: channel.omega -> freqresp.omega), else the closest full name (edit distance < limit).
-std::string suggest(const std::string& plain, const std::vector<std::string>& candidates, int limit) {
-  auto leaf_of = [](const std::string& k) { return k.substr(k.find_last_of('.') + 1); };
-  const std::string leaf = leaf_of(plain);
-  std::string best;
-  int bestd = std::numeric_limits<int>::max();
-  for (const auto& c : candidates)
-    if (c != plain && leaf_of(c) == leaf)
-      if (int d = edit_distance(plain, c); d < bestd) bestd = d, best = c;
-  if (!best.empty()) return best;
-  bestd = limit;
-  for (const auto& c : candidates)
-    if (int d = edit_distance(plain, c); d < bestd) bestd = d, best = c;
-  return best;
-}
-
-std::string suggestion_text(const std::string& s) { return s.empty() ? "" : " (did you mean '" + s + "'?)"; }
 
 }  // namespace
 
@@ -211,6 +193,7 @@ KeySpec& Section::add(std::string key, KeyType type, std::string doc) {
   for (std::size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1)) {
     const std::string sub = key.substr(0, dot);
     if (find(sub)) throw std::logic_error("schema: " + name_ + "." + sub + " is a key and a table");
+    if (is_open_table(sub)) throw std::logic_error("schema: " + name_ + "." + sub + " is an open table, its keys are not declared");
     if (!is_table(sub)) tables_.push_back({sub, "", false});
   }
   KeySpec s;
@@ -350,6 +333,13 @@ Section& Section::table_array(std::string sub, std::string doc) {
   return *this;
 }
 
+Section& Section::open_table(std::string sub, std::string doc) {
+  table(sub, std::move(doc));
+  for (auto& t : tables_)
+    if (t.name == sub) t.open = true;
+  return *this;
+}
+
 Section& Section::check(std::function<void(Config&)> reader) {
   reader_ = std::move(reader);
   return *this;
@@ -365,6 +355,11 @@ const KeySpec* Section::find(std::string_view key) const {
 bool Section::is_table(std::string_view sub) const {
   const std::string plain = strip_indices(sub);
   return std::any_of(tables_.begin(), tables_.end(), [&](const Table& t) { return t.name == plain; });
+}
+
+bool Section::is_open_table(std::string_view sub) const {
+  const std::string plain = strip_indices(sub);
+  return std::any_of(tables_.begin(), tables_.end(), [&](const Table& t) { return t.name == plain && t.open; });
 }
 
 bool Section::is_table_array(std::string_view sub) const {
@@ -672,15 +667,27 @@ const KeySpec* Schema::find(std::string_view full_key) const {
 
 namespace {
 
+// Full names of the keys and tables a section declares (the candidates of "did you mean").
+void add_candidates(const Section& s, std::vector<std::string>& out) {
+  for (const auto& k : s.keys()) out.push_back(s.name() + "." + k.name);
+  for (const auto& t : s.tables()) out.push_back(s.name() + "." + t.name);
+}
+
 struct Walker {
-  const Schema& schema;
   Config& scratch;
   const std::string& source;
   std::vector<std::string> candidates;  // every declared key and table, full names
 
   [[noreturn]] void unknown(const std::string& full) const {
     const std::string plain = strip_indices(full);
-    throw InputError(source + ": unknown key '" + full + "'" + suggestion_text(suggest(plain, candidates, 4)));
+    throw InputError(source + ": unknown key '" + full + "'" + did_you_mean(plain, candidates));
+  }
+
+  // The top-level table of sec: a table, and (when it declares keys) every key declared, typed, in range.
+  void section(const Section& sec, const toml::node& node) {
+    const auto* t = node.as_table();
+    if (!t) throw InputError(sec.name() + ": expected a table [" + sec.name() + "], got " + toml_type_name(node));
+    if (sec.declares_keys()) walk(sec, *t, "", sec.name());
   }
 
   void walk(const Section& sec, const toml::table& t, const std::string& rel, const std::string& full) {
@@ -688,7 +695,9 @@ struct Walker {
       const std::string name(k.str());
       const std::string r = rel.empty() ? name : rel + "." + name;
       const std::string f = full + "." + name;
-      if (const auto* sub = node.as_table()) {
+      if (sec.is_open_table(r)) {
+        if (!node.is_table()) throw InputError(f + ": expected a table [" + f + "], got " + toml_type_name(node));
+      } else if (const auto* sub = node.as_table()) {
         if (const KeySpec* s = sec.find(r)) throw InputError(f + ": expected " + key_type_name(s->type) + ", got a table");
         if (!sec.is_table(r) || sec.is_table_array(r)) unknown(f);
         walk(sec, *sub, r, f);
@@ -709,49 +718,61 @@ struct Walker {
   }
 };
 
+// The cross-key checks of sec: its reader on a fresh copy of cfg. A reader-checked section's
+// unread keys are unknown (known: the top-level sections that are not errors); a reader that
+// reads a key no section declares is a bug (owner: the section of a top-level name, or nullptr).
+void run_check(const Section& sec, const Config& cfg, const std::vector<std::string>& known,
+               const std::function<const Section*(std::string_view)>& owner) {
+  if (!sec.reader()) return;
+  Config copy = cfg;
+  sec.reader()(copy);
+  if (!sec.declares_keys()) {
+    copy.check_unknown({sec.name()}, known);
+    return;
+  }
+  for (const auto& used : copy.used()) {
+    const std::string top = used.substr(0, used.find('.'));
+    const Section* o = owner(top);
+    if (!o || !o->declares_keys()) continue;
+    const std::string rel = used.find('.') == std::string::npos ? "" : used.substr(used.find('.') + 1);
+    if (!o->find(rel) && !o->is_table_array(rel))
+      throw std::logic_error("schema: the reader of [" + sec.name() + "] reads " + used + ", which no section declares");
+  }
+}
+
 }  // namespace
+
+void Section::validate(const Config& cfg) const {
+  Config scratch = cfg;
+  Walker w{scratch, cfg.source(), {}};
+  add_candidates(*this, w.candidates);
+  if (const toml::node* node = cfg.table().get(name_)) w.section(*this, *node);
+  std::vector<std::string> top;
+  for (auto&& [k, v] : cfg.table()) top.emplace_back(k.str());
+  run_check(*this, cfg, top, [this](std::string_view n) { return n == name_ ? this : nullptr; });
+}
 
 void Schema::validate(const Config& cfg) const {
   Config scratch = cfg;
-  Walker w{*this, scratch, cfg.source(), {}};
+  Walker w{scratch, cfg.source(), {}};
   std::vector<std::string> names;
   for (const auto& s : sections_) {
     names.push_back(s.name());
-    for (const auto& k : s.keys()) w.candidates.push_back(s.name() + "." + k.name);
-    for (const auto& t : s.tables()) w.candidates.push_back(s.name() + "." + t.name);
+    add_candidates(s, w.candidates);
   }
   // 1. every top-level section known, every key declared, typed and in range
   for (auto&& [k, node] : cfg.table()) {
     const std::string name(k.str());
     const Section* sec = section(name);
     if (!sec) {
-      std::string best = suggest(name, names, 3);
-      if (best.empty()) best = suggest(name, w.candidates, 3);  // a key without its section
-      throw InputError(cfg.source() + ": unknown section or key '" + name + "'" + suggestion_text(best));
+      // a section name, else a key written without its section
+      const auto& pool = closest_name(name, names).empty() ? w.candidates : names;
+      throw InputError(cfg.source() + ": unknown section or key '" + name + "'" + did_you_mean(name, pool));
     }
-    const auto* t = node.as_table();
-    if (!t) throw InputError(name + ": expected a table [" + name + "], got " + toml_type_name(node));
-    if (sec->declares_keys()) w.walk(*sec, *t, "", name);
+    w.section(*sec, node);
   }
   // 2. cross-key checks: each section's reader on a fresh copy
-  for (const auto& sec : sections_) {
-    if (!sec.reader()) continue;
-    Config copy = cfg;
-    sec.reader()(copy);
-    if (!sec.declares_keys()) {
-      copy.check_unknown({sec.name()}, names);
-      continue;
-    }
-    for (const auto& used : copy.used()) {  // a reader that reads an undeclared key is a bug
-      const std::string top = used.substr(0, used.find('.'));
-      const Section* owner = section(top);
-      if (!owner || !owner->declares_keys()) continue;
-      const std::string rel = used.find('.') == std::string::npos ? "" : used.substr(used.find('.') + 1);
-      if (!owner->find(rel) && !owner->is_table_array(rel))
-        throw std::logic_error("schema: the reader of [" + sec.name() + "] reads " + used +
-                               ", which no section declares");
-    }
-  }
+  for (const auto& sec : sections_) run_check(sec, cfg, names, [this](std::string_view n) { return section(n); });
 }
 
 std::string Schema::help(const std::vector<std::string>& names) const {
@@ -772,6 +793,8 @@ std::string Schema::help(const std::vector<std::string>& names) const {
       head += " = " + (k.has_default() ? k.default_text() : "(" + k.computed_default + ")");
       os << head << "  [" << k.describe() << "]  " << k.doc << "\n";
     }
+    for (const auto& t : s->tables())
+      if (t.open) os << "    [" << s->name() << "." << t.name << "]  [table of any keys]  " << t.doc << "\n";
   }
   return os.str();
 }
@@ -812,7 +835,8 @@ std::string Schema::defaults_toml() const {
       if (!g.empty()) {
         const std::string header = array ? "[[" + s.name() + "." + g + "]]" : "[" + s.name() + "." + g + "]";
         os << "\n";
-        if (tab && !tab->doc.empty()) line(prefix + header, tab->doc + (array ? " (an array of tables; none by default)" : ""));
+        const std::string note = array ? " (an array of tables; none by default)" : tab && tab->open ? " (empty by default)" : "";
+        if (tab && !tab->doc.empty()) line(prefix + header, tab->doc + note);
         else os << prefix << header << "\n";
       } else {
         os << "[" << s.name() << "]\n";

@@ -20,7 +20,9 @@
 //   Section::auto_per_channel(_integers), read with SectionReader::auto_per_channel(_integers),
 //   std::nullopt for "auto"). Arrays of tables
 //   ([[channel.panel]]) are declared with Section::table_array; their keys "panel.x0" apply
-//   to every entry and are read as "panel[i].x0".
+//   to every entry and are read as "panel[i].x0". An open table ([study.grid], Section::
+//   open_table) holds keys that are not declared: the validation checks only that it is a
+//   table, the stage's reader interprets its entries.
 //   Ranges (above/at_least/below/at_most) apply to numbers, lengths and to every entry of a
 //   list; numbers must be finite.
 //
@@ -141,8 +143,17 @@ class Section {
   Section& table(std::string sub, std::string doc);
   /// An array of tables [[name.sub]]; keys "sub.x" then apply to every entry.
   Section& table_array(std::string sub, std::string doc);
+  /// A subtable [name.sub] whose entries are not declared: any keys and values, interpreted by
+  /// the stage's reader (e.g. [study.grid], one entry per grid axis). The validation checks only
+  /// that it is a table.
+  Section& open_table(std::string sub, std::string doc);
   /// Cross-key checks run by the validation on a copy of the configuration: the stage's reader.
   Section& check(std::function<void(Config&)> reader);
+
+  /// Checks this section of cfg as Schema::validate does (a table; every key declared, typed and
+  /// in range, a "did you mean" among this section's keys; then check()); the other sections of
+  /// cfg are not looked at. Throws InputError naming the first culprit; cfg is not modified.
+  void validate(const Config& cfg) const;
 
   const std::string& name() const { return name_; }
   const std::string& doc() const { return doc_; }
@@ -153,11 +164,13 @@ class Section {
   /// True for a declared subtable (explicit or implied by a dotted key) / array of tables.
   bool is_table(std::string_view sub) const;
   bool is_table_array(std::string_view sub) const;
+  bool is_open_table(std::string_view sub) const;
   const std::function<void(Config&)>& reader() const { return reader_; }
 
   struct Table {
     std::string name, doc;
     bool array = false;
+    bool open = false;  ///< entries not declared (open_table)
   };
   const std::vector<Table>& tables() const { return tables_; }
 

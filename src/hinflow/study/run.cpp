@@ -2,6 +2,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -75,18 +76,16 @@ void remove_leftovers(const fs::path& final) {
 }
 void commit_folder(const fs::path& tmp, const fs::path& final) {
   std::error_code ec;
+  fs::path old;  // the earlier version, moved aside until the new one is in place
   if (fs::exists(final)) {
-    const fs::path old = final.parent_path() / (hidden(final, ".old.") + std::to_string(::getpid()));
+    old = final.parent_path() / (hidden(final, ".old.") + std::to_string(::getpid()));
     fs::remove_all(old, ec);
     fs::rename(final, old, ec);
     if (ec) throw InputError("cannot replace '" + final.string() + "': " + ec.message());
-    fs::rename(tmp, final, ec);
-    if (ec) throw InputError("cannot move '" + tmp.string() + "' into place: " + ec.message());
-    fs::remove_all(old, ec);
-    return;
   }
   fs::rename(tmp, final, ec);
   if (ec) throw InputError("cannot move '" + tmp.string() + "' into place: " + ec.message());
+  if (!old.empty()) fs::remove_all(old, ec);
 }
 
 io::Json poles_json(const std::vector<std::vector<std::complex<double>>>& rows) {
@@ -320,6 +319,173 @@ std::vector<io::Json> interim_records(const fs::path& dir, const std::vector<Poi
   return out;
 }
 
+// Everything a run decides before any work: the points, the warm-start chains, which points are
+// finished (their stored records), the unfinished points of each chain and the rank of each.
+struct Plan {
+  std::vector<PointPlan> points;
+  std::vector<std::vector<int>> chains;
+  std::vector<std::optional<io::Json>> stored;
+  std::vector<int> work, owner;
+  const std::optional<io::Json>& stored_of(int id) const { return stored[static_cast<std::size_t>(id)]; }
+};
+
+Plan make_plan(const StudySpec& spec, const fs::path& dir, Parallel& par) {
+  Plan plan;
+  for (int i = 0, n = grid_size(spec); i < n; ++i) plan.points.push_back(plan_point(spec, i));
+  plan.chains = warm_start_chains(spec);
+  // What is finished? Every rank looks before any rank writes (the barrier), so all agree.
+  for (const auto& p : plan.points) plan.stored.push_back(finished(dir, p, spec.retry_failed));
+  par.barrier();
+  for (const auto& c : plan.chains)
+    plan.work.push_back(static_cast<int>(std::count_if(c.begin(), c.end(), [&](int id) { return !plan.stored_of(id); })));
+  plan.owner = deal_chains(plan.work, par.size());
+  return plan;
+}
+
+// This rank's share: the records of its points (computed now or stored), in chain order.
+struct RankWork {
+  std::vector<io::Json> mine;
+  int computed = 0, skipped = 0;
+  bool stopped = false;
+};
+
+// Runs f. No exception may skip a collective (the other ranks would wait for ever): a stop ends
+// the work loops inside f, any other error ends every rank.
+template <class F>
+void or_abort_every_rank(Parallel& par, F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    if (par.size() > 1) {
+      std::fprintf(stderr, "hinflow: study: rank %d: %s\n", par.rank(), e.what());
+      par.abort(3);
+    }
+    throw;
+  }
+}
+
+// The missing uncontrolled runs, one per flow and sensor layout, dealt round robin.
+void run_uncontrolled_share(const fs::path& dir, const Plan& plan, Parallel& par, bool talk, RankWork& w) {
+  std::vector<const PointPlan*> todo;
+  std::set<std::string> seen;
+  for (const auto& p : plan.points)
+    if (p.valid && p.check && !plan.stored_of(p.id) && seen.insert(p.uncontrolled_key).second && !uncontrolled_result(dir, p))
+      todo.push_back(&p);
+  try {
+    for (std::size_t i = 0; i < todo.size(); ++i) {
+      if (static_cast<int>(i % static_cast<std::size_t>(par.size())) != par.rank()) continue;
+      if (io::stop_requested()) {
+        w.stopped = true;
+        return;
+      }
+      const auto t0 = clock_type::now();
+      run_uncontrolled(dir, *todo[i]);
+      if (talk)
+        std::fprintf(stderr, "study: uncontrolled run %s (Re %g) done in %.1f s [rank %d]\n", todo[i]->uncontrolled_key.c_str(),
+                     todo[i]->uncontrolled.dns.re, since(t0), par.rank());
+    }
+  } catch (const io::Interrupted&) {
+    w.stopped = true;
+  }
+}
+
+// The points of this rank's chains. A point warm-starts from the nearest earlier finished design
+// of its chain with the same row orders; after a stop only the stored records are collected.
+void run_chain_share(const StudySpec& spec, const StudyOptions& opt, const Plan& plan, Parallel& par, RankWork& w) {
+  const fs::path dir(opt.out_dir);
+  long todo = 0;
+  for (std::size_t c = 0; c < plan.chains.size(); ++c)
+    if (plan.owner[c] == par.rank()) todo += plan.work[c];
+  std::optional<io::Progress> bar;
+  if (opt.progress && par.rank() == 0 && todo > 0) bar.emplace(todo, par.size() > 1 ? "study (rank 0)" : "study");
+  for (std::size_t c = 0; c < plan.chains.size(); ++c) {
+    if (plan.owner[c] != par.rank()) continue;
+    std::optional<std::size_t> warm;  // index in w.mine of the warm-start source
+    for (int id : plan.chains[c]) {
+      const auto& p = plan.points[static_cast<std::size_t>(id)];
+      if (const auto& stored = plan.stored_of(id)) {
+        w.mine.push_back(*stored);
+        ++w.skipped;
+      } else {
+        if (w.stopped || io::stop_requested()) {
+          w.stopped = true;
+          continue;
+        }
+        const io::Json* from = warm ? &w.mine[*warm] : nullptr;
+        const bool same_rows = from && p.valid && (*from)["row_orders"].get<std::vector<int>>() == p.design.row_orders;
+        try {
+          w.mine.push_back(compute_point(dir, p, spec.warm_start && same_rows ? from : nullptr, par.rank()));
+        } catch (const io::Interrupted&) {
+          w.stopped = true;
+          continue;
+        }
+        ++w.computed;
+        if (opt.progress) std::fprintf(stderr, "study: %s [rank %d]\n", describe(w.mine.back()).c_str(), par.rank());
+        if (bar) bar->tick();
+        if (par.rank() == 0) write_table(opt.out_dir, spec, interim_records(dir, plan.points));  // a table at every point
+      }
+      if (w.mine.back().contains("row_poles") && w.mine.back().contains("row_orders")) warm = w.mine.size() - 1;
+    }
+  }
+  if (bar) bar->finish();
+}
+
+// Every rank's records on rank 0, in id order (pending where no rank has one), and the totals;
+// empty on the other ranks.
+struct Gathered {
+  std::vector<io::Json> records;
+  int computed = 0, skipped = 0;
+};
+Gathered gather_records(const Plan& plan, RankWork& w, Parallel& par) {
+  io::Json payload = {{"records", io::Json::array()}, {"computed", w.computed}, {"skipped", w.skipped}};
+  for (auto& r : w.mine) {
+    r.erase("row_poles");  // only the owning rank needs them (they stay in point.json)
+    payload["records"].push_back(r);
+  }
+  const auto all = par.gather(payload.dump());
+  Gathered g;
+  if (par.rank() != 0) return g;
+  for (const auto& p : plan.points) g.records.push_back(pending_record(p));
+  for (const auto& s : all) {
+    const auto j = io::Json::parse(s);
+    g.computed += j["computed"].get<int>();
+    g.skipped += j["skipped"].get<int>();
+    for (const auto& r : j["records"]) g.records[r["id"].get<std::size_t>()] = r;
+  }
+  return g;
+}
+
+// study.json: counts, times, ranks and the table's rows (with the resolved configuration).
+io::Json summary_of(const StudySpec& spec, const Plan& plan, const Gathered& g, const fs::path& dir, Parallel& par,
+                    double wall_seconds, int stop) {
+  std::map<std::string, int> counts{{"ok", 0}, {"no_guarantee", 0}, {"failed", 0}, {"pending", 0}};
+  for (const auto& r : g.records) counts[r["status"].get<std::string>()]++;
+  io::Json summary;
+  summary["study"] = spec.source;
+  summary["points"] = plan.points.size();
+  summary["counts"] = counts;
+  summary["computed"] = g.computed;
+  summary["skipped"] = g.skipped;
+  summary["ranks"] = par.size();
+  summary["threads_per_rank"] = par.threads_per_rank();
+  summary["warm_start_chains"] = plan.chains.size();
+  summary["wall_seconds"] = wall_seconds;
+  summary["stopped_by_signal"] = stop;
+  summary["table"] = (dir / "study.h5").string();
+  summary["csv"] = (dir / "study.csv").string();
+  const auto columns = table_columns(spec);
+  io::Json rows = io::Json::array();
+  for (const auto& r : g.records) {
+    const auto row = table_row(spec, r, columns);
+    io::Json o;
+    for (std::size_t c = 0; c < columns.size(); ++c) o[columns[c]] = row[c];
+    rows.push_back(o);
+  }
+  summary["rows"] = rows;
+  io::add_provenance(summary, spec.resolved_toml);
+  return summary;
+}
+
 }  // namespace
 
 void check_writable(const std::string& dir) {
@@ -337,165 +503,34 @@ void check_writable(const std::string& dir) {
 StudyResult run_study(const StudySpec& spec, const StudyOptions& opt, Parallel& par) {
   const auto t_start = clock_type::now();
   const fs::path dir(opt.out_dir);
-  const int n = grid_size(spec);
-  const bool talk = opt.progress;
-  std::vector<PointPlan> plans;
-  for (int i = 0; i < n; ++i) plans.push_back(plan_point(spec, i));
-  const auto chains = warm_start_chains(spec);
-
-  // What is finished? Every rank looks before any rank writes (the barrier), so all agree.
-  std::vector<std::optional<io::Json>> stored(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) stored[static_cast<std::size_t>(i)] = finished(dir, plans[static_cast<std::size_t>(i)], spec.retry_failed);
+  const Plan plan = make_plan(spec, dir, par);
+  RankWork w;
+  or_abort_every_rank(par, [&] { run_uncontrolled_share(dir, plan, par, opt.progress, w); });
   par.barrier();
-  std::vector<int> work;
-  for (const auto& c : chains) {
-    int w = 0;
-    for (int id : c) w += stored[static_cast<std::size_t>(id)] ? 0 : 1;
-    work.push_back(w);
-  }
-  const auto owner = deal_chains(work, par.size());
+  or_abort_every_rank(par, [&] { run_chain_share(spec, opt, plan, par, w); });
 
-  std::vector<io::Json> mine;  // records of this rank's points (computed now or stored)
-  int computed = 0, skipped = 0;
-  bool stopped = false;
-  // No exception may skip a collective below (the other ranks would wait for ever): a stop ends
-  // the work loops, any other error ends every rank.
-  auto fatal = [&](const std::exception& e) {
-    if (par.size() > 1) {
-      std::fprintf(stderr, "hinflow: study: rank %d: %s\n", par.rank(), e.what());
-      par.abort(3);
-    }
-  };
-
-  // ---- uncontrolled runs, shared by the points with the same flow and sensors ----------------------
-  try {
-    std::vector<const PointPlan*> uncontrolled;
-    std::set<std::string> seen;
-    for (const auto& p : plans)
-      if (p.valid && p.check && !stored[static_cast<std::size_t>(p.id)] && seen.insert(p.uncontrolled_key).second &&
-          !uncontrolled_result(dir, p))
-        uncontrolled.push_back(&p);
-    for (std::size_t i = 0; i < uncontrolled.size() && !stopped; ++i) {
-      if (static_cast<int>(i % static_cast<std::size_t>(par.size())) != par.rank()) continue;
-      if (io::stop_requested()) {
-        stopped = true;
-        break;
-      }
-      const auto t0 = clock_type::now();
-      run_uncontrolled(dir, *uncontrolled[i]);
-      if (talk)
-        std::fprintf(stderr, "study: uncontrolled run %s (Re %g) done in %.1f s [rank %d]\n",
-                     uncontrolled[i]->uncontrolled_key.c_str(), uncontrolled[i]->uncontrolled.dns.re, since(t0), par.rank());
-    }
-  } catch (const io::Interrupted&) {
-    stopped = true;
-  } catch (const std::exception& e) {
-    fatal(e);
-    throw;
-  }
-  par.barrier();
-
-  // ---- the points of this rank's chains -----------------------------------------------------------------
-  try {
-    long todo = 0;
-    for (std::size_t c = 0; c < chains.size(); ++c)
-      if (owner[c] == par.rank()) todo += work[c];
-    std::optional<io::Progress> bar;
-    if (talk && par.rank() == 0 && todo > 0) bar.emplace(todo, par.size() > 1 ? "study (rank 0)" : "study");
-    for (std::size_t c = 0; c < chains.size(); ++c) {
-      if (owner[c] != par.rank()) continue;
-      std::optional<std::size_t> warm;  // index in mine of the nearest earlier finished design of this chain
-      for (int id : chains[c]) {
-        const auto& p = plans[static_cast<std::size_t>(id)];
-        if (stored[static_cast<std::size_t>(id)]) {
-          mine.push_back(*stored[static_cast<std::size_t>(id)]);
-          ++skipped;
-        } else {
-          if (stopped || io::stop_requested()) {  // after a stop: only the stored records are collected
-            stopped = true;
-            continue;
-          }
-          const io::Json* w = warm ? &mine[*warm] : nullptr;
-          const bool same_rows = w && p.valid && (*w)["row_orders"].get<std::vector<int>>() == p.design.row_orders;
-          try {
-            mine.push_back(compute_point(dir, p, spec.warm_start && same_rows ? w : nullptr, par.rank()));
-          } catch (const io::Interrupted&) {
-            stopped = true;
-            continue;
-          }
-          ++computed;
-          if (talk) std::fprintf(stderr, "study: %s [rank %d]\n", describe(mine.back()).c_str(), par.rank());
-          if (bar) bar->tick();
-          if (par.rank() == 0) write_table(opt.out_dir, spec, interim_records(dir, plans));  // a table at every point
-        }
-        if (mine.back().contains("row_poles") && mine.back().contains("row_orders")) warm = mine.size() - 1;
-      }
-    }
-    if (bar) bar->finish();
-  } catch (const std::exception& e) {
-    fatal(e);
-    throw;
-  }
-
-  // ---- gather on rank 0, the table, the summary ------------------------------------------------------
   const int stop = par.max(io::stop_signal());
-  io::Json payload = {{"records", io::Json::array()}, {"computed", computed}, {"skipped", skipped}};
-  for (auto& r : mine) {
-    r.erase("row_poles");  // only the owning rank needs them (they stay in point.json)
-    payload["records"].push_back(r);
-  }
-  const auto all = par.gather(payload.dump());
+  const Gathered g = gather_records(plan, w, par);
   StudyResult out;
   if (par.rank() != 0) {
     if (stop) throw io::Interrupted(stop, "study: rank " + std::to_string(par.rank()) + " stopped after its current point");
     return out;
   }
-  std::vector<io::Json> records(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) records[static_cast<std::size_t>(i)] = pending_record(plans[static_cast<std::size_t>(i)]);
-  int total_computed = 0, total_skipped = 0;
-  for (const auto& s : all) {
-    const auto j = io::Json::parse(s);
-    total_computed += j["computed"].get<int>();
-    total_skipped += j["skipped"].get<int>();
-    for (const auto& r : j["records"]) records[r["id"].get<std::size_t>()] = r;
-  }
-  write_table(opt.out_dir, spec, records);
-  std::map<std::string, int> counts{{"ok", 0}, {"no_guarantee", 0}, {"failed", 0}, {"pending", 0}};
-  for (const auto& r : records) counts[r["status"].get<std::string>()]++;
-  io::Json summary;
-  summary["study"] = spec.source;
-  summary["points"] = n;
-  summary["counts"] = counts;
-  summary["computed"] = total_computed;
-  summary["skipped"] = total_skipped;
-  summary["ranks"] = par.size();
-  summary["threads_per_rank"] = par.threads_per_rank();
-  summary["warm_start_chains"] = chains.size();
-  summary["wall_seconds"] = since(t_start);
-  summary["stopped_by_signal"] = stop;
-  summary["table"] = (dir / "study.h5").string();
-  summary["csv"] = (dir / "study.csv").string();
-  const auto columns = table_columns(spec);
-  io::Json rows = io::Json::array();
-  for (const auto& r : records) {
-    const auto row = table_row(spec, r, columns);
-    io::Json o;
-    for (std::size_t c = 0; c < columns.size(); ++c) o[columns[c]] = row[c];
-    rows.push_back(o);
-  }
-  summary["rows"] = rows;
-  io::add_provenance(summary, spec.resolved_toml);
+  write_table(opt.out_dir, spec, g.records);
+  io::Json summary = summary_of(spec, plan, g, dir, par, since(t_start), stop);
   io::write_json((dir / "study.json").string(), summary);
   summary.erase("configuration");
-  out.records = records;
+  out.records = g.records;
   out.summary = summary;
   out.table_h5 = (dir / "study.h5").string();
   out.table_csv = (dir / "study.csv").string();
-  if (stop)
-    throw io::Interrupted(stop, "study: stopped after the current point; table written (" +
-                                    std::to_string(n - counts["pending"]) + " of " + std::to_string(n) +
-                                    (counts["pending"] > 0 ? " points finished; run the same command again to continue)"
-                                                           : " points finished)"));
+  if (stop) {
+    const int n = static_cast<int>(plan.points.size()), pending = summary["counts"]["pending"].get<int>();
+    throw io::Interrupted(stop, "study: stopped after the current point; table written (" + std::to_string(n - pending) +
+                                    " of " + std::to_string(n) +
+                                    (pending > 0 ? " points finished; run the same command again to continue)"
+                                                 : " points finished)"));
+  }
   return out;
 }
 

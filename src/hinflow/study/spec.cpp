@@ -5,8 +5,11 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <string_view>
+#include <tuple>
 
 #include "hinflow/io/error.hpp"
+#include "hinflow/study/schema.hpp"
 #include "hinflow/study/study.hpp"
 
 namespace fs = std::filesystem;
@@ -58,23 +61,6 @@ io::Json to_json(const toml::node& n) {
     return j;
   }
   return toml_text(n);
-}
-
-// A value given as TOML text, parsed back (as io::Config::set does: a bare word is a string).
-toml::table parse_value(const std::string& text) {
-  try {
-    return toml::parse("v = " + text);
-  } catch (const toml::parse_error&) {
-    return toml::table{{"v", text}};
-  }
-}
-
-std::string suggestion(const std::string& key, const std::set<std::string>& known) {
-  std::string best;
-  int bestd = 4;
-  for (const auto& k : known)
-    if (int d = io::edit_distance(key, k); d < bestd) bestd = d, best = k;
-  return best.empty() ? "" : " (did you mean '" + best + "'?)";
 }
 
 // The cfd keys the study derives from each point's design; the study file must not set them.
@@ -181,6 +167,169 @@ GridAxis make_axis(const std::string& where, const std::string& name, const toml
   return a;
 }
 
+// Runs f; an InputError whose message does not name the study file gets its name in front.
+template <class F>
+auto in_study_file(const std::string& path, F&& f) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    if (std::string_view(e.what()).rfind(path, 0) == 0) throw;
+    throw InputError(path + ": " + e.what());
+  }
+}
+
+// --set, by what it sets: a grid axis (study.grid.<axis>=[...], key without the prefix), a
+// [study] option (study.*) or a key of the base configuration.
+struct Sets {
+  std::vector<io::Assignment> grid;
+  std::vector<std::string> study, base;
+};
+Sets split_sets(const std::vector<std::string>& sets) {
+  Sets out;
+  for (const auto& s : sets) {
+    io::Assignment a = io::parse_assignment(s);
+    if (a.key.rfind("study.grid.", 0) == 0) {
+      a.key.erase(0, std::string_view("study.grid.").size());
+      out.grid.push_back(std::move(a));
+    } else if (a.key == "study" || a.key.rfind("study.", 0) == 0) {
+      out.study.push_back(s);
+    } else {
+      out.base.push_back(s);
+    }
+  }
+  return out;
+}
+
+// [study] through its schema (types, ranges, unknown keys) with the study.* --set applied; the
+// returned configuration has recorded every option (its resolved [study]). Returns study.base.
+std::string read_options(StudySpec& spec, io::Config& opts) {
+  return in_study_file(spec.source, [&] {
+    config_section().validate(opts);
+    io::SectionReader r(opts, config_section());
+    const std::string base = r.string("base");
+    spec.warm_start = r.flag("warm_start");
+    spec.chain_length = r.integer("chain_length");
+    spec.check.enabled = r.flag("check.enabled");
+    spec.check.pair_x0 = r.number("check.pair_x0");
+    spec.check.controller_order = r.integer("check.controller_order");
+    return base;
+  });
+}
+
+// The base configuration: the base file (study.base, relative to the study file), then the
+// study file's own tables, then the --set of base keys. Sets spec.base_path.
+io::Config read_base(StudySpec& spec, const io::Config& file, const std::string& base_rel,
+                     const std::vector<std::string>& sets) {
+  const std::string& path = spec.source;
+  io::Config base = io::Config::from_string("", path);
+  if (!base_rel.empty()) {
+    fs::path bp(base_rel);
+    if (bp.is_relative()) bp = fs::path(path).parent_path() / bp;
+    spec.base_path = bp.string();
+    if (!std::ifstream(bp)) throw InputError(path + ": study.base: cannot read base configuration '" + spec.base_path + "'");
+    base = io::Config::from_file(spec.base_path, path + " (base " + spec.base_path + ")");
+    if (base.has("study")) throw InputError(spec.base_path + ": a base configuration must not hold a [study] table");
+  }
+  for (auto&& [k, v] : file.table()) {
+    if (k.str() == "study") continue;
+    std::vector<std::pair<std::string, const toml::node*>> kv;
+    if (const auto* t = v.as_table()) leaves(*t, std::string(k.str()), kv);
+    else kv.emplace_back(std::string(k.str()), &v);
+    for (const auto& [key, node] : kv) base.set(key + "=" + toml_text(*node));
+  }
+  for (const auto& s : sets) base.set(s);
+  if (spec.check.enabled)
+    for (const auto& k : derived_check_keys())
+      if (base.has(k))
+        throw InputError(base.source() + ": " + k + " is set by the study from each point's design (study.check); remove it");
+  return base;
+}
+
+// The keys a configuration was read with (every leaf of its resolved configuration).
+std::set<std::string> resolved_keys(const io::Config& c) {
+  std::set<std::string> keys;
+  std::vector<std::pair<std::string, const toml::node*>> kv;
+  leaves(c.resolved(), "", kv);
+  for (const auto& [k, v] : kv) keys.insert(k);
+  return keys;
+}
+
+// The axes: [study.grid] in file order, then the study.grid.* --set, each replacing the axis of
+// its name in place or, when there is none, added after the others in command-line order.
+std::vector<GridAxis> grid_axes(const std::string& path, const io::Config& file, const std::vector<io::Assignment>& sets) {
+  struct Placed {
+    GridAxis axis;
+    std::uint64_t line, column;
+  };
+  std::vector<Placed> placed;
+  if (const auto* g = file.table()["study"]["grid"].as_table()) {  // a table: the schema checked it
+    std::vector<std::pair<std::string, const toml::node*>> kv;
+    leaves(*g, "", kv);
+    for (const auto& [k, v] : kv) placed.push_back({make_axis(path, k, *v), v->source().begin.line, v->source().begin.column});
+  }
+  for (const auto& s : sets) {
+    GridAxis a = make_axis("--set", s.key, s.value.node());
+    auto it = std::find_if(placed.begin(), placed.end(), [&](const Placed& p) { return p.axis.name == s.key; });
+    if (it != placed.end()) it->axis = a;
+    else placed.push_back({a, ~0ull, placed.size()});
+  }
+  std::stable_sort(placed.begin(), placed.end(),
+                   [](const Placed& a, const Placed& b) { return std::tie(a.line, a.column) < std::tie(b.line, b.column); });
+  if (placed.empty())
+    throw InputError(path + ": the grid is empty: [study.grid] needs at least one key with a list of values, "
+                            "e.g. \"channel.re\" = [8000.0, 10000.0]");
+  std::vector<GridAxis> axes;
+  for (auto& p : placed) axes.push_back(std::move(p.axis));
+  return axes;
+}
+
+// Checks the keys of one axis: configuration keys that the points are read with (those of the
+// base, or those read with the axis's first entry applied: some keys are read only when given,
+// e.g. freqresp.omega), not [study] options, not derived by the check, not varied twice.
+void check_axis(const StudySpec& spec, const GridAxis& axis, const std::set<std::string>& base_keys,
+                std::set<std::string>& seen) {
+  const std::string& path = spec.source;
+  std::set<std::string> read = base_keys;
+  io::Config c = spec.base;
+  for (std::size_t j = 0; j < axis.keys.size(); ++j) c.set(axis.keys[j] + "=" + axis.values[0][j]);
+  try {
+    read_all(c, spec.check, spec.known_sections, spec.validate);
+    read = resolved_keys(c);
+  } catch (const InputError&) {  // the entry itself is invalid: its point will say so
+  }
+  const auto& derived = derived_check_keys();
+  for (const auto& k : axis.keys) {
+    if (k.rfind("study.", 0) == 0) throw InputError(path + ": study.grid: '" + k + "': a grid varies configuration keys, not [study] options");
+    if (spec.check.enabled && std::find(derived.begin(), derived.end(), k) != derived.end())
+      throw InputError(path + ": study.grid: '" + k + "' is set by the study from each point's design; vary the design instead");
+    if (!read.count(k))
+      throw InputError(path + ": study.grid: '" + k + "' is not a configuration key of this study" +
+                       io::did_you_mean(k, std::vector<std::string>(read.begin(), read.end())) +
+                       (k.rfind("cfd.", 0) == 0 && !spec.check.enabled ? " (cfd keys need study.check.enabled = true)" : ""));
+    if (!seen.insert(k).second) throw InputError(path + ": study.grid: '" + k + "' is varied by two axes");
+  }
+}
+
+// The resolved [study.grid]: one line per axis, linked entries as inline tables.
+std::string grid_toml(const std::vector<GridAxis>& axes) {
+  std::string text = "\n[study.grid]\n";
+  for (const auto& a : axes) {
+    text += "\"" + a.name + "\" = [";
+    for (std::size_t i = 0; i < a.values.size(); ++i) {
+      text += i ? ", " : " ";
+      if (a.keys.size() == 1 && a.keys[0] == a.name) {
+        text += a.values[i][0];
+        continue;
+      }
+      text += "{ ";
+      for (std::size_t j = 0; j < a.keys.size(); ++j) text += (j ? ", \"" : "\"") + a.keys[j] + "\" = " + a.values[i][j];
+      text += " }";
+    }
+    text += " ]\n";
+  }
+  return text;
+}
+
 }  // namespace
 
 StudySpec read_study_spec(const std::string& path, const std::vector<std::string>& sets,
@@ -190,104 +339,14 @@ StudySpec read_study_spec(const std::string& path, const std::vector<std::string
   spec.source = path;
   spec.known_sections = known_sections;
   spec.validate = std::move(validate);
-  // ---- the file ------------------------------------------------------------------------------
-  toml::table root;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError("cannot read study file '" + path + "'");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    try {
-      root = toml::parse(ss.str(), path);
-    } catch (const toml::parse_error& e) {
-      const auto& r = e.source().begin;
-      throw InputError(path + ":" + std::to_string(r.line) + ":" + std::to_string(r.column) +
-                       ": TOML syntax error: " + std::string(e.description()));
-    }
-  }
-  const auto* study_tbl = root["study"].as_table();
-  if (!study_tbl)
+  const io::Config file = io::Config::from_file(path);
+  if (!file.has("study"))
     throw InputError(path + ": no [study] table (a study file needs [study.grid]; see examples/study_re_pairs.toml)");
-
-  // ---- --set: [study] options, grid axes, base keys ----------------------------------------------
-  std::vector<std::string> study_sets, base_sets;
-  std::vector<std::pair<std::string, std::string>> grid_sets;  // key, value text
-  for (const auto& s : sets) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos || eq == 0) throw InputError("--set '" + s + "': expected key=value");
-    std::string key = s.substr(0, eq);
-    key.erase(0, key.find_first_not_of(" \t"));
-    key.erase(key.find_last_not_of(" \t") + 1);
-    if (key.rfind("study.grid.", 0) == 0) grid_sets.emplace_back(key.substr(11), s.substr(eq + 1));
-    else if (key.rfind("study.", 0) == 0) study_sets.push_back(s);
-    else if (key == "study" || key == "study.grid") throw InputError("--set '" + s + "': give a key below [study]");
-    else base_sets.push_back(s);
-  }
-
-  // ---- [study] options (everything but the grid), with typed reads and unknown-key checks ----------
-  toml::table opts_tbl = *study_tbl;
-  opts_tbl.erase("grid");
-  toml::table wrap;
-  wrap.insert("study", opts_tbl);
-  std::ostringstream os;
-  os << wrap;
-  io::Config opts = io::Config::from_string(os.str(), path);
-  for (const auto& s : study_sets) opts.set(s);
-  const std::string base_rel = opts.get("study.base", std::string(""));
-  spec.warm_start = opts.get("study.warm_start", spec.warm_start);
-  spec.chain_length = opts.get("study.chain_length", spec.chain_length);
-  if (spec.chain_length < 0) io::Config::invalid("study.chain_length", "must be >= 0 (0: the whole last grid axis)");
-  spec.check.enabled = opts.get("study.check.enabled", spec.check.enabled);
-  spec.check.pair_x0 = opts.get_pi("study.check.pair_x0", spec.check.pair_x0);
-  if (!(spec.check.pair_x0 > 0)) io::Config::invalid("study.check.pair_x0", "must be positive (x0 of pair 1 in the nonlinear channel)");
-  spec.check.controller_order = opts.get("study.check.controller_order", spec.check.controller_order);
-  if (spec.check.controller_order < 0)
-    io::Config::invalid("study.check.controller_order", "must be >= 0 (0: the full-order controller)");
-  {
-    // Unknown [study] keys, with a suggestion among the keys and tables of [study].
-    static const std::set<std::string> study_keys{"study.base", "study.warm_start", "study.chain_length",
-                                                  "study.check", "study.check.enabled", "study.check.pair_x0",
-                                                  "study.check.controller_order", "study.grid"};
-    std::vector<std::pair<std::string, const toml::node*>> kv;
-    const auto resolved_opts = toml::parse(os.str());
-    leaves(resolved_opts, "", kv);
-    for (const auto& sset : study_sets) kv.emplace_back(sset.substr(0, sset.find('=')), nullptr);
-    for (auto [k, v] : kv) {
-      k.erase(k.find_last_not_of(" \t") + 1);
-      if (k == "study.check" || k == "study.grid") throw InputError(path + ": " + k + ": expected a table ([" + k + "])");
-      if (!study_keys.count(k))
-        throw InputError(path + ": unknown key '" + k + "'" + suggestion(k, study_keys));
-    }
-  }
-  opts.check_unknown({"study"}, {"study"});
-
-  // ---- base configuration: base file, then the study file's own tables, then --set ---------------
-  std::string base_text, source = path;
-  if (!base_rel.empty()) {
-    fs::path bp(base_rel);
-    if (bp.is_relative()) bp = fs::path(path).parent_path() / bp;
-    spec.base_path = bp.string();
-    std::ifstream in(bp, std::ios::binary);
-    if (!in) throw InputError(path + ": study.base: cannot read base configuration '" + spec.base_path + "'");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    base_text = ss.str();
-    source = path + " (base " + spec.base_path + ")";
-  }
-  spec.base = io::Config::from_string(base_text, source);
-  if (spec.base.has("study")) throw InputError(spec.base_path + ": a base configuration must not hold a [study] table");
-  for (auto&& [k, v] : root) {
-    if (k.str() == "study") continue;
-    std::vector<std::pair<std::string, const toml::node*>> kv;
-    if (const auto* t = v.as_table()) leaves(*t, std::string(k.str()), kv);
-    else kv.emplace_back(std::string(k.str()), &v);
-    for (const auto& [key, node] : kv) spec.base.set(key + "=" + toml_text(*node));
-  }
-  for (const auto& s : base_sets) spec.base.set(s);
-  if (spec.check.enabled)
-    for (const auto& k : derived_check_keys())
-      if (spec.base.has(k))
-        throw InputError(source + ": " + k + " is set by the study from each point's design (study.check); remove it");
+  const Sets split = split_sets(sets);
+  io::Config opts = file;
+  for (const auto& s : split.study) opts.set(s);
+  const std::string base_rel = read_options(spec, opts);
+  spec.base = read_base(spec, file, base_rel, split.base);
 
   // The base itself must be a valid configuration; its resolved keys are the keys a grid may vary.
   io::Config probe = spec.base;
@@ -296,85 +355,13 @@ StudySpec read_study_spec(const std::string& path, const std::vector<std::string
   } catch (const InputError& e) {
     throw InputError(std::string("base configuration of the study: ") + e.what());
   }
-  auto resolved_keys = [](const io::Config& c) {
-    std::set<std::string> keys;
-    std::vector<std::pair<std::string, const toml::node*>> kv;
-    const auto resolved = toml::parse(c.resolved_toml());
-    leaves(resolved, "", kv);
-    for (const auto& [k, v] : kv) keys.insert(k);
-    return keys;
-  };
-  const std::set<std::string> known = resolved_keys(probe);
-
-  // ---- the grid, in file order ----------------------------------------------------------------------
-  struct Placed {
-    GridAxis axis;
-    std::uint64_t line, column;
-  };
-  std::vector<Placed> placed;
-  if (const auto* g = root["study"]["grid"].node(); g != nullptr) {
-    const auto* gt = g->as_table();
-    if (!gt) throw InputError(path + ": study.grid: expected a table of key = [values]");
-    std::vector<std::pair<std::string, const toml::node*>> kv;
-    leaves(*gt, "", kv);
-    for (const auto& [k, v] : kv) placed.push_back({make_axis(path, k, *v), v->source().begin.line, v->source().begin.column});
-  }
-  for (const auto& [k, text] : grid_sets) {
-    const auto parsed = parse_value(text);
-    GridAxis a = make_axis("--set", k, *parsed.get("v"));
-    const std::string& name = k;  // a structured binding cannot be captured (clang 14)
-    auto it = std::find_if(placed.begin(), placed.end(), [&](const Placed& p) { return p.axis.name == name; });
-    if (it != placed.end()) it->axis = a;
-    else placed.push_back({a, ~0ull, placed.size()});
-  }
-  std::stable_sort(placed.begin(), placed.end(),
-                   [](const Placed& a, const Placed& b) { return std::tie(a.line, a.column) < std::tie(b.line, b.column); });
-  if (placed.empty())
-    throw InputError(path + ": the grid is empty: [study.grid] needs at least one key with a list of values, "
-                            "e.g. \"channel.re\" = [8000.0, 10000.0]");
+  const std::set<std::string> base_keys = resolved_keys(probe);
   std::set<std::string> seen;
-  for (auto& p : placed) {
-    // The keys read with this axis's first entry applied (some keys are read only when given,
-    // e.g. freqresp.omega); the base's keys when that entry is itself invalid.
-    std::set<std::string> read = known;
-    {
-      io::Config c = spec.base;
-      for (std::size_t j = 0; j < p.axis.keys.size(); ++j) c.set(p.axis.keys[j] + "=" + p.axis.values[0][j]);
-      try {
-        read_all(c, spec.check, known_sections, spec.validate);
-        read = resolved_keys(c);
-      } catch (const InputError&) {
-      }
-    }
-    for (const auto& k : p.axis.keys) {
-      if (k.rfind("study.", 0) == 0) throw InputError(path + ": study.grid: '" + k + "': a grid varies configuration keys, not [study] options");
-      if (spec.check.enabled && std::find(derived_check_keys().begin(), derived_check_keys().end(), k) != derived_check_keys().end())
-        throw InputError(path + ": study.grid: '" + k + "' is set by the study from each point's design; vary the design instead");
-      if (!read.count(k))
-        throw InputError(path + ": study.grid: '" + k + "' is not a configuration key of this study" + suggestion(k, read) +
-                         (k.rfind("cfd.", 0) == 0 && !spec.check.enabled ? " (cfd keys need study.check.enabled = true)" : ""));
-      if (!seen.insert(k).second) throw InputError(path + ": study.grid: '" + k + "' is varied by two axes");
-    }
-    spec.axes.push_back(p.axis);
+  for (auto& axis : grid_axes(path, file, split.grid)) {
+    check_axis(spec, axis, base_keys, seen);
+    spec.axes.push_back(std::move(axis));
   }
-
-  // ---- the resolved configuration: base (defaults included) and [study] ------------------------------
-  std::string grid_text = "\n[study.grid]\n";
-  for (const auto& a : spec.axes) {
-    grid_text += "\"" + a.name + "\" = [";
-    for (std::size_t i = 0; i < a.values.size(); ++i) {
-      grid_text += i ? ", " : " ";
-      if (a.keys.size() == 1 && a.keys[0] == a.name) {
-        grid_text += a.values[i][0];
-        continue;
-      }
-      grid_text += "{ ";
-      for (std::size_t j = 0; j < a.keys.size(); ++j) grid_text += (j ? ", \"" : "\"") + a.keys[j] + "\" = " + a.values[i][j];
-      grid_text += " }";
-    }
-    grid_text += " ]\n";
-  }
-  spec.resolved_toml = probe.resolved_toml() + "\n" + opts.resolved_toml() + grid_text;
+  spec.resolved_toml = probe.resolved_toml() + "\n" + opts.resolved_toml() + grid_toml(spec.axes);
   return spec;
 }
 
@@ -407,7 +394,7 @@ PointPlan plan_point(const StudySpec& spec, int id) {
     for (std::size_t k = 0; k < ax.keys.size(); ++k) {
       const std::string& text = ax.values[idx[a]][k];
       raw.set(ax.keys[k] + "=" + text);
-      p.parameters[ax.keys[k]] = to_json(*parse_value(text).get("v"));
+      p.parameters[ax.keys[k]] = to_json(io::parse_value(text).node());
     }
   }
   io::Config c = raw;

@@ -11,7 +11,8 @@
 //   compares the rms wall shear at the most downstream sensor with an uncontrolled run of the
 //   same point, and tables the results.
 //
-// The study file (read by read_study_spec; every key documented in examples/study_re_pairs.toml)
+// The study file (read by read_study_spec; [study] declared in study/schema.cpp, every key
+// documented in examples/study_re_pairs.toml and `hinflow config defaults`)
 //   [study]          base = "paper.toml" (optional, relative to the study file), warm_start,
 //                    chain_length
 //   [study.grid]     "channel.re" = [8000.0, 10000.0]      one axis over one key, or
@@ -61,7 +62,8 @@
 //
 // Errors
 //   InputError (exit 2) before any work for: an unreadable or malformed study file, an unknown
-//   key (in [study] or in the base configuration), an empty grid or an empty list of values, a
+//   key (in [study] or in the base configuration), a [study] value of the wrong type or out of
+//   range (each naming the file and the key), an empty grid or an empty list of values, a
 //   grid over a key that does not exist, a grid key that the study sets itself, an invalid
 //   base configuration, an output folder that cannot be written. A point whose configuration
 //   is invalid, or whose design or check throws, is recorded as failed with the message.
@@ -113,9 +115,10 @@ struct StudySpec {
   std::string resolved_toml; ///< the base's resolved configuration and the resolved [study]
 };
 
-/// Reads a study file (the only reader of [study]; self-contained so that it can move onto the
-/// configuration schema). sets: --set KEY=VALUE, for [study] keys ("study.check.enabled=true",
-/// "study.grid.channel.re=[8000, 9000]" replaces or adds an axis) and for base keys.
+/// Reads a study file: [study] through its schema (study/schema.hpp: types, ranges, unknown keys
+/// with "did you mean"), the grid, the base configuration. sets: --set KEY=VALUE, for [study]
+/// keys ("study.check.enabled=true"), for grid axes ("study.grid.channel.re=[8000, 9000]"
+/// replaces that axis in place, or adds it after the others) and for base keys.
 /// known_sections: top-level sections of the base configuration that are not errors.
 /// validate: checks each point's whole configuration (CLI: the program's schema), see StudySpec.
 /// Throws InputError naming the file and key (see Errors above).
