@@ -305,7 +305,7 @@ TEST(DesignFits, UnconvergedRowsAreHarmlessOnlyUnderTheorem1) {
   EXPECT_EQ(f.rows, std::vector<int>({3}));
   EXPECT_TRUE(f.covered);
   EXPECT_EQ(f.frequencies, 320u);
-  EXPECT_NEAR(f.worst_error, 0.12, 1e-12);  // the unconverged row's error only (the others have 0.03)
+  EXPECT_NEAR(f.worst_error, 0.12, 1e-15);  // the unconverged row's error only (the others have 0.03); reached 1.1e-16
   // design.json's "fit" entries, as written from the typed result
   design::DesignResult r;
   r.fits = fits;
@@ -391,7 +391,7 @@ TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
       const Eigen::MatrixXcd P = down.plant.eval(jw);
       const cd w2 = down.weights.w2.eval(jw)(0, 0), W4 = down.weights.W4.eval(jw)(0, 0);
       // disturbance row: q_f w2 F_f rho W4 with F_f = F_2pi^stages (the fitted F_2pi)
-      const cd Ff = std::pow(down.f2pi_fit.eval(jw)(0, 0), stages);
+      const cd Ff = std::pow(down.disturbance.fit.model.eval(jw)(0, 0), stages);
       if (omega[i] >= down.analysis.band.lo &&
           omega[i] <= down.analysis.band.hi)  // where |F_2pi| > 1
         dist_err = std::max(dist_err, std::abs(P(k + f, iw2) / (q * w2 * rho * W4) - Ff) / std::abs(Ff));
@@ -411,7 +411,7 @@ TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
     // rule (e): q_f = q2_k ||G_k(j w_c)|| / ||G_f(j w_c)|| of the fitted rows (objective_weight 1)
     const double wc = obj["growth_band_centre"].get<double>();
     const Eigen::MatrixXcd Pc = down.plant.eval({0.0, wc});
-    const double gk = down.fit.eval({0.0, wc}).row(k - 1).norm();
+    const double gk = down.fits.fit.model.eval({0.0, wc}).row(k - 1).norm();
     const double gf = (Pc.block(k + f, iu, 1, m) / (q * down.weights.w2.eval({0.0, wc})(0, 0))).norm();
     EXPECT_NEAR(q, gk / gf, 1e-9 * q);  // reached: ~1e-15
   }

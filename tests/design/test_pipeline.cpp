@@ -195,7 +195,7 @@ double theorem1_ratio(const control::FrequencyResponse& data, const design::Unce
 design::UncertaintyModel paper_uncertainty() {
   const auto& P = paper();
   design::UncertaintyModel u;
-  u.lcf = control::normalized_lcf(P.r.fit);
+  u.lcf = control::normalized_lcf(P.r.fits.fit.model);
   u.q1 = P.report["weights"]["q1"].get<std::vector<double>>();
   u.q2 = P.report["weights"]["q2"].get<std::vector<double>>();
   u.q3 = P.report["weights"]["q3"].get<std::vector<double>>();
@@ -340,7 +340,7 @@ TEST(DesignPipeline, LmiAnswerDoesNotDependOnItsFloor) {
   for (double eps : {1e-12, 1e-8}) {
     design::DesignParameters p = P.p;
     p.lmi_epsilon = eps;
-    const auto u = design::uncertainty_model({g}, P.r.fit, w, q2, q3, p);
+    const auto u = design::uncertainty_model({g}, P.r.fits.fit.model, w, q2, q3, p);
     s1[n++] = u.q1;
     EXPECT_TRUE(u.scalings.active_bounds.empty());
   }
@@ -467,13 +467,13 @@ TEST(DesignPipeline, DisturbanceModelPredictsTheShearInTime) {
   // F_2pi predicts the shear 2 pi downstream, in the time domain. Input: a sum of sinusoids in
   // [0.17, 0.27]; the exact downstream signal from the channel data.
   const auto& r = paper().r;
-  const auto& f = r.f2pi_fit;
+  const auto& f = r.disturbance.fit.model;
   std::vector<double> wk;
   std::vector<cd> Fk;
-  for (std::size_t q = 0; q < r.f2pi_omega.size(); ++q)
-    if (r.f2pi_omega[q] > 0.17 && r.f2pi_omega[q] < 0.27 && wk.size() < 6 && q % 4 == 0) {
-      wk.push_back(r.f2pi_omega[q]);
-      Fk.push_back(r.f2pi_data[q]);
+  for (std::size_t q = 0; q < r.disturbance.omega.size(); ++q)
+    if (r.disturbance.omega[q] > 0.17 && r.disturbance.omega[q] < 0.27 && wk.size() < 6 && q % 4 == 0) {
+      wk.push_back(r.disturbance.omega[q]);
+      Fk.push_back(r.disturbance.f2pi[q]);
     }
   ASSERT_GE(wk.size(), 3u);
   const double dt = 0.05, T = 3000;
@@ -688,7 +688,7 @@ TEST(DesignPipeline, CoverReCoversTheNeighbourData) {
   EXPECT_NEAR(full / P.report["validation"]["final_worst_norm_ratio"].get<double>(), 1.0, 3e-10);  // measured 2.8e-11
   EXPECT_NEAR(lib12 / r12, 1.0, 6e-11);                                                              // measured 6.1e-12
   EXPECT_GT(r12, 1.0);  // the neighbour is outside the paper's model set: covering it changes W1
-  const auto u = design::uncertainty_model({g0, g12}, P.r.fit, P.r.weights, u0.q2, u0.q3, P.p);
+  const auto u = design::uncertainty_model({g0, g12}, P.r.fits.fit.model, P.r.weights, u0.q2, u0.q3, P.p);
   const double c0 = theorem1_ratio(g0, u, P.r.weights), c12 = theorem1_ratio(g12, u, P.r.weights);
   double trace0 = 0, trace = 0;
   for (std::size_t i = 0; i < u.q1.size(); ++i) trace0 += u0.q1[i] * u0.q1[i], trace += u.q1[i] * u.q1[i];
@@ -714,8 +714,8 @@ TEST(DesignPipeline, DisturbanceReIsASecondDisturbanceInput) {
   auto d = dist;
   d.F_extra = {d12.F};
   const double rho = P.report["synthesis"]["rho"].get<double>();
-  const StateSpace plain = design::generalized_plant(design::plant_blocks(P.r.fit, u0, dist, P.r.weights, P.p, rho));
-  const StateSpace two = design::generalized_plant(design::plant_blocks(P.r.fit, u0, d, P.r.weights, P.p, rho));
+  const StateSpace plain = design::generalized_plant(design::plant_blocks(P.r.fits.fit.model, u0, dist, P.r.weights, P.p, rho));
+  const StateSpace two = design::generalized_plant(design::plant_blocks(P.r.fits.fit.model, u0, d, P.r.weights, P.p, rho));
   const int k = P.p.sensors, m = P.p.pairs;
   ASSERT_EQ(plain.inputs(), 2 * k + 2 + m);
   ASSERT_EQ(two.inputs(), 2 * k + 3 + m);  // [w1 (k); w2 (2); w3; w4 (k); u (m)]

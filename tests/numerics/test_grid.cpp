@@ -14,7 +14,7 @@ TEST(Grid, LinearEndsAndEqualSteps) {
   ASSERT_EQ(w.size(), 101u);
   EXPECT_EQ(w.front(), 0.1);
   EXPECT_EQ(w.back(), 0.35);
-  for (std::size_t i = 1; i < w.size(); ++i) EXPECT_NEAR(w[i] - w[i - 1], 0.0025, 1e-15);  // reached ~3e-17
+  for (std::size_t i = 1; i < w.size(); ++i) EXPECT_NEAR(w[i] - w[i - 1], 0.0025, 5e-16);  // reached 5.8e-17
   for (int i = 0; i < 240; ++i) EXPECT_EQ(linear_grid(0.1, 1.0, 240)[i], 0.1 + 0.9 * i / 239.0);
 }
 
@@ -26,6 +26,6 @@ TEST(Grid, DecadesAndLogEqualRatios) {
   for (int i = 0; i < 400; ++i) EXPECT_EQ(d[i], std::pow(10.0, -3 + 4.0 * i / 399));
   const auto g = log_grid(1e-3, 1e3, 61);
   EXPECT_EQ(g.front(), 1e-3);
-  EXPECT_NEAR(g.back() / 1e3, 1.0, 1e-14);  // reached ~2e-16
-  for (std::size_t i = 1; i < g.size(); ++i) EXPECT_NEAR(g[i] / g[i - 1], std::pow(10.0, 0.1), 1e-13);  // reached ~1e-15
+  EXPECT_DOUBLE_EQ(g.back(), 1e3);  // reached: exact
+  for (std::size_t i = 1; i < g.size(); ++i) EXPECT_NEAR(g[i] / g[i - 1], std::pow(10.0, 0.1), 1e-14);  // reached 1.1e-15
 }

@@ -1,6 +1,5 @@
 #include "hinflow/cfd/schema.hpp"
 
-#include <cmath>
 #include <stdexcept>
 
 #include "hinflow/cfd/simulate.hpp"
@@ -8,22 +7,8 @@
 namespace hinflow::cfd {
 namespace {
 
-// The defaults are SimulationConfig's own (each exists once). Lengths are shown as a user writes
-// them: "0", "pi", "pi/2", "60pi"; the text must read back as the struct's value exactly.
-std::string pi_form(double x) {
-  if (x == 0) return "0";
-  if (x == M_PI) return "pi";
-  if (const double r = M_PI / x; r >= 2 && std::abs(r - std::round(r)) < 1e-9) return "pi/" + number_text(std::round(r), 6);
-  return number_text(x / M_PI, 6) + "pi";
-}
-
-std::string pi_text(double x) {
-  std::string t = pi_form(x);
-  if (io::parse_pi_expression(t) != x)
-    throw std::logic_error("schema: the length default " + t + " does not read back exactly");
-  return t;
-}
-
+// The defaults are SimulationConfig's own (each exists once); lengths are shown as a user writes
+// them (io::length_text).
 // The reader's choice names (simulate.cpp, read_simulation_config), for the struct's enum defaults.
 std::string implicit_name(ImplicitSolve m) { return m == ImplicitSolve::SparseLu ? "sparse_lu" : "precomputed"; }
 std::string kernel_name(StepKernel k) { return k == StepKernel::Reference ? "reference" : "fast"; }
@@ -64,7 +49,7 @@ const io::Section& config_section() {
     s.number("re", d.dns.re, "Reynolds number (centre-line velocity, half height); not used with cfd.reynolds_drift").above(0);
     s.number("dt", d.dns.dt, "time step (paper: 0.025); SBDF2, 2nd order").above(0);
     s.number("t_end", d.t_end, "final time").above(0);
-    s.length("length", pi_text(d.dns.length), "physical channel length L (inlet x = 0, outflow x = L)").above(0);
+    s.length("length", d.dns.length, "physical channel length L (inlet x = 0, outflow x = L)").above(0);
     s.integer("threads", d.dns.threads, "OpenMP threads (0: OMP_NUM_THREADS / all cores)").at_least(0);
     s.string("implicit_solve", implicit_name(d.dns.implicit), {"precomputed", "sparse_lu"},
              "per-mode inverses (fast) or one sparse LU of the same systems (the baseline)");
@@ -92,7 +77,7 @@ const io::Section& config_section() {
 
     s.table("fringe", "buffer zone after x = L: outflow damping + inflow state at x = 0");
     s.boolean("fringe.enabled", d.dns.fringe.enabled, "false: periodic channel (verification mode; no inlet modes then)");
-    s.length("fringe.length", pi_text(d.dns.fringe.length), "fringe length").above(0);
+    s.length("fringe.length", d.dns.fringe.length, "fringe length").above(0);
     s.number("fringe.rise", d.dns.fringe.rise, "fraction of the fringe over which its strength rises (rise + fall <= 1)").above(0).at_most(1);
     s.number("fringe.fall", d.dns.fringe.fall, "fraction over which it falls back to zero before the inlet").above(0).at_most(1);
     s.number("fringe.strength", d.dns.fringe.strength, "maximum damping rate lambda (1/time); strength * dt < 1").above(0);
@@ -110,18 +95,18 @@ const io::Section& config_section() {
     s.length("disturbance_pair.x0", "21.570796326794897", "end of its first panel, eq. (20) (20 + pi/2: the pair starts at x = 20)");
     s.number("disturbance_pair.omega", d.disturbance_omega, "frequency of q_d");
     s.number("disturbance_pair.amplitude", d.disturbance_amplitude, "amplitude of q_d");
-    s.length("disturbance_pair.panel_length", pi_text(d.disturbance_geometry.panel_length), "panel length, eq. (20)").above(0);
-    s.length("disturbance_pair.spacing", pi_text(d.disturbance_geometry.spacing), "start-to-start distance of the two panels (>= panel_length)");
+    s.length("disturbance_pair.panel_length", d.disturbance_geometry.panel_length, "panel length, eq. (20)").above(0);
+    s.length("disturbance_pair.spacing", d.disturbance_geometry.spacing, "start-to-start distance of the two panels (>= panel_length)");
     s.boolean("disturbance_pair.single", d.disturbance_geometry.single, "true: one panel, nonzero mass flux (returned inside the fringe)");
-    s.length("disturbance_pair.edge_width", pi_text(d.disturbance_geometry.edge_width), "0: sharp panel edges (eq. (20)); > 0: each edge of dl/dx spread over this width (C2)")
+    s.length("disturbance_pair.edge_width", d.disturbance_geometry.edge_width, "0: sharp panel edges (eq. (20)); > 0: each edge of dl/dx spread over this width (C2)")
         .at_least(0);
 
     s.table("actuators", "actuator panel pairs (eq. (20)), each driven through a pump (18)-(19)");
     s.numbers("actuators.x0", x0s(d.actuators), "x0 of each pair (end of its first panel)");
-    s.length("actuators.panel_length", pi_text(panel.panel_length), "panel length").above(0);
-    s.length("actuators.spacing", pi_text(panel.spacing), "start-to-start distance of the two panels (>= panel_length)");
+    s.length("actuators.panel_length", panel.panel_length, "panel length").above(0);
+    s.length("actuators.spacing", panel.spacing, "start-to-start distance of the two panels (>= panel_length)");
     s.boolean("actuators.single", panel.single, "true: single panels (nonzero mass flux)");
-    s.length("actuators.edge_width", pi_text(panel.edge_width),
+    s.length("actuators.edge_width", panel.edge_width,
              "0: sharp panel edges (eq. (20)); > 0: each edge of dl/dx spread over this width, centred on it (C2 step; flux "
              "unchanged): a profile the grid resolves, the same as channel.panel_edge_width of the design's model")
         .at_least(0);
@@ -168,7 +153,7 @@ const io::Section& config_section() {
     s.number("control.k", d.proportional.k, "type proportional: v_w = -k du/dy, eq. (33) (k = -0.005 is the stabilising sign)");
     s.length("control.x_start", "9pi", "type proportional: start of the controlled range");
     s.length("control.x_end", "17pi", "type proportional: end of the controlled range");
-    s.length("control.taper", pi_text(d.proportional.taper), "type proportional: smooth gain taper at both ends (0: the sharp window)").at_least(0);
+    s.length("control.taper", d.proportional.taper, "type proportional: smooth gain taper at both ends (0: the sharp window)").at_least(0);
     s.boolean("control.zero_mass_flux", d.proportional.zero_mass_flux, "type proportional: remove the net flux (false: eq. (33) as printed)");
     s.table("control.fxlms",
             "type fxlms (control/fxlms.hpp): u_m(n) = sum_k w_mk r(n-k) from the reference sensor r, the weights adapted by "

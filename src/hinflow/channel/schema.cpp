@@ -1,51 +1,29 @@
 #include "hinflow/channel/schema.hpp"
 
-#include <cmath>
-#include <stdexcept>
-
 #include "hinflow/channel/freqresp.hpp"
 #include "hinflow/channel/model.hpp"
 
 namespace hinflow::channel {
-namespace {
-
-// The defaults are ModelParameters' and FreqRespJob's own (each exists once). Lengths are shown
-// as a user writes them: "0", "pi", "pi/50", "100pi"; the text must read back as the struct's
-// value exactly.
-std::string pi_form(double x) {
-  if (x == 0) return "0";
-  if (x == M_PI) return "pi";
-  if (const double r = M_PI / x; r >= 2 && std::abs(r - std::round(r)) < 1e-9) return "pi/" + number_text(std::round(r), 6);
-  return number_text(x / M_PI, 6) + "pi";
-}
-
-std::string pi_text(double x) {
-  std::string t = pi_form(x);
-  if (io::parse_pi_expression(t) != x)
-    throw std::logic_error("schema: the length default " + t + " does not read back exactly");
-  return t;
-}
-
-}  // namespace
-
+// The defaults are ModelParameters' and FreqRespJob's own (each exists once); lengths are shown as
+// a user writes them (io::length_text).
 const io::Section& model_section() {
   static const io::Section section = [] {
     const ModelParameters d;
     io::Section s("channel", "the linear model of Section II-A (hinflow freqresp, hinflow design)");
     s.number("re", d.re, "Reynolds number U0 h / nu; the paper: 1e4 (critical 5772)").above(0);
     s.integer("chebyshev_order", d.chebyshev_order, "M of eq. (8): M + 1 Galerkin functions across the channel").at_least(4).at_most(400);
-    s.length("delta", pi_text(d.delta), "grid spacing in x of the central differences (10)").above(0);
-    s.length("x0", pi_text(d.x0), "position of the panel pair, eq. (20)");
-    s.length("data_begin", pi_text(d.data_begin), "first output point (absolute x)");
-    s.length("data_end", pi_text(d.data_end), "last output point (absolute x); > data_begin");
+    s.length("delta", d.delta, "grid spacing in x of the central differences (10)").above(0);
+    s.length("x0", d.x0, "position of the panel pair, eq. (20)");
+    s.length("data_begin", d.data_begin, "first output point (absolute x)");
+    s.length("data_end", d.data_end, "last output point (absolute x); > data_begin");
     s.integer("sample_every", d.sample_every, "outputs every 5 grid points: one per 5-point segment, eqs. (13)-(17) (must be 5)")
         .at_least(1);
-    s.length("padding", pi_text(d.padding), "extra channel at each end with zero end conditions").at_least(0);
+    s.length("padding", d.padding, "extra channel at each end with zero end conditions").at_least(0);
     s.string("actuator", d.actuator, {"pair", "single"},
              "\"pair\": eq. (20), zero net mass flux; \"single\": one panel [x0 - L, x0]");
-    s.length("panel_length", pi_text(d.panel_length), "length L of one panel").above(0);
-    s.length("panel_gap", pi_text(d.panel_gap), "gap between the two panels of a pair (centres pi apart)").at_least(0);
-    s.length("panel_edge_width", pi_text(d.panel_edge_width),
+    s.length("panel_length", d.panel_length, "length L of one panel").above(0);
+    s.length("panel_gap", d.panel_gap, "gap between the two panels of a pair (centres pi apart)").at_least(0);
+    s.length("panel_edge_width", d.panel_edge_width,
              "0: sharp panel edges (eq. (20)); > 0: each edge of dl/dx spread over this width, centred on it (C2 step, "
              "flux unchanged): the profile of cfd.actuators.edge_width")
         .at_least(0);

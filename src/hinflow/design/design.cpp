@@ -298,19 +298,13 @@ std::vector<ReducedAnalysis> analyse_reduced(const DesignResult& r, const PairRe
   return out;
 }
 
-// The data behind the figures (design_data.h5, closedloop.h5).
-void keep_figure_data(DesignResult& r, const control::FrequencyResponse& data, const std::vector<double>& omega) {
-  r.sensors = r.geometry.measured();
-  r.panel_centres = r.geometry.pairs;
-  r.f2pi_omega = omega;
-  r.f2pi_data = r.disturbance.f2pi;
-  r.f2pi_fit = r.disturbance.fit.model;
-  r.fit = r.fits.fit.model;
-  for (const auto& row : r.fits.fit.rows) r.row_poles.push_back(row.poles);
-  r.mimo_data = data;
-}
-
 }  // namespace
+
+std::vector<std::vector<std::complex<double>>> DesignResult::row_poles() const {
+  std::vector<std::vector<std::complex<double>>> out;
+  for (const auto& row : fits.fit.rows) out.push_back(row.poles);
+  return out;
+}
 
 DesignResult run_design(const channel::ModelParameters& chan, const DesignParameters& p,
                         const std::vector<double>& omega, bool progress) {
@@ -381,7 +375,7 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
     res.paper_weights = printed.get();
     res.has_paper_weights = true;
   }
-  keep_figure_data(res, sets.front(), omega);
+  res.mimo_data = sets.front();
   stage("done");
   res.stage_seconds = stage.seconds();
   res.seconds_total = stage.total();

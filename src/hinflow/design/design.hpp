@@ -254,17 +254,13 @@ struct DesignResult {
   PaperWeightsCheck paper_weights;
   std::vector<std::pair<std::string, double>> stage_seconds;
   double seconds_total = 0;
-  // data behind the figures (written to design_data.h5 and closedloop.h5)
-  control::StateSpace fit, f2pi_fit;
-  std::vector<std::vector<std::complex<double>>> row_poles;  ///< poles of each row fit (warm start of a neighbour)
-  control::FrequencyResponse mimo_data;  ///< design units
-  std::vector<double> f2pi_omega;
-  std::vector<std::complex<double>> f2pi_data;
+  control::FrequencyResponse mimo_data;  ///< the fitted data, design units (design_data.h5)
   Weights weights;
-  std::vector<double> sensors, panel_centres;  ///< x relative to x0 of pair 1 ([upstream, 1..k])
   std::vector<std::string> warnings;    ///< design.json "warnings": see downstream_warnings
   /// The verified gamma of the full-order controller.
   double gamma() const { return performance.hinf.gamma; }
+  /// Poles of each row fit (the warm start of a neighbouring design).
+  std::vector<std::vector<std::complex<double>>> row_poles() const;
 };
 
 /// design.json: every entry, in its order, from the typed result.

@@ -96,7 +96,7 @@ void write_design_data(const std::string& d, const DesignResult& r, const std::s
   const auto m = r.mimo_data.data.empty() ? 0 : r.mimo_data.data[0].cols();
   std::vector<std::complex<double>> data, fitted;
   for (std::size_t q = 0; q < om.size(); ++q) {
-    auto gf = r.fit.eval({0.0, om[q]});
+    auto gf = r.fits.fit.model.eval({0.0, om[q]});
     for (Eigen::Index i = 0; i < k; ++i)
       for (Eigen::Index jj = 0; jj < m; ++jj) {
         data.push_back(r.mimo_data.data[q](i, jj));
@@ -106,9 +106,10 @@ void write_design_data(const std::string& d, const DesignResult& r, const std::s
   w.write("G_data", data, {om.size(), static_cast<std::size_t>(k), static_cast<std::size_t>(m)});
   w.write("G_fit", fitted, {om.size(), static_cast<std::size_t>(k), static_cast<std::size_t>(m)});
   w.attr("/", "G_units", "shear / shear_scale per pump input (design units)");
-  w.write("F2pi_data", r.f2pi_data, {r.f2pi_data.size()});
+  const auto& dist = r.disturbance;
+  w.write("F2pi_data", dist.f2pi, {dist.f2pi.size()});
   std::vector<std::complex<double>> ff;
-  for (double v : r.f2pi_omega) ff.push_back(r.f2pi_fit.eval({0.0, v})(0, 0));
+  for (double v : dist.omega) ff.push_back(dist.fit.model.eval({0.0, v})(0, 0));
   w.write("F2pi_fit", ff, {ff.size()});
   const std::vector<double> wl = numerics::decade_grid(-3, 1, 400);
   w.write("weight_omega", wl);
@@ -130,8 +131,8 @@ void write_closed_loop(const std::string& d, const DesignResult& r, const std::s
   w.write("Z_uncontrolled", a.Zu);
   w.write("Z_controlled", a.Zc);
   w.write("U", a.U);
-  w.write("sensors", r.sensors);
-  w.write("pair_centres", r.panel_centres);
+  w.write("sensors", r.geometry.measured());
+  w.write("pair_centres", r.geometry.pairs);
   // the probes of design.json "closed_loop_analysis.probes" at every analysis omega
   Eigen::MatrixXd red(static_cast<Eigen::Index>(a.probes.size()), static_cast<Eigen::Index>(a.omega.size()));
   std::vector<double> px, fed;

@@ -7,12 +7,10 @@
 namespace hinflow::design {
 namespace {
 
-// The defaults are DesignParameters' own (each exists once); lengths are shown as multiples of pi.
-std::string pi_text(double x) { return number_text(x / M_PI, 6) + "pi"; }
-
-std::vector<std::string> pi_texts(const std::vector<double>& xs) {
+// The defaults are DesignParameters' own (each exists once); lengths as a user writes them (io::length_text).
+std::vector<std::string> length_texts(const std::vector<double>& xs) {
   std::vector<std::string> out;
-  for (double x : xs) out.push_back(pi_text(x));
+  for (double x : xs) out.push_back(io::length_text(x));
   return out;
 }
 
@@ -32,14 +30,14 @@ const io::Section& config_section() {
     io::Section s("design", "robust H-infinity design, Sections II-B to III-B (hinflow design)");
     s.integer("sensors", d.sensors, "k of eq. (21): shear sensors whose shear is penalised").at_least(1).at_most(16);
     s.integer("pairs", d.pairs, "m of eq. (21): panel pairs (controls)").at_least(1).at_most(16);
-    s.length("sensor_spacing", pi_text(d.sensor_spacing), "delta_s: distance between neighbouring sensors").above(0);
-    s.length("pair_spacing", pi_text(d.pair_spacing), "delta_p: distance between neighbouring panel pairs").above(0);
-    s.length("first_sensor", pi_text(d.first_sensor), "x of eq. (21): sensor 1 relative to x0 of pair 1 (multiples of 5 delta)");
-    s.length("upstream_sensor", pi_text(d.upstream_sensor), "the extra sensor, this far upstream of sensor 1 (Section II-C)").above(0);
+    s.length("sensor_spacing", d.sensor_spacing, "delta_s: distance between neighbouring sensors").above(0);
+    s.length("pair_spacing", d.pair_spacing, "delta_p: distance between neighbouring panel pairs").above(0);
+    s.length("first_sensor", d.first_sensor, "x of eq. (21): sensor 1 relative to x0 of pair 1 (multiples of 5 delta)");
+    s.length("upstream_sensor", d.upstream_sensor, "the extra sensor, this far upstream of sensor 1 (Section II-C)").above(0);
     s.string("objective", objective_name(d.objective), {"sensors", "downstream"},
              "what z1 of Fig. 7 penalises: the shear at the sensors (the paper), or also at unmeasured points "
              "downstream of the last sensor (rule (e) of design.hpp)");
-    s.strings("objective_points", pi_texts(d.objective_points),
+    s.strings("objective_points", length_texts(d.objective_points),
               "objective = \"downstream\": distances past the last sensor of the penalised unmeasured points, "
               "each a positive whole multiple of 2pi (whole F_2pi stages of eq. (26)) on the output grid (5 delta)");
     s.number("objective_weight", d.objective_weight,
@@ -75,7 +73,7 @@ const io::Section& config_section() {
     s.number("fit.tolerance", d.fit_tolerance, "relative error in the error band to reach").above(0).below(1);
 
     s.table("disturbance", "F_2pi of eq. (25) and F(s) of eq. (26)");
-    s.length("disturbance.x", pi_text(d.disturbance_x), "x - x0 where F_2pi(jw, x) = G(x + 2pi)/G(x) is taken (\"x ~ 100 pi\")");
+    s.length("disturbance.x", d.disturbance_x, "x - x0 where F_2pi(jw, x) = G(x + 2pi)/G(x) is taken (\"x ~ 100 pi\")");
     s.integer("disturbance.order", d.disturbance_order, "order of the fit of F_2pi").at_least(1);
     s.number("disturbance.omega_lo", d.disturbance_lo, "fitting range at Re = 1e4 (moved with the growth band, rule (d))").above(0);
     s.number("disturbance.omega_hi", d.disturbance_hi, "upper end of the fitting range (> omega_lo)");
@@ -128,13 +126,13 @@ const io::Section& config_section() {
     s.integer("reduction.refine_iterations", d.refine_iterations, "descent iterations per round").at_least(1);
 
     s.table("analysis", "closed-loop frequency analysis (Figs. 9-11)");
-    s.length("analysis.disturbance_pair", pi_text(d.disturbance_pair), "x0 of the disturbing panel pair relative to x0 of pair 1");
+    s.length("analysis.disturbance_pair", d.disturbance_pair, "x0 of the disturbing panel pair relative to x0 of pair 1");
     s.number("analysis.omega_lo", d.analysis_lo, "lowest frequency of the analysis").above(0);
     s.number("analysis.omega_hi", d.analysis_hi, "highest frequency of the analysis (> omega_lo)");
     s.integer("analysis.points", d.analysis_points, "frequencies of the analysis").at_least(2);
-    s.length("analysis.downstream", pi_text(d.analysis_downstream),
+    s.length("analysis.downstream", d.analysis_downstream,
              "Fig. 11 and the reduction factor: this far downstream of the last sensor");
-    s.strings("analysis.probes", pi_texts(d.analysis_probes),
+    s.strings("analysis.probes", length_texts(d.analysis_probes),
               "unmeasured probes, distances past the last sensor (lengths, e.g. \"10pi\"; multiples of 5 channel.delta, "
               "each at most analysis.downstream + 10 pi): design.json lists the reduction there and at every sensor per omega");
 

@@ -359,6 +359,16 @@ std::optional<double> parse_pi_expression(std::string_view text) {
   return v;
 }
 
+std::string length_text(double x) {
+  std::string t;
+  if (x == 0) t = "0";
+  else if (x == M_PI) t = "pi";
+  else if (const double r = M_PI / x; r >= 2 && std::abs(r - std::round(r)) < 1e-9) t = "pi/" + number_text(std::round(r), 6);
+  else t = number_text(x / M_PI, 6) + "pi";
+  if (parse_pi_expression(t) != x) throw std::logic_error("length_text: " + t + " does not read back as " + number_text(x, 17));
+  return t;
+}
+
 std::vector<int> Config::get_ints(std::string_view key, const std::vector<int>& def, int min_value) {
   const std::vector<double> v = get(key, std::vector<double>(def.begin(), def.end()));
   std::vector<int> r;

@@ -122,6 +122,9 @@ std::string did_you_mean(std::string_view name, const std::vector<std::string>& 
 /// A length written with pi ("pi/50", "100pi", "2.3*pi", "9 * pi", "-80pi") or a plain
 /// number ("0.5"); nullopt when malformed or not finite.
 std::optional<double> parse_pi_expression(std::string_view text);
+/// x as a user writes a length: "0", "pi", "pi/50", "60pi", "2.3pi"; std::logic_error when the
+/// text does not read back (parse_pi_expression) as exactly x (a schema default is then wrong).
+std::string length_text(double x);
 
 /// "channel.panel[2].x0" -> "channel.panel.x0".
 std::string strip_indices(std::string_view key);

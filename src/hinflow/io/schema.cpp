@@ -229,6 +229,10 @@ KeySpec& Section::string(std::string key, std::string def, std::vector<std::stri
   return s;
 }
 
+KeySpec& Section::length(std::string key, double def, std::string doc) {
+  return length(std::move(key), length_text(def), std::move(doc));
+}
+
 KeySpec& Section::length(std::string key, std::string def, std::string doc) {
   const auto v = parse_pi_expression(def);
   if (!v) throw std::logic_error("schema: default '" + def + "' of " + name_ + "." + key + " is not a length");

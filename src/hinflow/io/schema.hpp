@@ -122,6 +122,8 @@ class Section {
   KeySpec& string(std::string key, std::string def, std::vector<std::string> choices, std::string doc);
   /// def as written: "pi/50", "9pi", "0.5".
   KeySpec& length(std::string key, std::string def, std::string doc);
+  /// The default as a number, shown as length_text(def) ("60pi", "pi/50").
+  KeySpec& length(std::string key, double def, std::string doc);
   KeySpec& numbers(std::string key, std::vector<double> def, std::string doc);
   KeySpec& integers(std::string key, std::vector<std::int64_t> def, std::string doc);
   KeySpec& strings(std::string key, std::vector<std::string> def, std::string doc);

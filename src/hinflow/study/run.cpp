@@ -260,7 +260,7 @@ io::Json compute_point(const fs::path& dir, const PointPlan& p, const io::Json* 
     rec["error"] = n.note;
     rec["design"] = design_json(n);
     rec["row_orders"] = p.design.row_orders;
-    rec["row_poles"] = poles_json(r.row_poles);
+    rec["row_poles"] = poles_json(r.row_poles());
     if (p.check) rec["check"] = run_check(dir, tmp, p);
   } catch (const io::Interrupted&) {
     std::error_code ec;
