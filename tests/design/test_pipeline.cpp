@@ -668,6 +668,60 @@ TEST(DesignPipeline, FxlmsReducesTheShearInTheNonlinearLoop) {
   EXPECT_GT(rms[6], 3.0);          // the probe 20 pi past it, not fed back (measured 7.9)
 }
 
+// Cascaded blocks in the nonlinear loop ([cfd.blocks], issue on cascades): the paper design's
+// controller in block 1 and, 20 pi downstream, in a copy of block 1 ("two"), against block 1 alone
+// ("one") and the uncontrolled channel, at the shortened resolution (768 x 49) to t = 1200 (the
+// residual behind block 2 takes until about t = 600 to settle at x = 180, measured). The measure is
+// the amplitude at the inlet mode's omega over the last quarter (summary.json
+// "reduction_against_reference"), at probes that are not fed back: x = 117.17 and 120 (between the
+// blocks) and x = 170 and 180 (behind block 2). Block 2 meets the residual of block 1 as block 1
+// meets the inlet wave, so behind it the reduction is block 1's at x times block 1's at x - 20 pi.
+TEST(DesignPipeline, CascadedBlocksMultiplyTheReductionInTheNonlinearLoop) {
+  const auto& P = paper();
+  auto run = [&](const std::string& example, const std::string& name, const std::vector<std::string>& extra) {
+    io::Config cfg = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/" + example);
+    for (const char* s : {"cfd.grid.nx=768", "cfd.grid.ny=49", "cfd.t_end=1200.0", "cfd.threads=2",
+                          "cfd.output.wall_times=[1200.0]", "cfd.output.field_times=[]", "cfd.output.checkpoint_every=0.0",
+                          "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 117.1681, 120.0, 170.0, 180.0]"})
+      cfg.set(s);
+    for (const auto& s : extra) cfg.set(s);
+    cfd::RunOptions opt;
+    opt.out_dir = (P.dir / name).string();
+    opt.progress = false;
+    const auto res = cfd::run_simulation(cfd::read_simulation_config(cfg), opt, cfg.resolved_toml());
+    EXPECT_FALSE(res.diverged) << name << ": " << res.message;
+    return opt.out_dir;
+  };
+  const std::string open = run("cfd_single_mode.toml", "cascade_open", {});
+  const std::vector<std::string> k{"cfd.control.file=\"" + (P.dir / "controller.mat").string() + "\"",
+                                   "cfd.output.reference=\"" + open + "\""};
+  auto reduction = [](const std::string& dir) {
+    const auto m = io::read_json(dir + "/summary.json").at("/reduction_against_reference/measured"_json_pointer);
+    std::vector<double> r;
+    for (const auto& v : m.at("per_omega")) r.push_back(v[0].get<double>());
+    return r;
+  };
+  const auto one = reduction(run("cfd_controller.toml", "cascade_one", k));
+  auto k2 = k;
+  k2.push_back("cfd.blocks.shifts=[62.83185307179586]");  // 20 pi
+  const auto two = reduction(run("cfd_controller.toml", "cascade_two", k2));
+  ASSERT_EQ(two.size(), 9u);  // the positions the reference has (block 2's own sensors are not among them)
+  ASSERT_EQ(one.size(), 9u);
+  const std::size_t between = 5, behind = 7, at180 = 8;
+  const double product = one[at180] * one[between];  // block 1 at x = 180, times block 1 at 180 - 20 pi
+  std::printf("cascade, 768 x 49, t = 1200 (reduction at omega, last quarter): x = 117.17: one block %.1f, two %.1f; "
+              "x = 170: one %.1f, two %.1f; x = 180: one %.1f, two %.1f, product of single blocks %.1f (ratio %.3f)\n",
+              one[between], two[between], one[behind], two[behind], one[at180], two[at180], product, two[at180] / product);
+  // between the blocks the second block changes nothing (reached: equal to 0.1 %)
+  EXPECT_NEAR(two[between] / one[between], 1.0, 0.01);
+  EXPECT_NEAR(two[6] / one[6], 1.0, 0.01);
+  // behind block 2: the product of two single blocks (reached ratio 1.24 at x = 180, 1.29 at 170,
+  // the residual there is 4000x below the wave and the last quarter's fit still varies by 25 %)
+  EXPECT_GT(two[at180] / product, 0.6);
+  EXPECT_LT(two[at180] / product, 2.0);
+  EXPECT_GT(two[at180], 1000.0);  // reached 4066 (block 1 alone: 57)
+}
+
 // design.robustness.cover_re, at the stage that implements it: the uncertainty
 // LMI over two data sets, the design's data at Re = 1e4 and the channel's at Re = 12000 (80
 // frequencies). The paper's model set does not cover the Re = 12000 data (Theorem 1 ratio > 1, by

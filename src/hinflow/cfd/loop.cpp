@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "hinflow/cfd/disturbance.hpp"
+#include "hinflow/control/interconnect.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/matfile.hpp"
 #include "hinflow/stability/orr_sommerfeld.hpp"
@@ -23,8 +24,7 @@ bool has_controller(const SimulationConfig& cfg) {
 }
 
 // A controller file, checked against the routing.
-control::StateSpace routed_controller(const SimulationConfig& cfg, const std::string& file) {
-  control::StateSpace k = control::read_statespace(file);
+control::StateSpace routed_controller(const SimulationConfig& cfg, control::StateSpace k, const std::string& file) {
   require(k.inputs() == int(cfg.sensor_order.size()),
           fmt::format("cfd.control.sensor_order: the controller in {} has {} inputs, {} sensors are routed", file,
                       k.inputs(), cfg.sensor_order.size()));
@@ -32,6 +32,9 @@ control::StateSpace routed_controller(const SimulationConfig& cfg, const std::st
           fmt::format("cfd.control.actuator_order: the controller in {} has {} outputs, {} actuators are routed", file,
                       k.outputs(), cfg.actuator_order.size()));
   return k;
+}
+control::StateSpace routed_controller(const SimulationConfig& cfg, const std::string& file) {
+  return routed_controller(cfg, control::read_statespace(file), file);
 }
 
 // The solver options of the run: with a drift it starts at Re(0).
@@ -55,6 +58,11 @@ int initial_member(const SimulationConfig& cfg) {
 // The controller of the loop; uncontrolled actuators keep their pumps at rest: a zero controller.
 control::StateSpace loop_controller(const SimulationConfig& cfg) {
   const int ns = int(cfg.sensor_x.size()), na = int(cfg.actuators.size());
+  if (cfg.control == ControlType::StateSpace && !cfg.blocks.empty()) {  // a cascade: blockdiag of the blocks'
+    std::vector<control::StateSpace> ks;
+    for (const auto& b : cfg.blocks) ks.push_back(control::read_statespace(b.file));
+    return routed_controller(cfg, control::append(ks), "the blocks' controllers");
+  }
   if (cfg.control == ControlType::StateSpace) return routed_controller(cfg, cfg.control_file);
   if (cfg.control == ControlType::Scheduled)
     return routed_controller(cfg, cfg.schedule.files[std::size_t(initial_member(cfg))]);

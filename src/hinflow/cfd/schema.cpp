@@ -198,6 +198,18 @@ const io::Section& config_section() {
     s.computed("control.fxlms.start", KeyType::Number, "cfd.control.start_time",
                "adaptation starts at this time (the filters run from t = 0)");
 
+    s.table("blocks",
+            "cascaded control blocks along the channel (type statespace): block 1 is the sensors and actuators that "
+            "cfd.control routes, with cfd.control.file; blocks 2, 3, ... are copies of it shifted downstream, each with "
+            "a controller of its own that reads only its own sensors (the blocks interact through the flow alone)");
+    s.numbers("blocks.shifts", std::vector<double>{},
+              "the shift of blocks 2, 3, ... from block 1 (increasing; each block downstream of the one before it, "
+              "without overlap, and upstream of the outflow cfd.length, where the fringe starts); []: one block")
+        .above(0);
+    s.strings("blocks.files", {},
+              "the controllers of blocks 2, 3, ... (.mat, as cfd.control.file; inputs and outputs as block 1's "
+              "routing): one per shift, or [] for cfd.control.file in every block");
+
     s.table("output", "what is written");
     s.integer("output.series_every", d.series_every, "time-series sample every this many steps").at_least(1);
     s.computed("output.wall_times", KeyType::NumberList, "[cfd.t_end]",

@@ -10,12 +10,14 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <fmt/format.h>
 
 #include "hinflow/cfd/loop.hpp"
 #include "hinflow/cfd/probes.hpp"
 #include "hinflow/cfd/schema.hpp"
+#include "hinflow/control/statespace.hpp"
 #include "hinflow/io/atomic.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/h5.hpp"
@@ -116,6 +118,86 @@ Series read_checkpoint_series(const io::H5Reader& r, const std::string& path, in
     throw InputError("--restart " + path +
                      ": its time series do not match the sensors, actuators and grid of this configuration");
   return ser;
+}
+
+// The extent of a panel pair along x: its panels' outer edges (widened by the edge profile).
+std::pair<double, double> pair_extent(const PanelPairGeometry& g) {
+  const double lo = g.x0 - g.panel_length - 0.5 * g.edge_width;
+  const double hi = (g.single ? g.x0 : g.x0 - g.panel_length + g.spacing + g.panel_length) + 0.5 * g.edge_width;
+  return {lo, hi};
+}
+
+// [cfd.blocks]: appends the shifted copies of block 1 (the routed sensors and actuators) to the
+// sensors, actuators and routing of s; checks the blocks' placement and their controllers' sizes
+// here, before any output is written.
+void read_blocks(io::SectionReader& c, SimulationConfig& s) {
+  const std::vector<double> shifts = c.numbers("blocks.shifts");
+  std::vector<std::string> files = c.strings("blocks.files");
+  if (shifts.empty()) {
+    if (!files.empty()) c.invalid("blocks.files", "lists controllers but cfd.blocks.shifts places no block");
+    return;
+  }
+  if (s.control != ControlType::StateSpace)
+    c.invalid("blocks.shifts", "cascaded blocks need cfd.control.type = \"statespace\" (each block runs a controller file)");
+  if (files.empty()) files.assign(shifts.size(), s.control_file);
+  if (files.size() != shifts.size())
+    c.invalid("blocks.files", fmt::format("needs one controller per entry of cfd.blocks.shifts ({} given, {} shifts), or none",
+                                          files.size(), shifts.size()));
+  ControlBlock b1;
+  b1.file = s.control_file;
+  b1.sensors = int(s.sensor_order.size());
+  b1.actuators = int(s.actuator_order.size());
+  b1.start = std::numeric_limits<double>::infinity();
+  b1.end = -b1.start;
+  for (int i : s.sensor_order) b1.start = std::min(b1.start, s.sensor_x[std::size_t(i)]), b1.end = std::max(b1.end, s.sensor_x[std::size_t(i)]);
+  for (int a : s.actuator_order) {
+    const auto [lo, hi] = pair_extent(s.actuators[std::size_t(a)]);
+    b1.start = std::min(b1.start, lo);
+    b1.end = std::max(b1.end, hi);
+  }
+  s.blocks.push_back(b1);
+  const std::vector<int> so = s.sensor_order, ao = s.actuator_order;
+  for (std::size_t n = 0; n < shifts.size(); ++n) {
+    const double d = shifts[n];
+    ControlBlock b = b1;
+    b.shift = d;
+    b.file = files[n];
+    b.start += d;
+    b.end += d;
+    const ControlBlock& prev = s.blocks.back();
+    const std::string name = fmt::format("block {} (shift {:.6g} = {:.4g} pi)", n + 2, d, d / M_PI);
+    if (!(b.start > prev.end))
+      c.invalid("blocks.shifts", fmt::format("{} overlaps block {}: it starts at x = {:.6g}, block {} ends at x = {:.6g} "
+                                             "(each block spans its sensors and panels, x in [{:.6g}, {:.6g}] for block 1)",
+                                             name, n + 1, b.start, n + 1, prev.end, b1.start, b1.end));
+    if (!(b.end < s.dns.length))
+      c.invalid("blocks.shifts", fmt::format("{} ends at x = {:.6g}, past the outflow cfd.length = {:.6g} (the fringe "
+                                             "starts there)", name, b.end, s.dns.length));
+    b.first_sensor = int(s.sensor_order.size());
+    b.first_actuator = int(s.actuator_order.size());
+    for (int i : so) {
+      s.sensor_order.push_back(int(s.sensor_x.size()));
+      s.sensor_x.push_back(s.sensor_x[std::size_t(i)] + d);
+    }
+    for (int a : ao) {
+      s.actuator_order.push_back(int(s.actuators.size()));
+      PanelPairGeometry g = s.actuators[std::size_t(a)];
+      g.x0 += d;
+      s.actuators.push_back(g);
+    }
+    s.blocks.push_back(b);
+  }
+  for (std::size_t n = 0; n < s.blocks.size(); ++n) {
+    const ControlBlock& b = s.blocks[n];
+    const std::string key = n == 0 ? "control.file" : "blocks.files";
+    if (b.file.empty()) c.invalid(key, fmt::format("block {} has no controller file", n + 1));
+    if (!std::filesystem::exists(b.file)) c.invalid(key, fmt::format("block {}: controller file '{}' not found", n + 1, b.file));
+    const control::StateSpace k = control::read_statespace(b.file);
+    if (k.inputs() != b.sensors || k.outputs() != b.actuators)
+      c.invalid(key, fmt::format("block {}: the controller in {} has {} inputs and {} outputs; the block routes {} sensors "
+                                 "and {} actuators (those of cfd.control.sensor_order / actuator_order)",
+                                 n + 1, b.file, k.inputs(), k.outputs(), b.sensors, b.actuators));
+  }
 }
 
 }  // namespace
@@ -246,6 +328,7 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
     if (s.sensor_order.size() != s.actuator_order.size())
       c.invalid("control.sensor_order", "type gain pairs sensor i with actuator i: equal lengths needed");
   }
+  read_blocks(c, s);
   if (s.control == ControlType::Fxlms) {
     auto& f = s.fxlms;
     const int ns = int(s.sensor_x.size());
@@ -570,6 +653,17 @@ void write_summary(const std::string& dir, const SimulationConfig& cfg, const Ru
   j["sensor_x"] = cfg.sensor_x;
   j["sensor_rms_last_quarter"] = res.sensor_rms;
   j["sensor_fed_back"] = res.fed_back;
+  if (!cfg.blocks.empty()) {  // [cfd.blocks]: which sensors and actuators each block routes
+    io::Json blocks = io::Json::array();
+    for (const auto& b : cfg.blocks) {
+      std::vector<int> sens(cfg.sensor_order.begin() + b.first_sensor, cfg.sensor_order.begin() + b.first_sensor + b.sensors);
+      std::vector<int> act(cfg.actuator_order.begin() + b.first_actuator,
+                           cfg.actuator_order.begin() + b.first_actuator + b.actuators);
+      blocks.push_back({{"shift", b.shift}, {"file", b.file}, {"x_start", b.start}, {"x_end", b.end},
+                        {"sensors", sens}, {"actuators", act}});
+    }
+    j["blocks"] = blocks;
+  }
   j["forcing_omega"] = res.forcing_omega;
   io::Json amp = io::Json::array();
   for (Eigen::Index i = 0; i < res.sensor_amplitude.rows(); ++i) {

@@ -113,6 +113,21 @@ struct EnvOptions {
   bool random_phase = false;     ///< reset draws the inlet modes' phases
 };
 
+/// One block of a cascade ([cfd.blocks]): a copy of the configuration's own routed sensors and
+/// actuators (block 1) shifted downstream by `shift`, with its own state-space controller.
+/// read_simulation_config appends every block's sensors and actuators to cfd.sensors.x /
+/// cfd.actuators.x0 and to the routing, so block b's controller inputs are the entries
+/// [first_sensor, first_sensor + sensors) of sensor_order and its outputs the entries
+/// [first_actuator, first_actuator + actuators) of actuator_order; the loop's controller is the
+/// block-diagonal of the blocks' (control::append): each block sees only its own sensors, the
+/// blocks interact only through the flow.
+struct ControlBlock {
+  double shift = 0;            ///< 0 for block 1
+  std::string file;            ///< the controller .mat (A, B, C, D)
+  int first_sensor = 0, sensors = 0, first_actuator = 0, actuators = 0;
+  double start = 0, end = 0;   ///< extent along x: its sensors and its panels' edges
+};
+
 struct SimulationConfig {
   DnsOptions dns;
   ReynoldsDrift drift;
@@ -137,6 +152,8 @@ struct SimulationConfig {
   ProportionalLaw proportional;
   double control_start = 0;
   FxlmsConfig fxlms;
+  /// [cfd.blocks]: empty without a cascade; otherwise block 1 (shift 0, cfd.control.file) first.
+  std::vector<ControlBlock> blocks;
   // output
   int series_every = 10;
   std::vector<double> wall_times, field_times;

@@ -341,6 +341,10 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   stage("4/9 weights");
   res.weights = design_weights(p.band_shift ? res.disturbance.band_centre / p.band_reference : 1.0,
                                res.disturbance.band_centre);
+  if (!p.residual_file.empty()) {  // a block behind another: the wave it meets is that block's residual
+    res.residual = residual_spectrum(p.residual_file, res.disturbance.band(), p.residual_order);
+    res.weights.W4 = control::series(res.weights.W4, res.residual.weight);
+  }
 
   stage("5/9 coprime factors, Theorem 1, the uncertainty LMI and the control penalty (rule b)");
   const StateSpace& model = res.fits.fit.model;

@@ -102,6 +102,10 @@ struct DesignParameters {
   double disturbance_x = 86 * M_PI;      ///< x - x0 where F_2pi(jw, x) is evaluated
   int disturbance_order = 4;
   double disturbance_lo = 0.15, disturbance_hi = 0.3;  ///< fitting band at Re = 1e4 (shifted, rule d)
+  /// A cascade's downstream block: the closedloop.h5 of the block upstream of this one; its
+  /// residual spectrum shapes the disturbance (stages.hpp ResidualSpectrum). "": the inlet's wave.
+  std::string residual_file;
+  int residual_order = 8;  ///< order of the fit of the residual transmission T(s)
   // ---- weights (Section III-A)
   /// Frequency placement (rule d): band_reference = sqrt(0.17 * 0.27), the centre of the growth
   /// band the printed weights were made for; band_shift = false keeps the printed axis.
@@ -244,6 +248,7 @@ struct DesignResult {
   // the stages' results
   Geometry geometry;
   DisturbanceModel disturbance;
+  ResidualSpectrum residual;            ///< design.disturbance.residual (empty: none)
   std::vector<std::pair<double, DisturbanceModel>> disturbance_extra;  ///< by design.robustness.disturbance_re
   RowFits fits, far_fits;               ///< far_fits: the downstream objective's rows (empty otherwise)
   PenaltyChoice penalty;                ///< the control penalty and the uncertainty model (stage 5)

@@ -357,6 +357,19 @@ io::Json design_report(const DesignResult& r) {
   io::Json extra = io::Json::array();
   for (const auto& [re, d] : r.disturbance_extra) extra.push_back({{"re", re}, {"report", disturbance_json(d)}});
   J["disturbance"]["extra_models"] = extra;
+  if (!r.residual.empty()) {
+    const auto& q = r.residual;
+    J["disturbance"]["residual"] = {{"file", q.file},
+                                    {"x", q.x},
+                                    {"x_variation_in_growth_band", q.x_variation},
+                                    {"peak_in_growth_band", q.peak},
+                                    {"peak_omega", q.peak_omega},
+                                    {"fit_order", static_cast<int>(q.fit.poles.size())},
+                                    {"fit_range", {q.fit_lo, q.fit_hi}},
+                                    {"fit_relative_error", q.relative_error},
+                                    {"rule", "W4 <- W4 T(s) / peak: the wave that reaches this block is the upstream "
+                                             "block's residual, T = Zc / Zu at the last point of its analysis"}};
+  }
   J["fit"] = fits_json(r.fits);
   J["control_penalty_search"] = penalty_json(r.penalty);
   J["scalings"] = scalings_json(unc);

@@ -5,6 +5,7 @@
 #include "hinflow/io/error.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 namespace hinflow::design {
 
@@ -76,6 +77,10 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.disturbance_lo = r.number("disturbance.omega_lo");
   p.disturbance_hi = r.number("disturbance.omega_hi");
   if (!(p.disturbance_hi > p.disturbance_lo)) r.invalid("disturbance.omega_hi", "need 0 < omega_lo < omega_hi");
+  p.residual_file = r.string("disturbance.residual");
+  p.residual_order = r.integer("disturbance.residual_order");
+  if (!p.residual_file.empty() && !std::filesystem::exists(p.residual_file))
+    r.invalid("disturbance.residual", "'" + p.residual_file + "' not found (the closedloop.h5 of the block upstream)");
   p.band_shift = r.flag("weights.band_shift");
   p.shear_scale = r.number("weights.shear_scale");
   p.q2 = r.per_channel("weights.q2", k);

@@ -77,6 +77,11 @@ const io::Section& config_section() {
     s.integer("disturbance.order", d.disturbance_order, "order of the fit of F_2pi").at_least(1);
     s.number("disturbance.omega_lo", d.disturbance_lo, "fitting range at Re = 1e4 (moved with the growth band, rule (d))").above(0);
     s.number("disturbance.omega_hi", d.disturbance_hi, "upper end of the fitting range (> omega_lo)");
+    s.string("disturbance.residual", d.residual_file, {},
+             "cascaded blocks: the closedloop.h5 (hinflow design) of the block upstream of this one; the disturbance "
+             "is then shaped by that block's residual transmission T = Zc / Zu far behind it, normalised to 1 at its "
+             "worst over the growth band (stages.hpp ResidualSpectrum); \"\": the inlet's wave");
+    s.integer("disturbance.residual_order", d.residual_order, "order of the fit of T(s)").at_least(1);
 
     s.table("weights", "Section III-A: the printed shapes; their levels by the rules of design.hpp");
     s.boolean("weights.band_shift", d.band_shift,

@@ -152,6 +152,45 @@ std::vector<double> per_channel(const std::vector<double>& v, int n, const char*
 std::vector<double> control_penalty_scalings(const control::StateSpace& model, const Weights& w,
                                              const std::vector<double>& c, const std::vector<double>& q2);
 
+/// The residual spectrum of the block upstream (cascaded blocks, design.disturbance.residual): what
+/// reaches a block that sits behind another is the wave that block lets through, T(j omega) times
+/// the inlet's, T = Zc / Zu the upstream block's closed-loop transmission far behind it.
+struct ResidualSpectrum {
+  std::string file;                     ///< the upstream block's closedloop.h5 (hinflow design)
+  double x = 0;                         ///< where T is taken: the file's last analysis point
+  double x_variation = 0;               ///< max over the growth band of | |T(x)| / |T(x - 10 pi)| - 1 |
+  std::vector<double> omega;            ///< the file's analysis frequencies
+  std::vector<std::complex<double>> T;  ///< Zc / Zu at x
+  double peak = 0, peak_omega = 0;      ///< max |T| over the growth band, and where
+  double fit_lo = 0, fit_hi = 0;        ///< the fitting range: where T is settled in x (rule in residual.cpp)
+  control::RowFit fit;                  ///< T(s) over [fit_lo, fit_hi], uniform weight
+  double relative_error = 0;            ///< max of |fit - T| / peak over [fit_lo, fit_hi]
+  control::StateSpace weight;           ///< fit / peak: the disturbance shape W_r, multiplies W4
+  bool empty() const { return file.empty(); }
+};
+/// Purpose  Stage 4b: reads Zu, Zc of an upstream block's closed-loop analysis (closedloop.h5 of
+///          hinflow design), takes T = Zc / Zu at its last analysis point, fits T(s) of the given
+///          order around the growth peak, where |T| changes by less than 5 % over the last 10 pi
+///          (the TS wave alone), and normalises it by its worst (largest) |T| over `band`.
+/// Method   Far behind a block only the TS wave is left, uncontrolled and controlled alike, so T
+///          no longer depends on x there (x_variation reports it over the last 10 pi); a block
+///          further downstream meets T times the inlet's wave. Only |W_r| counts in the plant: W_r
+///          scales the one disturbance input w2, a column of the closed loop, whose singular values
+///          a unimodular factor does not change. T itself may have poles in the right half-plane
+///          (zeros of Zu), so the fit is of the minimum-phase function with |T|'s magnitude
+///          (minimum_phase), stable and without right half-plane zeros. Normalised by its band peak, the disturbance the
+///          design sees is as large as before at the frequency the upstream block lets through most.
+/// Errors   InputError: a file that is not a closed-loop analysis (names the file and dataset), no
+///          analysis point 10 pi before its last, a fit that misses T by more than 5 % of its peak
+///          (names the order to raise).
+ResidualSpectrum residual_spectrum(const std::string& closedloop_h5, const GrowthBand& band, int order);
+/// The phase of the minimum-phase function with |H(j omega)| = magnitude on [omega_0, omega_last]
+/// and |H| held at its end values outside, by Bode's gain-phase relation
+///   arg H(j w) = (2 w / pi) int_0^inf (ln|H(j v)| - ln|H(j w)|) / (v^2 - w^2) dv
+/// (the held ends in closed form, the data range by the trapezoidal rule on a 16x refined grid,
+/// ln|H| linear between the samples). InputError for non-positive or unordered input.
+std::vector<double> minimum_phase(const std::vector<double>& omega, const std::vector<double>& magnitude);
+
 // ---- 5. uncertainty model -------------------------------------------------------------------------
 
 /// Theorem 1's worst ratio up to 1 + kModelSetRatioTolerance counts as inside the model set (22):
