@@ -14,9 +14,6 @@ namespace hinflow::design {
 using Eigen::MatrixXcd;
 using cd = std::complex<double>;
 
-namespace {
-
-/// int_lo^hi f(omega) d omega for f sampled at w (ascending), f linear between the samples.
 double band_integral(const std::vector<double>& w, const std::vector<double>& f, double lo, double hi) {
   double acc = 0;
   for (std::size_t q = 0; q + 1 < w.size(); ++q) {
@@ -27,6 +24,8 @@ double band_integral(const std::vector<double>& w, const std::vector<double>& f,
   }
   return acc;
 }
+
+namespace {
 
 /// The sensors [upstream, 1..k] and the unmeasured probes p.analysis_probes past the last sensor,
 /// each on the analysis grid r.x.

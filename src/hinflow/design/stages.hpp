@@ -337,6 +337,10 @@ struct ProbeReduction {
   double band_rms = 0;
 };
 
+/// int_lo^hi f(omega) d omega for f sampled at w (ascending), f linear between the samples (the
+/// band's ends interpolated): the band rms of ProbeReduction and of the cascade (cascade.hpp).
+double band_integral(const std::vector<double>& w, const std::vector<double>& f, double lo, double hi);
+
 struct ClosedLoopAnalysis {
   std::vector<double> omega, x;   ///< x relative to x0 of pair 1
   Eigen::MatrixXcd Zu, Zc, U;     ///< uncontrolled / controlled shear (omega x x), pump inputs (omega x m)
