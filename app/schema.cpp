@@ -15,6 +15,7 @@ const io::Schema& config_schema() {
     s.add(channel::model_section());
     s.add(channel::freqresp_section());
     s.add(design::config_section());
+    s.add(design::cascade_section());
     s.add(cfd::config_section());
     s.add(study::config_section());
     return s;

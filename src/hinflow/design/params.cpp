@@ -22,9 +22,7 @@ std::string objective_name(Objective o) {
   return "?";
 }
 
-namespace {
-/// A list of lengths written as strings ("10pi", "pi/2", "31.4"); InputError naming the key.
-std::vector<double> lengths(io::SectionReader& r, const char* key) {
+std::vector<double> read_lengths(io::SectionReader& r, const char* key) {
   std::vector<double> out;
   for (const auto& t : r.strings(key)) {
     const auto d = io::parse_pi_expression(t);
@@ -33,7 +31,6 @@ std::vector<double> lengths(io::SectionReader& r, const char* key) {
   }
   return out;
 }
-}  // namespace
 
 DesignParameters read_design_parameters(io::Config& cfg) {
   io::SectionReader r(cfg, config_section());  // types, defaults and ranges: schema.cpp
@@ -47,7 +44,7 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.upstream_sensor = r.number("upstream_sensor");
   p.objective = parse_objective(r.string("objective"));
   p.objective_points.clear();
-  for (double d : lengths(r, "objective_points")) {
+  for (double d : read_lengths(r, "objective_points")) {
     const double n = d / (2 * M_PI);
     if (!(n > 0.5) || std::abs(n - std::round(n)) > 1e-9 * n)
       r.invalid("objective_points", "each point must be a positive whole multiple of 2 pi (a whole number of F_2pi "
@@ -111,7 +108,7 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   if (!(p.analysis_hi > p.analysis_lo)) r.invalid("analysis.omega_hi", "need 0 < omega_lo < omega_hi");
   p.analysis_points = r.integer("analysis.points");
   p.analysis_downstream = r.number("analysis.downstream");
-  p.analysis_probes = lengths(r, "analysis.probes");
+  p.analysis_probes = read_lengths(r, "analysis.probes");
   for (double d : p.analysis_probes)
     if (!(d > 0) || d > p.analysis_downstream + 10 * M_PI + 1e-9)
       r.invalid("analysis.probes", "each probe in (0, analysis.downstream + 10 pi] past the last sensor (the analysis range)");

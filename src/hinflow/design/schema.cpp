@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "hinflow/channel/model.hpp"
+#include "hinflow/design/cascade.hpp"
 #include "hinflow/design/design.hpp"
 
 namespace hinflow::design {
@@ -147,6 +149,36 @@ const io::Section& config_section() {
               "Reynolds numbers where the finished controller is analysed (nu-gap certificate, reduction)")
         .above(0);
     s.check([](io::Config& c) { read_design_parameters(c); });
+    return s;
+  }();
+  return section;
+}
+
+const io::Section& cascade_section() {
+  static const io::Section section = [] {
+    const CascadeParameters d;
+    io::Section s("cascade",
+                  "N copies of the design's control block along the channel, each with its own controller: the "
+                  "coupled linear closed loop of all blocks (hinflow cascade; docs/design.md \"Cascaded blocks\")");
+    s.strings("shifts", length_texts(d.shifts),
+              "one per block: its shift along x relative to the design geometry (lengths, e.g. \"40pi\"; strictly "
+              "increasing, multiples of 5 channel.delta; the first may be any value, 0: the design's own place). "
+              "Blocks must not overlap: a block spans its upstream sensor (or first panel) to its last sensor (or "
+              "last panel), 10pi for the paper's geometry")
+        .non_empty();
+    s.strings("controllers", d.controllers,
+              "physical-unit controllers (.mat or .h5, as hinflow design writes controller.mat): one for every "
+              "block, or one per block; inputs [upstream, sensors 1..k], outputs the m pumps")
+        .non_empty();
+    s.computed("x_end", io::KeyType::Length, "the last block's last sensor + design.analysis.downstream",
+               "end of the analysis along x (relative to x0 of the design's pair 1), past the last block: where "
+               "the total attenuation and the coupling are measured");
+    s.check([](io::Config& c) {
+      if (!c.table().contains("cascade")) return;  // only a configuration that asks for a cascade
+      const auto chan = channel::read_model_parameters(c);
+      const auto p = read_design_parameters(c);
+      read_cascade_parameters(c, chan, p);
+    });
     return s;
   }();
   return section;

@@ -15,5 +15,10 @@ namespace hinflow::design {
 
 /// [design] and its subtables fit, disturbance, weights, lmi, reduction, analysis, robustness.
 const io::Section& config_section();
+/// [cascade]: N copies of the design's block along the channel (hinflow cascade, cascade.hpp).
+const io::Section& cascade_section();
+
+/// A list of lengths written as strings ("10pi", "pi/2", "31.4"); InputError naming the key.
+std::vector<double> read_lengths(io::SectionReader& r, const char* key);
 
 }  // namespace hinflow::design
