@@ -45,7 +45,7 @@ def main(h5, js, out):
                     label=f"{i + 1} block" + ("s" if i else ""))
     for i in range(len(lo)):
         a1.axvspan(lo[i] / np.pi, hi[i] / np.pi, color="0.85", zorder=0)
-        a1.text(0.5 * (lo[i] + hi[i]) / np.pi, 1.0, f"{i + 1}", ha="center", va="bottom",
+        a1.text(0.5 * (lo[i] + hi[i]) / np.pi, 0.98, f"block {i + 1}", ha="center", va="top",
                 transform=a1.get_xaxis_transform(), fontsize=8)
     a1.axvline(x[-1] / np.pi, color="0.4", ls=":", lw=0.8)
     a1.set_xlabel(r"$(x - x_0)/\pi$ (pair 1 of block 1)")
