@@ -4,7 +4,7 @@
 #     controller with the wrong channel counts, x_end before the last block: exit 2, one message
 #     naming the block, nothing written in --out;
 #   - a run with two blocks 40 pi apart (a hand-made static controller with the right counts, a
-#     coarse frequency grid): cascade.h5 and cascade.json written, --json prints cascade.json's
+#     coarse frequency grid): cascade.h5, cascade.json and cascade.png written, --json prints cascade.json's
 #     numbers, the stored fields give the numbers cascade.json reports.
 # $1 = path of the hinflow executable, $2 = source dir.
 set -euo pipefail
@@ -62,8 +62,8 @@ test ! -e "$tmp/counts"
 # a run: 2 blocks, a coarse grid (the growth band from 61 frequencies, 11 analysis frequencies)
 omega=$(/usr/bin/python3 -c "import numpy as np; print('[' + ', '.join(f'{w:.4f}' for w in np.linspace(0.1, 0.4, 61)) + ']')")
 "$HINFLOW" -q cascade "$cfg" --set 'cascade.shifts=["0", "40pi"]' --set "cascade.controllers=[\"$tmp/good.mat\"]" \
-  --set "freqresp.omega=$omega" --set design.analysis.points=11 --out "$tmp/run" --no-figures --json > "$tmp/run.json"
-test -s "$tmp/run/cascade.h5" && test -s "$tmp/run/cascade.json"
+  --set "freqresp.omega=$omega" --set design.analysis.points=11 --out "$tmp/run" --json > "$tmp/run.json"
+test -s "$tmp/run/cascade.h5" && test -s "$tmp/run/cascade.json" && test -s "$tmp/run/cascade.png"
 /usr/bin/python3 - "$tmp/run" "$tmp/run.json" <<'PYEOF'
 import json, sys, h5py, numpy as np
 d, printed = sys.argv[1], json.load(open(sys.argv[2]))

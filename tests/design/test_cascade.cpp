@@ -187,6 +187,12 @@ TEST(Cascade, BadInputNamesTheBlock) {
   EXPECT_EQ(order.rfind("cascade.shifts: block 2 (shift 0pi) is not downstream of block 1", 0), 0u) << order;
   const std::string grid = message({{0.0, f.K1, "K1"}, {20.05 * M_PI, f.K2, "K2"}}, far);
   EXPECT_EQ(grid.rfind("cascade.shifts: block 2 (shift 20.05pi) is not a multiple of the output step", 0), 0u) << grid;
+  const std::string upstream = message({{-85 * M_PI, f.K1, "K1"}}, far);
+  EXPECT_EQ(upstream.rfind("cascade.shifts: block 1 (shift -85pi) begins at x - x0 = -86.7pi, not downstream of the "
+                           "disturbing pair (design.analysis.disturbance_pair = -80pi",
+                           0),
+            0u)
+      << upstream;
   const StateSpace wrong = StateSpace::gain(Eigen::MatrixXd::Zero(4, 4));  // k inputs, not k + 1
   const std::string counts = message({{0.0, f.K1, "K1"}, {20 * M_PI, wrong, "wrong.mat"}}, far);
   std::printf("%s\n", counts.c_str());
