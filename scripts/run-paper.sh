@@ -37,6 +37,11 @@ if "$hf" --help | grep -q ' design'; then
   "$hf" design "$cfg" --out "$out/design_downstream" --no-figures --set 'design.objective="downstream"' \
     --set design.paper_weights_check=false --set 'design.reduction.orders=[32]' --set 'design.reduction.methods=["performance"]' \
     --set design.reduction.smallest_order=false
+  if "$hf" --help | grep -q ' cascade'; then
+    echo "== 3c. control: three blocks of the design cascaded 40 pi apart (linear analysis of the coupled loops)"
+    "$hf" cascade "$cfg" --out "$out/cascade" --set 'cascade.shifts=["0", "40pi", "80pi"]' \
+      --set "cascade.controllers=[\"$out/design/controller.mat\"]"
+  fi
 fi
 if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ]; then
   echo "== 4. cfd: short nonlinear simulation"
@@ -171,6 +176,23 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
     cfd_start cfd_re12000_hinf 0 "$here/examples/cfd_controller.toml" "${short[@]}" "${K[@]}" "${P[@]}" --set cfd.re=12000.0 \
       --set "cfd.output.reference=\"$out/cfd_re12000_uncontrolled\""
     cfd_wait
+    # ---- 4f. cascaded blocks (examples/cfd_cascade.toml): the design's controller in one block and in
+    # three blocks 40 pi apart along a 150 pi channel (1792 x 49, the shortened spacing, t = 0..1600), inlet
+    # amplitude 1e-6 (linear everywhere) and 1e-4 (about 30 % of the mean shear near the outflow
+    # uncontrolled), against the uncontrolled channel with the same probes.
+    echo "== 4f. cfd: cascaded control blocks along a 150 pi channel (1792 x 49, t = 0..1600)"
+    C=(--set cfd.output.field_times=[] --set cfd.output.checkpoint_every=0.0 "${K[@]}")
+    for a in 1e-6 1e-4; do
+      A=(--set "cfd.inflow.amplitude=[$a]")
+      cfd_start "cfd_cascade_a${a}_uncontrolled" 0 "$here/examples/cfd_cascade.toml" "${C[@]}" "${A[@]}" \
+        --set 'cfd.control.type="none"' --set 'cfd.blocks.shifts=[]'
+      cfd_wait
+      cfd_start "cfd_cascade_a${a}_block1" 0 "$here/examples/cfd_cascade.toml" "${C[@]}" "${A[@]}" --set 'cfd.blocks.shifts=[]' \
+        --set "cfd.output.reference=\"$out/cfd_cascade_a${a}_uncontrolled\""
+      cfd_start "cfd_cascade_a${a}_blocks3" 0 "$here/examples/cfd_cascade.toml" "${C[@]}" "${A[@]}" \
+        --set "cfd.output.reference=\"$out/cfd_cascade_a${a}_uncontrolled\""
+      cfd_wait
+    done
   fi
 fi
 echo "== 5. report: figures and summary"

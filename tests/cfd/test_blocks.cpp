@@ -75,7 +75,7 @@ cfd::SimulationConfig read(const std::string& toml) {
 
 std::string error_of(const std::string& toml) {
   try {
-    read(toml);
+    cfd::check_block_controllers(read(toml));
   } catch (const InputError& e) {
     return e.what();
   }

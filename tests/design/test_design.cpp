@@ -8,13 +8,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
 #include "hinflow/control/random.hpp"
 #include "hinflow/design/design.hpp"
+#include "hinflow/io/error.hpp"
+#include "hinflow/io/h5.hpp"
 
 using namespace hinflow;
 using control::StateSpace;
@@ -427,4 +431,92 @@ TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
               Js["synthesis"]["rho"].get<double>(), rho, a_s["reduction_factor_at_0.22"].get<double>(),
               a_d["reduction_factor_at_0.22"].get<double>(), min_s, min_d);
   EXPECT_GE(min_d, min_s);  // measured: 9.34 (downstream) against 5.69 (sensors); at 0.22: 51.4 against 44.2
+}
+
+// Bode's gain-phase relation (design::minimum_phase) against a known minimum-phase function,
+// H(s) = (s + 0.5) / ((s + 1)(s^2 + 0.4 s + 4)), its magnitude on [1e-3, 1e5] (held outside),
+// checked on [1e-2, 10]: holding |H| beyond b = 1e5 where it falls as 1/w^2 costs about
+// 4 w / (pi b) there (1.3e-4 at w = 10; 0.13 at w = 100 with b = 1e3, measured).
+TEST(DesignResidual, MinimumPhaseOfAKnownFunction) {
+  auto H = [](double w) {
+    const std::complex<double> s(0.0, w);
+    return (s + 0.5) / ((s + 1.0) * (s * s + 0.4 * s + 4.0));
+  };
+  std::vector<double> w, mag;
+  for (int i = 0; i <= 1600; ++i) w.push_back(std::pow(10.0, -3.0 + 8.0 * i / 1600)), mag.push_back(std::abs(H(w.back())));
+  const auto phi = design::minimum_phase(w, mag);
+  double err = 0;
+  for (std::size_t i = 200; i <= 800; ++i) {  // [1e-2, 10]
+    double d = phi[i] - std::arg(H(w[i]));
+    d = std::remainder(d, 2 * M_PI);
+    err = std::max(err, std::abs(d));
+  }
+  std::printf("minimum_phase: max |phase error| on [1e-2, 10] = %.2e rad\n", err);
+  EXPECT_LT(err, 5e-3);  // reached: 8.6e-4 (the held ends, the trapezoidal rule; 1.3e-2 with a resonance 10x sharper)
+  EXPECT_THROW(design::minimum_phase({0.1, 0.1}, {1.0, 1.0}), InputError);
+  EXPECT_THROW(design::minimum_phase({0.1, 0.2}, {1.0, 0.0}), InputError);
+}
+
+// The block-design step on a known residual spectrum: a closedloop.h5 whose T = Zc / Zu is a known
+// transfer function with a pole in the right half-plane (a zero of Zu), the same at every x. The
+// weight is stable, its magnitude is |T| / (max |T| over the growth band), and the fitting range is
+// the whole file (T does not change with x).
+TEST(DesignResidual, ShapesTheDisturbanceByAKnownResidual) {
+  auto T = [](double w) {
+    const std::complex<double> s(0.0, w);
+    // a notch at 0.22 (|T| = 0.02 there), 1 far from it, times (s + 0.05) / (s - 0.05): all-pass, unstable
+    return (s * s + 0.0088 * s + 0.0484) / (s * s + 0.44 * s + 0.0484) * (s + 0.05) / (s - 0.05);
+  };
+  const auto dir = std::filesystem::temp_directory_path() / "hinflow_design_test_residual";
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "closedloop.h5").string();
+  std::vector<double> omega, x;
+  for (int q = 0; q <= 100; ++q) omega.push_back(0.1 + 0.0025 * q);
+  for (int i = 0; i <= 60; ++i) x.push_back(i * M_PI / 2);
+  Eigen::MatrixXcd zu(omega.size(), x.size()), zc(omega.size(), x.size());
+  for (std::size_t q = 0; q < omega.size(); ++q)
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      zu(long(q), long(i)) = std::polar(1.0 + 0.01 * double(i), -omega[q] * 4.0 * x[i]);
+      zc(long(q), long(i)) = zu(long(q), long(i)) * T(omega[q]);
+    }
+  {
+    io::H5Writer h(file);
+    h.write("omega", omega);
+    h.write("x", x);
+    h.write("Z_uncontrolled", zu);
+    h.write("Z_controlled", zc);
+    h.commit();
+  }
+  const design::GrowthBand band{0.17, 0.27, 0.22};
+  const auto r = design::residual_spectrum(file, band, 8);
+  double peak = 0;
+  for (double w : omega)
+    if (w >= band.lo && w <= band.hi) peak = std::max(peak, std::abs(T(w)));
+  double err = 0;
+  for (double w : omega) err = std::max(err, std::abs(std::abs(r.weight.eval({0.0, w})(0, 0)) - std::abs(T(w)) / peak));
+  const double rmax = r.weight.A.eigenvalues().real().maxCoeff();
+  std::printf("residual: peak %.6f (by hand %.6f) at %.4f, fit on [%.4f, %.4f], max ||W_r| - |T| / peak| = %.2e, "
+              "largest pole real part %.3g\n", r.peak, peak, r.peak_omega, r.fit_lo, r.fit_hi, err, rmax);
+  EXPECT_NEAR(r.peak, peak, 1e-14 * peak);  // the same samples (reached: equal)
+  EXPECT_LT(r.x_variation, 1e-12);          // T is the same at every x (reached: 2e-16)
+  EXPECT_DOUBLE_EQ(r.fit_lo, omega.front());
+  EXPECT_DOUBLE_EQ(r.fit_hi, omega.back());
+  EXPECT_LT(rmax, 0.0);                     // the weight is stable although T is not
+  EXPECT_LT(err, 5e-3);                     // reached: 7.1e-4 (the held ends of the minimum-phase phase)
+  EXPECT_NEAR(r.relative_error, err, 1e-12);
+  // not a closed-loop analysis: the file is named
+  {
+    io::H5Writer h((dir / "other.h5").string());
+    h.write("omega", omega);
+    h.write("x", x);
+    h.write("Z_uncontrolled", zu);
+    h.write("Z_controlled", Eigen::MatrixXcd(zu.leftCols(3)));
+    h.commit();
+  }
+  try {
+    design::residual_spectrum((dir / "other.h5").string(), band, 8);
+    ADD_FAILURE() << "a mis-sized Z_controlled was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("other.h5 is not a closed-loop analysis"), std::string::npos) << e.what();
+  }
 }

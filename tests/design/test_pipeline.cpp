@@ -35,6 +35,7 @@
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/control/norms.hpp"
 #include "hinflow/control/validation.hpp"
+#include "hinflow/design/cascade.hpp"
 #include "hinflow/design/design.hpp"
 #include "hinflow/io/matfile.hpp"
 #include "hinflow/stability/orr_sommerfeld.hpp"
@@ -720,6 +721,53 @@ TEST(DesignPipeline, CascadedBlocksMultiplyTheReductionInTheNonlinearLoop) {
   EXPECT_GT(two[at180] / product, 0.6);
   EXPECT_LT(two[at180] / product, 2.0);
   EXPECT_GT(two[at180], 1000.0);  // reached 4066 (block 1 alone: 57)
+}
+
+// A block designed for what reaches it (design.disturbance.residual): the paper design's closed-loop
+// analysis gives the residual T = Zc / Zu behind block 1; block 2 is designed with the disturbance
+// shaped by |T| / peak. Its guarantee is verified on its own plant (gamma < 1 by the same
+// verification as every design), the plant's disturbance column is the paper plant's times |W_r|
+// (the only change), and the two-block cascade (the linear analysis of the coupled loops, 40 pi
+// apart) is compared with the cascade of two paper blocks, at 0.22, worst over the growth band and
+// for a flat spectrum over the band.
+TEST(DesignPipeline, ResidualShapedBlockKeepsItsGuaranteeInTheCascade) {
+  const auto& P = paper();
+  design::DesignParameters p2 = P.p;
+  p2.residual_file = (P.dir / "closedloop.h5").string();
+  const auto r2 = design::run_design(P.chan, p2, channel::paper_frequencies(), false);
+  const auto& q = r2.residual;
+  std::printf("residual of the paper block: peak %.4f at omega %.4f, fit on [%.4f, %.4f] misses |T| by %.2e of the peak, "
+              "|T| changes by %.2e over the last 10 pi in the band\n",
+              q.peak, q.peak_omega, q.fit_lo, q.fit_hi, q.relative_error, q.x_variation);
+  EXPECT_LT(q.relative_error, 0.05);   // the rule's bound (reached 0.024)
+  EXPECT_LT(q.x_variation, 0.05);      // reached 4.9e-3: far behind the block T no longer depends on x
+  EXPECT_GT(q.peak_omega, 0.0);
+  ASSERT_TRUE(r2.guaranteed) << r2.status;
+  EXPECT_LT(r2.gamma(), 1.0);
+  std::printf("block 2: gamma %.6f (verified), rho %.4g (paper block %.4g), alone: %.1fx at 0.22, worst %.2fx in the band\n",
+              r2.gamma(), r2.performance.rho, P.r.performance.rho, r2.analysis.reduction_022, r2.analysis.reduction_min);
+  // the disturbance column: W4 -> W4 W_r, nothing else (the plants' input w2, the one disturbance input)
+  const int k = P.p.sensors;
+  const int w2 = k;  // inputs [w1 (k); w2; ...]
+  for (double w : {0.15, 0.2, 0.22, 0.25, 0.3}) {
+    const auto g1 = P.r.performance.plant.eval({0.0, w}), g2 = r2.performance.plant.eval({0.0, w});
+    const double wr = std::abs(q.weight.eval({0.0, w})(0, 0));
+    const double rho = r2.performance.rho / P.r.performance.rho;
+    const int y1 = int(g1.rows()) - (k + 1);  // the upstream sensor
+    EXPECT_NEAR(std::abs(g2(y1, w2)) / std::abs(g1(y1, w2)), wr * rho, 1e-8 * wr * rho) << "omega " << w;
+  }
+  // the cascade of the coupled loops
+  auto cascade = [&](const StateSpace& k2) {
+    std::vector<design::CascadeBlock> blocks{{0.0, P.r.controller, "paper"}, {40 * M_PI, k2, "second"}};
+    const double x_end = P.r.geometry.sensors.back() + 40 * M_PI + P.p.analysis_downstream;
+    return design::cascade_analysis(P.chan, P.r.geometry, P.p, blocks, P.r.disturbance.band(), x_end, false).total;
+  };
+  const auto same = cascade(P.r.controller), shaped = cascade(r2.controller);
+  std::printf("two blocks 40 pi apart, at the last sensor + 60 pi: paper + paper %.0fx at 0.22, worst %.1fx, band rms %.0fx; "
+              "paper + residual-shaped %.0fx at 0.22, worst %.1fx, band rms %.0fx\n",
+              same.at_reference, same.worst, same.band_rms, shaped.at_reference, shaped.worst, shaped.band_rms);
+  EXPECT_GT(shaped.at_reference, 1000.0);  // reached 23570 (paper + paper: 2160)
+  EXPECT_GT(shaped.worst, 10.0);           // reached 27.2 (paper + paper: 33.6)
 }
 
 // design.robustness.cover_re, at the stage that implements it: the uncertainty

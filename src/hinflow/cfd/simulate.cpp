@@ -128,8 +128,8 @@ std::pair<double, double> pair_extent(const PanelPairGeometry& g) {
 }
 
 // [cfd.blocks]: appends the shifted copies of block 1 (the routed sensors and actuators) to the
-// sensors, actuators and routing of s; checks the blocks' placement and their controllers' sizes
-// here, before any output is written.
+// sensors, actuators and routing of s and checks the blocks' placement (the controller files are
+// checked by check_block_controllers when a run starts).
 void read_blocks(io::SectionReader& c, SimulationConfig& s) {
   const std::vector<double> shifts = c.numbers("blocks.shifts");
   std::vector<std::string> files = c.strings("blocks.files");
@@ -187,20 +187,24 @@ void read_blocks(io::SectionReader& c, SimulationConfig& s) {
     }
     s.blocks.push_back(b);
   }
-  for (std::size_t n = 0; n < s.blocks.size(); ++n) {
-    const ControlBlock& b = s.blocks[n];
-    const std::string key = n == 0 ? "control.file" : "blocks.files";
-    if (b.file.empty()) c.invalid(key, fmt::format("block {} has no controller file", n + 1));
-    if (!std::filesystem::exists(b.file)) c.invalid(key, fmt::format("block {}: controller file '{}' not found", n + 1, b.file));
-    const control::StateSpace k = control::read_statespace(b.file);
-    if (k.inputs() != b.sensors || k.outputs() != b.actuators)
-      c.invalid(key, fmt::format("block {}: the controller in {} has {} inputs and {} outputs; the block routes {} sensors "
-                                 "and {} actuators (those of cfd.control.sensor_order / actuator_order)",
-                                 n + 1, b.file, k.inputs(), k.outputs(), b.sensors, b.actuators));
-  }
 }
 
 }  // namespace
+
+void check_block_controllers(const SimulationConfig& s) {
+  for (std::size_t n = 0; n < s.blocks.size(); ++n) {
+    const ControlBlock& b = s.blocks[n];
+    const std::string key = n == 0 ? "cfd.control.file" : "cfd.blocks.files";
+    if (b.file.empty()) throw InputError(fmt::format("{}: block {} has no controller file", key, n + 1));
+    if (!std::filesystem::exists(b.file))
+      throw InputError(fmt::format("{}: block {}: controller file '{}' not found", key, n + 1, b.file));
+    const control::StateSpace k = control::read_statespace(b.file);
+    if (k.inputs() != b.sensors || k.outputs() != b.actuators)
+      throw InputError(fmt::format("{}: block {}: the controller in {} has {} inputs and {} outputs; the block routes {} "
+                                   "sensors and {} actuators (those of cfd.control.sensor_order / actuator_order)",
+                                   key, n + 1, b.file, k.inputs(), k.outputs(), b.sensors, b.actuators));
+  }
+}
 
 double ReynoldsDrift::at(double t, double re_constant) const {
   if (times.empty()) return re_constant;
@@ -707,6 +711,7 @@ void write_summary(const std::string& dir, const SimulationConfig& cfg, const Ru
 
 RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, const std::string& toml) {
   require(!opt.out_dir.empty(), "simulate: --out DIR is required");
+  check_block_controllers(cfg);  // before anything is written
   prepare_output_folder(opt.out_dir);
   ClosedLoop loop(cfg);
   Recorder rec{cfg, {}, {}};

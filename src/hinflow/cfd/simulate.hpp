@@ -169,6 +169,12 @@ struct SimulationConfig {
 /// cross-key conditions; InputError naming the key. Reads nothing outside [cfd].
 SimulationConfig read_simulation_config(io::Config& cfg);
 
+/// [cfd.blocks]: every block's controller file exists and has the inputs and outputs of its block's
+/// routing; InputError naming the key, the block and the file. run_simulation calls it before it
+/// writes anything (read_simulation_config checks only the placement, so that `hinflow config
+/// check` needs no controller files).
+void check_block_controllers(const SimulationConfig& cfg);
+
 struct RunOptions {
   std::string out_dir;
   std::string restart;  ///< checkpoint file to continue from ("" = fresh start)

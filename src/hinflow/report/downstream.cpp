@@ -159,6 +159,7 @@ io::Json prediction_against_measurement(const fs::path& dir) {
     const io::Json ju = io::read_json((u / "summary.json").string()), jc = io::read_json((c / "summary.json").string());
     if (ju.value("status", "") != "ok" || jc.value("status", "") != "ok") continue;
     if (!ju.contains("forcing_omega") || !jc.contains("forcing_omega")) continue;
+    if (jc.contains("blocks")) continue;  // cascaded blocks: the single design predicts one block (report.cpp's cascade section)
     runs.push_back(compare(u, c, designs));
   }
   return {{"quantity", "reduction factor = uncontrolled / controlled wall shear, rms and per forcing omega over the last "

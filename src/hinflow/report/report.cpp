@@ -503,6 +503,71 @@ void add_closed_loop_table(Document& body, const fs::path& dir) {
       .rows = rows;
 }
 
+/// "Cascaded control blocks": the linear analysis of the coupled loops (cascade/cascade.json of
+/// hinflow cascade) and, for every case with runs cfd_CASE_{uncontrolled, block1, blocks3}, the
+/// measured reduction at the probes behind the blocks beside the linear prediction at the same x and
+/// omega (plot_cascade_cfd.py writes the figure and cfd_CASE_cascade.json). Nothing without either.
+void add_cascade_section(Document& body, const fs::path& dir, ReportResult& res, std::set<std::string>& shown) {
+  const fs::path linear = dir / "cascade";
+  const bool has_linear = fs::exists(linear / "cascade.json");
+  const auto cases = subfolders(dir, [](const fs::path& p) {
+    const std::string n = p.filename().string();
+    return n.rfind("cfd_", 0) == 0 && n.size() > 12 && n.compare(n.size() - 8, 8, "_blocks3") == 0;
+  });
+  if (!has_linear && cases.empty()) return;
+  body.heading(2) << "Cascaded control blocks";
+  auto cell = [](const io::Json& v) { return v.is_number() ? fmt::format("{:.3g}", v.get<double>()) : std::string("–"); };
+  if (has_linear) {
+    const io::Json j = read_json(linear / "cascade.json");
+    body.paragraph() << "The linear analysis of the coupled loops (every block's sensors and pumps in one loop, the blocks' "
+                        "controllers block-diagonal), from "
+                     << file_link(dir, linear / "cascade.json") << ": the reduction |Zu| / |Zc| at x − x0 = "
+                     << fmt::format("{:.1f}", j.at("x_end_over_pi").get<double>())
+                     << " pi with blocks 1..n, and the coupling (the cascade's reduction against the product of the blocks "
+                        "alone).";
+    auto& t = body.table({"blocks", "at 0.22", "worst over the growth band", "band rms (flat spectrum)"});
+    for (const auto& r : j.at("prefixes_at_x_end"))
+      t.rows.push_back({std::to_string(r.at("blocks").get<int>()), cell(r.at("at_0.22")), cell(r.at("worst_in_band")),
+                        cell(r.at("band_rms"))});
+    const auto& c = j.at("coupling");
+    body.paragraph() << "Coupling at 0.22: " << cell(c.at("at_0.22")) << " (product of the blocks alone "
+                     << cell(c.at("product_of_alone_at_0.22")) << "); the largest |log10| over the growth band "
+                     << cell(c.at("max_abs_log10_in_band")) << ".";
+    std::vector<fs::path> figs;
+    for (const auto& f : pngs_in(linear)) figs.push_back(f), res.figures.push_back(f.string());
+    add_figures(body, dir, figs, "From " + file_link(dir, linear / "cascade.h5") + ".", shown);
+  }
+  for (const auto& run3 : cases) {
+    const std::string name = run3.filename().string();
+    const std::string cs = name.substr(4, name.size() - 4 - 8);
+    if (!fs::exists(dir / ("cfd_" + cs + "_uncontrolled") / "summary.json") || !fs::exists(dir / ("cfd_" + cs + "_block1") / "summary.json"))
+      continue;
+    std::vector<std::string> args{dir.string(), cs};
+    if (has_linear) args.push_back(linear.string());
+    run_plot("plot_cascade_cfd.py", args);
+    const fs::path js = dir / ("cfd_" + cs + "_cascade.json"), png = dir / ("cfd_" + cs + "_cascade.png");
+    if (!fs::exists(js)) continue;
+    const io::Json j = read_json(js);
+    body.heading(3) << "Nonlinear runs `cfd_" << cs << "_*`";
+    body.paragraph() << "Reduction at the probes that are not fed back, at the inlet mode's omega = "
+                     << fmt::format("{:.4f}", j.at("omega").get<double>())
+                     << " over the last quarter (measured), and |Zu| / |Zc| of the linear analysis of the same blocks at "
+                        "the same x − x0 and omega (predicted), from "
+                     << file_link(dir, js) << ".";
+    auto& t = body.table({"probe x", "x − x0", "one block: measured / predicted", "three blocks: measured / predicted"});
+    for (const auto& p : j.at("probes"))
+      t.rows.push_back({fmt::format("{:.2f}", p.at("x").get<double>()), fmt::format("{:.2f}", p.at("x_minus_x0").get<double>()),
+                        cell(p.at("measured_block1")) + " / " + (p.contains("predicted_block1") ? cell(p.at("predicted_block1")) : "–"),
+                        cell(p.at("measured_blocks3")) + " / " +
+                            (p.contains("predicted_blocks3") ? cell(p.at("predicted_blocks3")) : "–")});
+    if (fs::exists(png)) {
+      res.figures.push_back(png.string());
+      add_figures(body, dir, {png}, "From the runs' simulation.h5 and summary.json" + std::string(has_linear ? " and cascade.h5." : "."),
+                  shown);
+    }
+  }
+}
+
 /// Draws a run's figures (plot_cfd.py): a controlled run cfd_<case>_<controller> against its
 /// cfd_<case>_uncontrolled sibling. Returns the sentence that says so, "" for a run drawn alone.
 std::string plot_simulation(const fs::path& dir, const fs::path& run) {
@@ -623,6 +688,7 @@ ReportResult make_report(const std::string& dir_in) {
   any |= add_design(body, dir, res, paper, shown);
   add_closed_loop_table(body, dir);
   add_prediction_section(body, dir, res, shown);
+  add_cascade_section(body, dir, res, shown);
   any |= add_simulations(body, dir, res, shown);
   any |= add_studies(studies, dir, shown);
   if (!any) throw InputError("'" + dir_in + "' holds no hinflow results (os_*.json, freqresp.h5, design/, cfd*/)");
