@@ -240,6 +240,26 @@ control::FrequencyResponse scaled(const control::FrequencyResponse& d, double s)
   return r;
 }
 
+/// A nonlinear run of examples/EXAMPLE at the main job's shortened resolution (768 x 49, two threads,
+/// wall profile at t_end only, no fields, no checkpoint) with the sensors and further keys given, in
+/// P.dir / NAME; returns that folder.
+std::string shortened_run(const Paper& P, const std::string& example, const std::string& name, double t_end,
+                          const std::string& sensors, const std::vector<std::string>& extra) {
+  io::Config cfg = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/" + example);
+  for (const std::string& s : {std::string("cfd.grid.nx=768"), std::string("cfd.grid.ny=49"), "cfd.t_end=" + std::to_string(t_end),
+                               std::string("cfd.threads=2"), "cfd.output.wall_times=[" + std::to_string(t_end) + "]",
+                               std::string("cfd.output.field_times=[]"), std::string("cfd.output.checkpoint_every=0.0"),
+                               "cfd.sensors.x=" + sensors})
+    cfg.set(s);
+  for (const auto& s : extra) cfg.set(s);
+  cfd::RunOptions opt;
+  opt.out_dir = (P.dir / name).string();
+  opt.progress = false;
+  const auto res = cfd::run_simulation(cfd::read_simulation_config(cfg), opt, cfg.resolved_toml());
+  EXPECT_FALSE(res.diverged) << name << ": " << res.message;
+  return opt.out_dir;
+}
+
 }  // namespace
 
 TEST(DesignPipeline, DataAreTranslationInvariant) {
@@ -555,22 +575,12 @@ TEST(DesignPipeline, ControllersReduceTheShearInTheNonlinearLoop) {
 // omega over the last quarter), at the main job's shortened setting (768 x 49, t = 600).
 TEST(DesignPipeline, PredictedReductionIsMeasuredInTheNonlinearLoop) {
   const auto& P = paper();
+  const std::string probes = "[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]";
   auto run = [&](const std::string& example, const std::string& name, const std::string& reference) {
-    io::Config cfg = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/" + example);
-    for (const char* s : {"cfd.grid.nx=768", "cfd.grid.ny=49", "cfd.t_end=600.0", "cfd.threads=2",
-                          "cfd.output.wall_times=[600.0]", "cfd.output.field_times=[]", "cfd.output.checkpoint_every=0.0",
-                          "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]"})
-      cfg.set(s);
-    if (!reference.empty()) {
-      cfg.set("cfd.control.file=\"" + (P.dir / "controller.mat").string() + "\"");
-      cfg.set("cfd.output.reference=\"" + reference + "\"");
-    }
-    cfd::RunOptions opt;
-    opt.out_dir = (P.dir / name).string();
-    opt.progress = false;
-    const auto res = cfd::run_simulation(cfd::read_simulation_config(cfg), opt, cfg.resolved_toml());
-    EXPECT_FALSE(res.diverged) << name << ": " << res.message;
-    return opt.out_dir;
+    std::vector<std::string> extra;
+    if (!reference.empty())
+      extra = {"cfd.control.file=\"" + (P.dir / "controller.mat").string() + "\"", "cfd.output.reference=\"" + reference + "\""};
+    return shortened_run(P, example, name, 600.0, probes, extra);
   };
   const std::string open = run("cfd_single_mode.toml", "probes_open", "");
   const std::string closed = run("cfd_controller.toml", "probes_closed", open);
@@ -609,19 +619,8 @@ TEST(DesignPipeline, PredictedReductionIsMeasuredInTheNonlinearLoop) {
 // reduction at the two probes past it (not fed back), and when the adaptation settled.
 TEST(DesignPipeline, FxlmsReducesTheShearInTheNonlinearLoop) {
   const auto& P = paper();
-  const char* sets[] = {"cfd.grid.nx=768", "cfd.grid.ny=49", "cfd.t_end=600.0", "cfd.threads=2",
-                        "cfd.output.wall_times=[600.0]", "cfd.output.field_times=[]", "cfd.output.checkpoint_every=0.0",
-                        "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]"};
   auto run = [&](const std::string& example, const std::string& name, const std::vector<std::string>& extra) {
-    io::Config cfg = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/" + example);
-    for (const char* s : sets) cfg.set(s);
-    for (const auto& s : extra) cfg.set(s);
-    cfd::RunOptions opt;
-    opt.out_dir = (P.dir / name).string();
-    opt.progress = false;
-    const auto res = cfd::run_simulation(cfd::read_simulation_config(cfg), opt, cfg.resolved_toml());
-    EXPECT_FALSE(res.diverged) << name << ": " << res.message;
-    return opt.out_dir;
+    return shortened_run(P, example, name, 600.0, "[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]", extra);
   };
   std::string open = (P.dir / "probes_open").string();
   if (!fs::exists(open + "/summary.json")) open = run("cfd_single_mode.toml", "probes_open", {});
@@ -680,18 +679,8 @@ TEST(DesignPipeline, FxlmsReducesTheShearInTheNonlinearLoop) {
 TEST(DesignPipeline, CascadedBlocksMultiplyTheReductionInTheNonlinearLoop) {
   const auto& P = paper();
   auto run = [&](const std::string& example, const std::string& name, const std::vector<std::string>& extra) {
-    io::Config cfg = io::Config::from_file(HINFLOW_SOURCE_DIR "/examples/" + example);
-    for (const char* s : {"cfd.grid.nx=768", "cfd.grid.ny=49", "cfd.t_end=1200.0", "cfd.threads=2",
-                          "cfd.output.wall_times=[1200.0]", "cfd.output.field_times=[]", "cfd.output.checkpoint_every=0.0",
-                          "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 117.1681, 120.0, 170.0, 180.0]"})
-      cfg.set(s);
-    for (const auto& s : extra) cfg.set(s);
-    cfd::RunOptions opt;
-    opt.out_dir = (P.dir / name).string();
-    opt.progress = false;
-    const auto res = cfd::run_simulation(cfd::read_simulation_config(cfg), opt, cfg.resolved_toml());
-    EXPECT_FALSE(res.diverged) << name << ": " << res.message;
-    return opt.out_dir;
+    return shortened_run(P, example, name, 1200.0,
+                         "[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 117.1681, 120.0, 170.0, 180.0]", extra);
   };
   const std::string open = run("cfd_single_mode.toml", "cascade_open", {});
   const std::vector<std::string> k{"cfd.control.file=\"" + (P.dir / "controller.mat").string() + "\"",

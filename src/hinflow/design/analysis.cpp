@@ -37,7 +37,6 @@ std::vector<ProbeReduction> probe_reductions(const ClosedLoopAnalysis& r, const 
     out.push_back({i == 0 ? "upstream sensor" : "sensor " + std::to_string(i), ys[i], true, {}, 0, 0, 0});
   for (double d : p.analysis_probes)
     out.push_back({"last sensor + " + number_text(d / M_PI, 4) + " pi", g.sensors.back() + d, false, {}, 0, 0, 0});
-  const auto& wa = r.omega;
   for (auto& pr : out) {
     const auto it = std::min_element(r.x.begin(), r.x.end(), [&](double a, double b) {
       return std::abs(a - pr.x) < std::abs(b - pr.x);
@@ -46,24 +45,35 @@ std::vector<ProbeReduction> probe_reductions(const ClosedLoopAnalysis& r, const 
     if (it == r.x.end() || std::abs(*it - pr.x) > 1e-6)
       throw InputError("design.analysis.probes: the probe at x - x0 = " + number_text(pr.x, 6) +
                        " is not on the analysis grid (multiples of 5 channel.delta from the sensors)");
-    std::vector<double> eu, ec;
-    pr.min_in_band = std::numeric_limits<double>::infinity();
-    for (std::size_t q = 0; q < wa.size(); ++q) {
-      const double au = std::abs(r.Zu(static_cast<Eigen::Index>(q), i)), ac = std::abs(r.Zc(static_cast<Eigen::Index>(q), i));
-      pr.reduction.push_back(au / ac);
-      eu.push_back(au * au);
-      ec.push_back(ac * ac);
-      if (wa[q] >= band.lo && wa[q] <= band.hi && au / ac < pr.min_in_band) {
-        pr.min_in_band = au / ac;
-        pr.omega_of_min = wa[q];
-      }
-    }
-    pr.band_rms = std::sqrt(band_integral(wa, eu, band.lo, band.hi) / band_integral(wa, ec, band.lo, band.hi));
+    const BandReduction b = band_reduction(r.omega, r.Zu.col(i), r.Zc.col(i), band);
+    pr.reduction = b.per_omega;
+    pr.min_in_band = b.worst;
+    pr.omega_of_min = b.worst_omega;
+    pr.band_rms = b.band_rms;
   }
   return out;
 }
 
 }  // namespace
+
+BandReduction band_reduction(const std::vector<double>& omega, const Eigen::VectorXcd& zu, const Eigen::VectorXcd& zc,
+                             const GrowthBand& band) {
+  BandReduction b;
+  b.worst = std::numeric_limits<double>::infinity();
+  std::vector<double> eu, ec;
+  for (std::size_t q = 0; q < omega.size(); ++q) {
+    const double au = std::abs(zu(static_cast<Eigen::Index>(q))), ac = std::abs(zc(static_cast<Eigen::Index>(q)));
+    b.per_omega.push_back(au / ac);
+    eu.push_back(au * au);
+    ec.push_back(ac * ac);
+    if (omega[q] >= band.lo && omega[q] <= band.hi && au / ac < b.worst) {
+      b.worst = au / ac;
+      b.worst_omega = omega[q];
+    }
+  }
+  b.band_rms = std::sqrt(band_integral(omega, eu, band.lo, band.hi) / band_integral(omega, ec, band.lo, band.hi));
+  return b;
+}
 
 PairResponse analysis_response(const channel::ModelParameters& chan, const Geometry& g, const DesignParameters& p,
                                bool progress) {

@@ -52,19 +52,10 @@ CascadeReduction reduction_at(const std::vector<double>& wa, const VectorXcd& zu
   const auto ipk = static_cast<Eigen::Index>(nearest(wa, band.peak));
   r.at_reference = std::abs(zu(i22)) / std::abs(zc(i22));
   r.at_peak = std::abs(zu(ipk)) / std::abs(zc(ipk));
-  r.worst = std::numeric_limits<double>::infinity();
-  std::vector<double> eu, ec;
-  for (std::size_t q = 0; q < wa.size(); ++q) {
-    const auto iq = static_cast<Eigen::Index>(q);
-    const double au = std::abs(zu(iq)), ac = std::abs(zc(iq));
-    eu.push_back(au * au);
-    ec.push_back(ac * ac);
-    if (wa[q] >= band.lo && wa[q] <= band.hi && au / ac < r.worst) {
-      r.worst = au / ac;
-      r.worst_omega = wa[q];
-    }
-  }
-  r.band_rms = std::sqrt(band_integral(wa, eu, band.lo, band.hi) / band_integral(wa, ec, band.lo, band.hi));
+  const BandReduction b = band_reduction(wa, zu, zc, band);
+  r.worst = b.worst;
+  r.worst_omega = b.worst_omega;
+  r.band_rms = b.band_rms;
   return r;
 }
 

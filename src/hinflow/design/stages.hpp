@@ -379,6 +379,15 @@ struct ProbeReduction {
 /// int_lo^hi f(omega) d omega for f sampled at w (ascending), f linear between the samples (the
 /// band's ends interpolated): the band rms of ProbeReduction and of the cascade (cascade.hpp).
 double band_integral(const std::vector<double>& w, const std::vector<double>& f, double lo, double hi);
+/// |Zu| / |Zc| at one point over the analysis frequencies: per omega, the worst over the growth band
+/// and where (infinity when no frequency lies in it), and the rms ratio of a flat-spectrum input over
+/// the band, sqrt(band_integral |Zu|^2 / band_integral |Zc|^2).
+struct BandReduction {
+  std::vector<double> per_omega;
+  double worst = 0, worst_omega = 0, band_rms = 0;
+};
+BandReduction band_reduction(const std::vector<double>& omega, const Eigen::VectorXcd& zu, const Eigen::VectorXcd& zc,
+                             const GrowthBand& band);
 
 struct ClosedLoopAnalysis {
   std::vector<double> omega, x;   ///< x relative to x0 of pair 1
