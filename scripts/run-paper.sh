@@ -193,6 +193,17 @@ if "$hf" --help | grep -q ' simulate' && [ -f "$here/examples/cfd_short.toml" ];
         --set "cfd.output.reference=\"$out/cfd_cascade_a${a}_uncontrolled\""
       cfd_wait
     done
+    # the wave packet of Figs. 14-16 (five modes, alpha_r = 0.8 .. 1.2) at 1e-6 each, through the same blocks
+    W=(--set 'cfd.inflow.alpha_r=[0.8, 0.9, 1.0, 1.1, 1.2]' --set 'cfd.inflow.amplitude=[1e-6]'
+       --set 'cfd.inflow.phase=[0.0, 0.0, 0.0, 0.0, 0.0]')
+    cfd_start cfd_cascade_packet_uncontrolled 0 "$here/examples/cfd_cascade.toml" "${C[@]}" "${W[@]}" \
+      --set 'cfd.control.type="none"' --set 'cfd.blocks.shifts=[]'
+    cfd_wait
+    cfd_start cfd_cascade_packet_block1 0 "$here/examples/cfd_cascade.toml" "${C[@]}" "${W[@]}" --set 'cfd.blocks.shifts=[]' \
+      --set "cfd.output.reference=\"$out/cfd_cascade_packet_uncontrolled\""
+    cfd_start cfd_cascade_packet_blocks3 0 "$here/examples/cfd_cascade.toml" "${C[@]}" "${W[@]}" \
+      --set "cfd.output.reference=\"$out/cfd_cascade_packet_uncontrolled\""
+    cfd_wait
   fi
 fi
 echo "== 5. report: figures and summary"

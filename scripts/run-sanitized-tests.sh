@@ -23,7 +23,7 @@ cd "$build"
 # paper-size design pipeline, the CLI design/study/fault runs and the large-amplitude DNS; the
 # same code runs sanitized on smaller cases in the other tests (design unit tests, short DNS,
 # study specs and tables). Measured Release times: scripts/run-tests.sh output.
-slow='^(design\.DesignPipeline|cli\.test_study|cli\.test_design|cli\.test_simulate_faults|cli\.test_os|cli\.test_simulate|cli\.test_results_page|cfd\.LargeAmplitude\..*)$'
+slow='^(design\.DesignPipeline|cli\.test_study|cli\.test_study_cascade|cli\.test_design|cli\.test_simulate_faults|cli\.test_os|cli\.test_simulate|cli\.test_results_page|cfd\.LargeAmplitude\..*)$'
 ctest --output-on-failure -j"$jobs" --timeout 1800 -LE fuzz -E "$slow"
 # the fuzz targets one after the other (each already uses the machine fully)
 ctest --output-on-failure -L fuzz --timeout 600

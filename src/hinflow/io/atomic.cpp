@@ -40,6 +40,7 @@ void write_text_atomic(const std::string& path, const std::string& text) {
 void ensure_directory(const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
+  if (ec && fs::is_directory(dir)) ec.clear();  // another process (an MPI rank) made a part of it meanwhile
   if (ec || !fs::is_directory(dir)) throw InputError("cannot create directory '" + dir + "'");
 }
 

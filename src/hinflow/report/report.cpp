@@ -549,11 +549,21 @@ void add_cascade_section(Document& body, const fs::path& dir, ReportResult& res,
     if (!fs::exists(js)) continue;
     const io::Json j = read_json(js);
     body.heading(3) << "Nonlinear runs `cfd_" << cs << "_*`";
-    body.paragraph() << "Reduction at the probes that are not fed back, at the inlet mode's omega = "
-                     << fmt::format("{:.4f}", j.at("omega").get<double>())
-                     << " over the last quarter (measured), and |Zu| / |Zc| of the linear analysis of the same blocks at "
-                        "the same x − x0 and omega (predicted), from "
-                     << file_link(dir, js) << ".";
+    const auto omegas = j.contains("omegas") ? j.at("omegas").get<std::vector<double>>()
+                                             : std::vector<double>{j.at("omega").get<double>()};
+    if (omegas.size() == 1)
+      body.paragraph() << "Reduction at the probes that are not fed back, at the inlet mode's omega = "
+                       << fmt::format("{:.4f}", omegas[0])
+                       << " over the last quarter (measured), and |Zu| / |Zc| of the linear analysis of the same blocks at "
+                          "the same x − x0 and omega (predicted), from "
+                       << file_link(dir, js) << ".";
+    else
+      body.paragraph() << "Reduction at the probes that are not fed back of the forced content (the rms over the "
+                       << omegas.size() << " inlet modes' omega, " << fmt::format("{:.3f}", omegas.front()) << " .. "
+                       << fmt::format("{:.3f}", omegas.back())
+                       << ", of the amplitudes over the last quarter: measured), and the linear analysis of the same "
+                          "blocks at the same x − x0 and omegas, weighted by the uncontrolled amplitudes (predicted), from "
+                       << file_link(dir, js) << ".";
     auto& t = body.table({"probe x", "x − x0", "one block: measured / predicted", "three blocks: measured / predicted"});
     for (const auto& p : j.at("probes"))
       t.rows.push_back({fmt::format("{:.2f}", p.at("x").get<double>()), fmt::format("{:.2f}", p.at("x_minus_x0").get<double>()),

@@ -156,6 +156,16 @@ std::optional<io::Json> uncontrolled_result(const fs::path& dir, const PointPlan
   return j;
 }
 
+io::Json amplitude_rows(const Eigen::MatrixXd& a) {
+  io::Json rows = io::Json::array();
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    io::Json row = io::Json::array();
+    for (Eigen::Index k = 0; k < a.cols(); ++k) row.push_back(a(i, k));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 void run_uncontrolled(const fs::path& dir, const PointPlan& p) {
   const fs::path final = dir / "uncontrolled" / p.uncontrolled_key;
   io::ensure_directory(final.parent_path().string());
@@ -171,6 +181,8 @@ void run_uncontrolled(const fs::path& dir, const PointPlan& p) {
     r["error"] = res.message;
     r["sensor_x"] = p.uncontrolled.sensor_x;
     r["sensor_rms_last_quarter"] = res.sensor_rms;
+    r["forcing_omega"] = res.forcing_omega;
+    r["sensor_amplitude_last_quarter"] = amplitude_rows(res.sensor_amplitude);
     r["max_wall_shear"] = res.max_wall_shear;
   } catch (const io::Interrupted&) {
     std::error_code ec;
@@ -186,6 +198,65 @@ void run_uncontrolled(const fs::path& dir, const PointPlan& p) {
   commit_folder(tmp, final);
 }
 
+// The cascade of a finished design in folder tmp: the coupled linear loop of the point's
+// controller in every block (points/<name>/cascade/). Returns the record's "cascade".
+io::Json run_cascade(const fs::path& tmp, const PointPlan& p, const design::DesignResult& r,
+                     design::CascadeAnalysis& a) {
+  auto c = p.cascade_params;
+  for (auto& f : c.controllers) f = (tmp / f).string();
+  const auto blocks = design::load_cascade_blocks(c);
+  a = design::cascade_analysis(p.channel, r.geometry, p.design, blocks, r.disturbance.band(), c.x_end, false);
+  design::write_cascade((tmp / "cascade").string(), a, p.resolved_toml);
+  double spacing = NAN;
+  for (std::size_t b = 1; b < c.shifts.size(); ++b)
+    spacing = std::isnan(spacing) ? c.shifts[b] - c.shifts[b - 1] : std::min(spacing, c.shifts[b] - c.shifts[b - 1]);
+  return {{"blocks", static_cast<int>(blocks.size())},
+          {"spacing", spacing},
+          {"x_end", a.x_end},
+          {"reduction_022", a.total.at_reference},
+          {"reduction_worst", a.total.worst},
+          {"worst_omega", a.total.worst_omega},
+          {"band_rms", a.total.band_rms},
+          {"coupling_022", a.coupling.at_reference},
+          {"coupling_max_log10", a.coupling.max_log10}};
+}
+
+// Linear interpolation of y(x) at t (x increasing), clamped to the ends.
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double t) {
+  if (t <= x.front()) return y.front();
+  if (t >= x.back()) return y.back();
+  const auto i = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), t) - x.begin());
+  const double s = (t - x[i - 1]) / (x[i] - x[i - 1]);
+  return y[i - 1] + s * (y[i] - y[i - 1]);
+}
+
+// At the cascade's probe (x_end): the measured reduction of the forced content,
+// sqrt(sum_f |A_u,f|^2 / sum_f |A_c,f|^2), and the linear prediction of the same quantity,
+// sqrt(sum_f |A_u,f|^2 / sum_f |A_u,f|^2 / R(omega_f)^2) with R = |Zu| / |Zc| at x_end
+// interpolated in omega (cfd/probes.hpp, report/downstream.cpp: the same weighting).
+void forced_at_probe(io::Json& c, const io::Json& u, std::size_t iu, const cfd::RunResult& res, std::size_t k,
+                     const design::CascadeAnalysis& a) {
+  const auto omega = u.at("forcing_omega").get<std::vector<double>>();
+  const auto au = u.at("sensor_amplitude_last_quarter")[iu].get<std::vector<double>>();
+  std::vector<double> ratio(a.omega.size());
+  const auto last = a.Zu.cols() - 1;
+  for (std::size_t w = 0; w < a.omega.size(); ++w) {
+    const auto i = static_cast<Eigen::Index>(w);
+    ratio[w] = std::abs(a.Zu(i, last)) / std::abs(a.Zc(i, last));
+  }
+  double su = 0, sc = 0, sp = 0;
+  for (std::size_t f = 0; f < omega.size(); ++f) {
+    const double ac = res.sensor_amplitude(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(f));
+    const double r = interpolate(a.omega, ratio, omega[f]);
+    su += au[f] * au[f];
+    sc += ac * ac;
+    sp += au[f] * au[f] / (r * r);
+  }
+  c["forcing_omega"] = omega;
+  c["reduction_forced"] = std::sqrt(su / sc);
+  c["predicted_forced"] = std::sqrt(su / sp);
+}
+
 int most_downstream(const std::vector<double>& x) {
   int k = 0;
   for (std::size_t i = 0; i < x.size(); ++i)
@@ -194,7 +265,7 @@ int most_downstream(const std::vector<double>& x) {
 }
 
 // The nonlinear check of a finished design in folder tmp (controller files there).
-io::Json run_check(const fs::path& dir, const fs::path& tmp, const PointPlan& p) {
+io::Json run_check(const fs::path& dir, const fs::path& tmp, const PointPlan& p, const design::CascadeAnalysis* cascade) {
   const auto t0 = clock_type::now();
   io::Json c;
   c["uncontrolled"] = p.uncontrolled_key;
@@ -209,11 +280,17 @@ io::Json run_check(const fs::path& dir, const fs::path& tmp, const PointPlan& p)
     auto sim = p.controlled;
     const std::string file = sim.control_file;
     sim.control_file = (tmp / file).string();
+    for (auto& b : sim.blocks) b.file = (tmp / b.file).string();  // study.cascade: every block's file is the point's
     if (!fs::exists(sim.control_file))
       throw InputError("study.check.controller_order: the design wrote no " + file +
                        " (the order must be one of design.reduction.orders below the full order)");
     const auto res = simulate_silently(sim, (tmp / "check").string(), p.resolved_toml);
-    const double ru = (*u)["sensor_rms_last_quarter"][static_cast<std::size_t>(k)].get<double>();
+    // the same x in the uncontrolled run (the controlled one has every block's sensors too)
+    const auto xu = (*u)["sensor_x"].get<std::vector<double>>();
+    std::size_t iu = 0;
+    while (iu < xu.size() && std::abs(xu[iu] - p.controlled.sensor_x[static_cast<std::size_t>(k)]) > 1e-9) ++iu;
+    if (iu == xu.size()) throw std::runtime_error("the uncontrolled run " + p.uncontrolled_key + " has no sensor at the check's x");
+    const double ru = (*u)["sensor_rms_last_quarter"][iu].get<double>();
     c["rms_uncontrolled"] = ru;
     c["max_wall_velocity"] = res.max_wall_velocity;
     if (res.diverged) {
@@ -225,6 +302,7 @@ io::Json run_check(const fs::path& dir, const fs::path& tmp, const PointPlan& p)
       c["error"] = "";
       c["rms_controlled"] = rc;
       c["reduction"] = ru / rc;
+      if (cascade) forced_at_probe(c, *u, iu, res, static_cast<std::size_t>(k), *cascade);
     }
   } catch (const io::Interrupted&) {
     throw;
@@ -261,7 +339,9 @@ io::Json compute_point(const fs::path& dir, const PointPlan& p, const io::Json* 
     rec["design"] = design_json(n);
     rec["row_orders"] = p.design.row_orders;
     rec["row_poles"] = poles_json(r.row_poles());
-    if (p.check) rec["check"] = run_check(dir, tmp, p);
+    design::CascadeAnalysis cascade;
+    if (p.cascade) rec["cascade"] = run_cascade(tmp, p, r, cascade);
+    if (p.check) rec["check"] = run_check(dir, tmp, p, p.cascade ? &cascade : nullptr);
   } catch (const io::Interrupted&) {
     std::error_code ec;
     fs::remove_all(tmp, ec);

@@ -25,6 +25,12 @@ const io::Section& config_section() {
               "0: the full-order controller; n: the closed-loop-reduced controller_n.mat (one of "
               "design.reduction.orders)")
         .at_least(0);
+    s.table("cascade",
+            "cascaded blocks: each point's controller in every block of cascade.shifts, the coupled linear loop "
+            "(hinflow cascade) and, with the check, the same blocks in the nonlinear channel, measured at the probe "
+            "check.pair_x0 + cascade.x_end");
+    s.boolean("cascade.enabled", false,
+              "run the cascade analysis (the [cascade] keys of the points; cascade.controllers is set by the study)");
     return s;
   }();
   return section;

@@ -73,21 +73,46 @@ const std::vector<std::string>& derived_check_keys() {
   return k;
 }
 
-// The nonlinear check of a design: the design's layout placed at pair_x0 in the nonlinear
+// The keys the study derives for the cascade (study.cascade; with the check, cfd.blocks too).
+const std::vector<std::string>& derived_cascade_keys() {
+  static const std::vector<std::string> k{"cascade.controllers", "cfd.blocks.shifts", "cfd.blocks.files"};
+  return k;
+}
+
+bool is_derived(const StudySpec& spec, const std::string& key) {
+  const auto& c = derived_check_keys();
+  const auto& b = derived_cascade_keys();
+  return (spec.check.enabled && std::find(c.begin(), c.end(), key) != c.end()) ||
+         (spec.cascade && std::find(b.begin(), b.end(), key) != b.end());
+}
+
+std::string check_controller_file(const CheckOptions& o) {
+  return o.controller_order > 0 ? "controller_" + std::to_string(o.controller_order) + ".mat" : "controller.mat";
+}
+
+// Where the check puts the design's layout: x0 of block 1's pair 1, and probes (not fed back)
+// after the design's sensors.
+struct CheckLayout {
+  double x0 = 0;
+  std::vector<double> probes;
+};
+
+// The nonlinear check of a design: the design's layout placed at `at.x0` in the nonlinear
 // channel, the same Reynolds number, panels and pumps, the design's controller (a file in the
 // point folder) routed [upstream sensor, sensors 1..k] -> pairs 1..m as the plant of Fig. 7.
 void set_check_keys(io::Config& c, const channel::ModelParameters& ch, const design::DesignParameters& d,
-                    const CheckOptions& o, bool controlled) {
+                    const CheckOptions& o, bool controlled, const CheckLayout& at) {
   c.set("cfd.re=" + toml_number(ch.re));
-  std::vector<double> sensors{o.pair_x0 + d.first_sensor - d.upstream_sensor};
-  for (int i = 0; i < d.sensors; ++i) sensors.push_back(o.pair_x0 + d.first_sensor + i * d.sensor_spacing);
+  std::vector<double> sensors{at.x0 + d.first_sensor - d.upstream_sensor};
+  for (int i = 0; i < d.sensors; ++i) sensors.push_back(at.x0 + d.first_sensor + i * d.sensor_spacing);
+  sensors.insert(sensors.end(), at.probes.begin(), at.probes.end());
   c.set("cfd.sensors.x=" + toml_list(sensors));
   c.set("cfd.output.wall_times=[]");
   c.set("cfd.output.field_times=[]");
   c.set("cfd.output.checkpoint_every=0.0");
   if (!controlled) return;
   std::vector<double> pairs;
-  for (int j = 0; j < d.pairs; ++j) pairs.push_back(o.pair_x0 + j * d.pair_spacing);
+  for (int j = 0; j < d.pairs; ++j) pairs.push_back(at.x0 + j * d.pair_spacing);
   c.set("cfd.actuators.x0=" + toml_list(pairs));
   c.set("cfd.actuators.panel_length=" + toml_number(ch.panel_length));
   c.set("cfd.actuators.spacing=" + toml_number(ch.panel_length + ch.panel_gap));  // eq. (20): start to start
@@ -96,37 +121,50 @@ void set_check_keys(io::Config& c, const channel::ModelParameters& ch, const des
   c.set("cfd.pump.b=" + toml_number(ch.pump.Bp));
   c.set("cfd.pump.c=" + toml_number(ch.pump.Cp));
   c.set("cfd.control.type=\"statespace\"");
-  const std::string file = o.controller_order > 0 ? "controller_" + std::to_string(o.controller_order) + ".mat" : "controller.mat";
-  c.set("cfd.control.file=\"" + file + "\"");
+  c.set("cfd.control.file=\"" + check_controller_file(o) + "\"");
   c.set("cfd.control.sensor_order=" + toml_int_list(d.sensors + 1));
   c.set("cfd.control.actuator_order=" + toml_int_list(d.pairs));
 }
 
-std::vector<std::string> sections_read(const CheckOptions& o) {
+std::vector<std::string> sections_read(const StudySpec& spec) {
   std::vector<std::string> s{"channel", "freqresp", "design"};
-  if (o.enabled) s.push_back("cfd");
+  if (spec.check.enabled) s.push_back("cfd");
+  if (spec.cascade) s.push_back("cascade");
   return s;
 }
 
-// Reads a point's (or the base's) configuration as the design and the check do.
+// Reads a point's (or the base's) configuration as the design, the cascade and the check do.
 struct Read {
   channel::ModelParameters channel;
   channel::FreqRespJob job;
   design::DesignParameters design;
   cfd::SimulationConfig controlled;
+  design::CascadeParameters cascade;
+  CheckLayout layout;
 };
-Read read_all(io::Config& c, const CheckOptions& o, const std::vector<std::string>& known_sections,
-              const std::function<void(const io::Config&)>& validate) {
+Read read_all(io::Config& c, const StudySpec& spec) {
   Read r;
   r.channel = channel::read_model_parameters(c);
   r.job = channel::read_freqresp_job(c);
   r.design = design::read_design_parameters(c);
-  if (o.enabled) {
-    set_check_keys(c, r.channel, r.design, o, true);
+  r.layout.x0 = spec.check.pair_x0;
+  if (spec.cascade) {
+    c.set("cascade.controllers=[\"" + check_controller_file(spec.check) + "\"]");
+    r.cascade = design::read_cascade_parameters(c, r.channel, r.design);
+    if (spec.check.enabled) {  // the linear x (relative to the design's pair 1) + pair_x0
+      r.layout.x0 += r.cascade.shifts.front();
+      r.layout.probes = {spec.check.pair_x0 + r.cascade.x_end};
+      std::vector<double> rel;
+      for (std::size_t b = 1; b < r.cascade.shifts.size(); ++b) rel.push_back(r.cascade.shifts[b] - r.cascade.shifts[0]);
+      c.set("cfd.blocks.shifts=" + toml_list(rel));
+    }
+  }
+  if (spec.check.enabled) {
+    set_check_keys(c, r.channel, r.design, spec.check, true, r.layout);
     r.controlled = cfd::read_simulation_config(c);
   }
-  c.check_unknown(sections_read(o), known_sections);
-  if (validate) validate(c);
+  c.check_unknown(sections_read(spec), spec.known_sections);
+  if (spec.validate) spec.validate(c);
   return r;
 }
 
@@ -212,6 +250,7 @@ std::string read_options(StudySpec& spec, io::Config& opts) {
     spec.check.enabled = r.flag("check.enabled");
     spec.check.pair_x0 = r.number("check.pair_x0");
     spec.check.controller_order = r.integer("check.controller_order");
+    spec.cascade = r.flag("cascade.enabled");
     return base;
   });
 }
@@ -238,10 +277,11 @@ io::Config read_base(StudySpec& spec, const io::Config& file, const std::string&
     for (const auto& [key, node] : kv) base.set(key + "=" + toml_text(*node));
   }
   for (const auto& s : sets) base.set(s);
-  if (spec.check.enabled)
-    for (const auto& k : derived_check_keys())
-      if (base.has(k))
-        throw InputError(base.source() + ": " + k + " is set by the study from each point's design (study.check); remove it");
+  for (const auto* keys : {&derived_check_keys(), &derived_cascade_keys()})
+    for (const auto& k : *keys)
+      if (is_derived(spec, k) && base.has(k))
+        throw InputError(base.source() + ": " + k + " is set by the study from each point's design (study." +
+                         (keys == &derived_check_keys() ? "check" : "cascade") + "); remove it");
   return base;
 }
 
@@ -293,19 +333,23 @@ void check_axis(const StudySpec& spec, const GridAxis& axis, const std::set<std:
   io::Config c = spec.base;
   for (std::size_t j = 0; j < axis.keys.size(); ++j) c.set(axis.keys[j] + "=" + axis.values[0][j]);
   try {
-    read_all(c, spec.check, spec.known_sections, spec.validate);
+    read_all(c, spec);
     read = resolved_keys(c);
   } catch (const InputError&) {  // the entry itself is invalid: its point will say so
   }
-  const auto& derived = derived_check_keys();
   for (const auto& k : axis.keys) {
     if (k.rfind("study.", 0) == 0) throw InputError(path + ": study.grid: '" + k + "': a grid varies configuration keys, not [study] options");
-    if (spec.check.enabled && std::find(derived.begin(), derived.end(), k) != derived.end())
+    if (is_derived(spec, k))
       throw InputError(path + ": study.grid: '" + k + "' is set by the study from each point's design; vary the design instead");
-    if (!read.count(k))
+    if (!read.count(k)) {
+      const bool cascade_off = k.rfind("cascade.", 0) == 0 && !spec.cascade;
       throw InputError(path + ": study.grid: '" + k + "' is not a configuration key of this study" +
-                       io::did_you_mean(k, std::vector<std::string>(read.begin(), read.end())) +
-                       (k.rfind("cfd.", 0) == 0 && !spec.check.enabled ? " (cfd keys need study.check.enabled = true)" : ""));
+                       (cascade_off ? " (cascade keys need study.cascade.enabled = true)"
+                                    : io::did_you_mean(k, std::vector<std::string>(read.begin(), read.end())) +
+                                          (k.rfind("cfd.", 0) == 0 && !spec.check.enabled
+                                               ? " (cfd keys need study.check.enabled = true)"
+                                               : "")));
+    }
     if (!seen.insert(k).second) throw InputError(path + ": study.grid: '" + k + "' is varied by two axes");
   }
 }
@@ -351,7 +395,7 @@ StudySpec read_study_spec(const std::string& path, const std::vector<std::string
   // The base itself must be a valid configuration; its resolved keys are the keys a grid may vary.
   io::Config probe = spec.base;
   try {
-    read_all(probe, spec.check, known_sections, spec.validate);
+    read_all(probe, spec);
   } catch (const InputError& e) {
     throw InputError(std::string("base configuration of the study: ") + e.what());
   }
@@ -399,15 +443,18 @@ PointPlan plan_point(const StudySpec& spec, int id) {
   }
   io::Config c = raw;
   try {
-    auto r = read_all(c, spec.check, spec.known_sections, spec.validate);
+    auto r = read_all(c, spec);
     p.channel = r.channel;
     p.job = r.job;
     p.design = r.design;
     p.check = spec.check.enabled;
     p.controlled = r.controlled;
+    p.cascade = spec.cascade;
+    p.cascade_params = r.cascade;
+    if (!r.layout.probes.empty()) p.probe_x = r.layout.probes.front();
     if (p.check) {
       io::Config u = raw;
-      set_check_keys(u, p.channel, p.design, spec.check, false);
+      set_check_keys(u, p.channel, p.design, spec.check, false, r.layout);
       p.uncontrolled = cfd::read_simulation_config(u);
       p.uncontrolled_toml = u.resolved_toml();
       char buf[24];

@@ -21,9 +21,23 @@
 //                    together, such as design.sensors and design.row_orders)
 //                    Axes are taken in file order; the first varies slowest, the last fastest.
 //   [study.check]    enabled, pair_x0, controller_order: the nonlinear check
+//   [study.cascade]  enabled: the cascade of every point (below)
 //   any other table  ([channel], [design], [cfd], ...) overrides the base configuration.
 //   The base configuration (base file + inline tables + --set) must itself be valid; a grid key
 //   must be one the design (or, with the check, the nonlinear solver) reads.
+//
+// Cascaded blocks (study.cascade.enabled; docs/design.md "Cascaded blocks")
+//   Every point's controller (the one the check uses, study.check.controller_order) is placed in
+//   every block of the point's cascade.shifts (a grid key like any other: the spacing study of
+//   examples/study_cascade_spacing.toml) and design::cascade_analysis solves the coupled linear
+//   loop up to cascade.x_end (points/<name>/cascade/: cascade.h5, cascade.json). With the check,
+//   the nonlinear channel gets the same blocks (cfd.blocks.shifts relative to block 1, which sits
+//   at check.pair_x0 + shifts[0]) and one probe at check.pair_x0 + cascade.x_end, not fed back;
+//   the uncontrolled run has the same probe. At that probe the table holds the measured
+//   reduction of the forced content (the amplitudes at the inlet modes' omega, cfd/probes.hpp)
+//   beside the linear prediction at the same x and omega, weighted by the uncontrolled
+//   amplitudes (reduction_nonlinear_forced, reduction_predicted_forced). cascade.controllers and
+//   cfd.blocks.* are set by the study.
 //
 // Outputs (under DIR; every file carries the resolved configuration, version and git revision)
 //   study.h5     /table/<column>: one row per grid point (numbers as float64, text as UTF-8
@@ -78,6 +92,7 @@
 #include "hinflow/channel/freqresp.hpp"
 #include "hinflow/channel/model.hpp"
 #include "hinflow/cfd/simulate.hpp"
+#include "hinflow/design/cascade.hpp"
 #include "hinflow/design/design.hpp"
 #include "hinflow/io/config.hpp"
 #include "hinflow/io/json.hpp"
@@ -108,6 +123,7 @@ struct StudySpec {
   int chain_length = 0;      ///< 0: a chain is the whole last axis
   bool retry_failed = false; ///< recompute points that failed (CLI --retry-failed)
   CheckOptions check;
+  bool cascade = false;      ///< study.cascade.enabled: the cascade analysis of every point (header)
   std::vector<std::string> known_sections;
   /// Validates a point's whole configuration (the program's schema: types, ranges, unknown
   /// keys with "did you mean"); when empty only unknown keys of the sections read are errors.
@@ -139,6 +155,9 @@ struct PointPlan {
   bool check = false;
   cfd::SimulationConfig controlled, uncontrolled;  ///< the nonlinear check (controller file relative to the point folder)
   std::string uncontrolled_key, uncontrolled_toml;
+  bool cascade = false;
+  design::CascadeParameters cascade_params;  ///< controllers: the point's file, relative to the point folder
+  double probe_x = NAN;             ///< cascade with the check: check.pair_x0 + cascade.x_end (the last sensor)
   std::string resolved_toml;        ///< the point's configuration (design and, with the check, cfd)
   int chain = 0;                    ///< warm-start chain
 };

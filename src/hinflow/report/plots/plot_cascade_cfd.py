@@ -9,7 +9,8 @@ blocks). Writes RESULTS_DIR/cfd_CASE_cascade.png:
          modulus of the analytic signal of tau'(x) over x < L, log axis), uncontrolled, one block and
          three blocks, the blocks' extents shaded;
   right  the reduction at each probe that is not fed back (amplitude at the inlet mode's omega over
-         the last quarter, summary.json "reduction_against_reference"), one and three blocks, and the
+         the last quarter, summary.json "reduction_against_reference"; for several inlet modes, a
+         packet, the rms ratio of the forced content, "forced_rms"), one and three blocks, and the
          linear prediction of the coupled loops at the same points and omega (cascade.h5, blocks 1..n),
          log axis.
 and RESULTS_DIR/cfd_CASE_cascade.json: those numbers side by side (for hinflow report).
@@ -70,12 +71,19 @@ def main(results, case, cascade_dir=None):
     a1.legend(loc="lower right")
     a1.grid(True, which="both", alpha=0.3)
 
+    # the reduction at each probe: at the inlet mode's omega (one mode), or of the forced content
+    # sqrt(sum_f |A_u,f|^2 / sum_f |A_c,f|^2) (a packet), whose prediction weighs the linear
+    # reduction R(omega_f) by the uncontrolled amplitudes: sqrt(sum |A_u,f|^2 / sum |A_u,f|^2 / R_f^2)
     rows = []
     meas = {}
+    su = summary(runs["uncontrolled"])
+    amp_u = {round(x, 6): a for x, a in zip(su["sensor_x"], su["sensor_amplitude_last_quarter"])}
     for n in ("block1", "blocks3"):
         m = summary(runs[n])["reduction_against_reference"]["measured"]
-        meas[n] = {round(x, 6): (r[0], fb) for x, r, fb in zip(m["x"], m["per_omega"], m["fed_back"])}
-        omega = m["omega"][0]
+        omegas = m["omega"]
+        vals = [r[0] for r in m["per_omega"]] if len(omegas) == 1 else m["forced_rms"]
+        meas[n] = {round(x, 6): (v, fb) for x, v, fb in zip(m["x"], vals, m["fed_back"])}
+    omega = omegas[0]
     probes = sorted(x for x, (r, fb) in meas["blocks3"].items() if not fb)
     pred = {}
     if cascade_dir and os.path.isfile(os.path.join(cascade_dir, "cascade.h5")):
@@ -87,8 +95,10 @@ def main(results, case, cascade_dir=None):
             vals = []
             for xp in probes:
                 i = int(np.argmin(np.abs(xl - (xp - x0))))
-                r = np.abs(zu[:, i]) / np.abs(pre[k][:, i])
-                vals.append(float(np.interp(omega, w, r)) if abs(xl[i] - (xp - x0)) < 0.5 else None)
+                r = np.interp(omegas, w, np.abs(zu[:, i]) / np.abs(pre[k][:, i]))
+                a2u = np.asarray(amp_u[round(xp, 6)]) ** 2
+                v = float(np.sqrt(a2u.sum() / (a2u / r ** 2).sum())) if len(omegas) > 1 else float(r[0])
+                vals.append(v if abs(xl[i] - (xp - x0)) < 0.5 else None)
             pred[n] = vals
     for j, xp in enumerate(probes):
         row = {"x": xp, "x_minus_x0": xp - x0}
@@ -105,14 +115,15 @@ def main(results, case, cascade_dir=None):
             a2.semilogy(probes, [nan if v is None else v for v in pred[n]], "x--", color=c,
                         label=f"{label}, linear prediction")
     a2.set_xlabel("probe x (not fed back)")
-    a2.set_ylabel(f"reduction at omega = {omega:.4f}")
+    a2.set_ylabel(f"reduction at omega = {omega:.4f}" if len(omegas) == 1 else
+                  f"reduction of the forced content, omega = {min(omegas):.3f} .. {max(omegas):.3f}")
     a2.set_title("reduction behind the blocks: measured and predicted")
     a2.legend(loc="upper left", fontsize=8)
     a2.grid(True, which="both", alpha=0.3)
     out = os.path.join(results, f"cfd_{case}_cascade")
     save(fig, out + ".png", rev)
     with open(out + ".json", "w") as fh:
-        json.dump({"case": case, "omega": omega, "x0": x0, "probes": rows,
+        json.dump({"case": case, "omega": omega, "omegas": omegas, "x0": x0, "probes": rows,
                    "linear": os.path.join(cascade_dir, "cascade.h5") if pred else None}, fh, indent=1)
     print(out + ".png")
     return 0

@@ -7,7 +7,9 @@ combination of the other keys; gamma = 1 marked; the closed-loop gamma of the re
 of the primary method (design.reduction.methods[0], entries without ":method") beside it: triangles,
 one dashed line per order, and the smallest order with gamma < 1 as a labelled star; the other
 methods' reductions are left out) and study_reduction.png (the design's downstream
-reduction at omega = 0.22 and, where the nonlinear check ran, the nonlinear reduction).
+reduction at omega = 0.22 and, where the nonlinear check ran, the nonlinear reduction) and, for a
+study with study.cascade, study_cascade.png (the cascade's reduction at cascade.x_end against the
+blocks' spacing, linear and nonlinear).
 A linked grid axis (several keys set together) is one category per setting, its points and
 groups named by every key of it that changes. Filled markers: status ok (gamma < 1, robust
 stability guaranteed); open: no_guarantee; failed and
@@ -155,6 +157,49 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
     save(fig, path, meta)
 
 
+def cascade_figure(t, path, meta):
+    """study.cascade: the total reduction at cascade.x_end against the blocks' spacing, one colour per
+    number of blocks (one block: a horizontal line); linear at 0.22 and worst over the growth band,
+    the linear prediction at the inlet modes' omega (the check's) and the nonlinear measurement there."""
+    nb = t["cascade_blocks"][()]
+    ok = np.isfinite(nb)
+    if not ok.any():
+        return
+    sp = t["cascade_spacing"][()] / np.pi
+    fig, ax = plt.subplots(figsize=(9.6, 4.8))
+    omega = t["check_forcing_omega"][()]
+    w = omega[np.isfinite(omega)]
+    wtxt = f"{w[0]:.4f}" if w.size else "the inlet modes' omega"
+    series = (("cascade_reduction_022", "-", "o", "linear, omega = 0.22"),
+              ("cascade_reduction_worst", ":", "v", "linear, worst over the growth band"),
+              ("reduction_predicted_forced", "-.", "none", f"linear at omega = {wtxt}"),
+              ("reduction_nonlinear_forced", "none", "s", f"nonlinear at omega = {wtxt}"))
+    xs = sp[ok & np.isfinite(sp)]
+    span = (xs.min() - 5, xs.max() + 5) if xs.size else (0, 1)
+    for c, n in enumerate(sorted(set(int(v) for v in nb[ok]))):
+        idx = [i for i in np.argsort(sp) if nb[i] == n]
+        color = f"C{c}"
+        for col, ls, mk, lab in series:
+            y = t[col][()][idx]
+            if not np.isfinite(y).any():
+                continue
+            label = f"{n} block{'s' if n > 1 else ''}: {lab}"
+            if n == 1:  # no spacing: a level across the plot
+                ax.hlines(y[0], *span, colors=color, linestyles=ls if ls != "none" else "--", lw=1, label=label)
+            else:
+                ax.plot(sp[idx], y, ls=ls, marker=mk, color=color, mfc="none" if mk == "s" else color, lw=1, label=label)
+    ax.set_yscale("log")
+    ax.set_xlabel(r"spacing of the blocks / $\pi$")
+    ax.set_ylabel("reduction |Z_uncontrolled| / |Z_controlled|")
+    xe = t["cascade_x_end"][()]
+    xe = xe[np.isfinite(xe)]
+    ax.set_title("Cascaded blocks: total reduction at x_end"
+                 + (f" = {xe[0] / np.pi:.4g} pi past block 1's pair 1" if xe.size else ""), fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    save(fig, path, meta)
+
+
 def main(path, out):
     f = h5py.File(path, "r")
     t = f["table"]
@@ -184,6 +229,8 @@ def main(path, out):
            "Downstream shear reduction: linear analysis of the full-order design at omega = 0.22 (circles), nonlinear check (squares, dashed"
            + (f", the {check_order}-state controller)" if check_order else ")"),
            os.path.join(out, "study_reduction.png"), meta, logy=True, extra="reduction_nonlinear")
+    if "cascade_blocks" in t:
+        cascade_figure(t, os.path.join(out, "study_cascade.png"), meta)
 
 
 if __name__ == "__main__":
