@@ -16,6 +16,7 @@ data, so python-control takes a model as it is: control.ss(*K) or control.ss(K.A
     os            Orr-Sommerfeld modes (temporal, spatial, neutral frequencies)
     freqresp      frequency responses G_uz(j omega, x - x0) of the channel
     design        the robust design: gamma, plant, controllers, report (design.json as a dict)
+    cascade       N copies of the design's block along the channel, one coupled linear loop
     synth         gamma-optimal H-infinity controller of a generalised plant
     hinfnorm      H-infinity norm of a model
     reduce        model and controller reduction (the methods of `hinflow reduce`)
@@ -45,7 +46,7 @@ __version__ = _core.__version__
 
 __all__ = [
     "Box", "ChannelEnv", "FrequencyResponse", "InputError", "LinearPolicy", "OrrSommerfeld", "OsMode",
-    "ProportionalPolicy", "RandomPolicy", "StateSpace", "VectorEnv", "ZeroPolicy", "as_statespace", "config",
+    "ProportionalPolicy", "RandomPolicy", "StateSpace", "VectorEnv", "ZeroPolicy", "as_statespace", "cascade", "config",
     "design", "evaluate", "freqresp", "hinfnorm", "os", "read_statespace", "reduce", "simulate", "synth",
     "write_statespace",
 ]
@@ -138,6 +139,28 @@ def design(config=None, *, out=None, progress: bool = True, overrides=None, **ke
     report (design.json as a dict); out: also write the design folder (result.write(dir) later).
     """
     return _core.design(_config(config), _overrides(overrides, keywords), _os.fspath(out) if out else "", progress)
+
+
+def cascade(config=None, *, controllers=None, out=None, progress: bool = True, overrides=None, **keywords):
+    """The coupled linear loop of N control blocks along the channel (`hinflow cascade`).
+
+    The blocks are cascade.shifts of the configuration; controllers: one model (a StateSpace,
+    (A, B, C, D), a python-control model, e.g. design(...).controller) for every block, or one per
+    block; None: the files of cascade.controllers. Returns cascade.json as a dict (per block and
+    total reductions at x_end, the coupling) with the arrays omega, x, Z_uncontrolled,
+    Z_controlled (omega x x, complex) and Z_controlled_prefix (blocks 1..n); out: also write
+    cascade.h5 and cascade.json there.
+    """
+    ks = None if controllers is None else [controllers] if _is_model(controllers) else list(controllers)
+    return _core.cascade(_config(config), _overrides(overrides, keywords), ks, _os.fspath(out) if out else "", progress)
+
+
+def _is_model(obj) -> bool:
+    """One model (not a list of models): a StateSpace, a python-control model, or (A, B, C, D) of arrays."""
+    if isinstance(obj, StateSpace) or hasattr(obj, "A"):
+        return True
+    return isinstance(obj, tuple) and len(obj) == 4 and all(hasattr(m, "__len__") and not _is_model(m) for m in obj) \
+        and not isinstance(obj[0], StateSpace)
 
 
 def _loop_sizes(plant, nmeas, ncon):

@@ -31,6 +31,7 @@
 #include "hinflow/control/norms.hpp"
 #include "hinflow/control/reduce_model.hpp"
 #include "hinflow/control/statespace.hpp"
+#include "hinflow/design/cascade.hpp"
 #include "hinflow/design/design.hpp"
 #include "hinflow/io/atomic.hpp"
 #include "hinflow/io/config.hpp"
@@ -434,6 +435,47 @@ void bind_design(py::module_& m) {
       },
       py::arg("config") = py::none(), py::arg("overrides") = py::dict(), py::arg("out") = "",
       py::arg("progress") = true);
+  m.def(
+      "cascade",
+      [](const py::object& config, const py::dict& overrides, const py::object& controllers, const std::string& out,
+         bool progress) {
+        io::Config cfg = make_config(config, overrides);
+        auto chan = channel::read_model_parameters(cfg);
+        auto job = channel::read_freqresp_job(cfg);
+        auto p = design::read_design_parameters(cfg);
+        auto c = design::read_cascade_parameters(cfg, chan, p);
+        std::vector<design::CascadeBlock> blocks;
+        if (controllers.is_none()) {
+          blocks = design::load_cascade_blocks(c);  // cascade.controllers: files
+        } else {  // models from Python: one for every block, or one per block
+          const auto list = controllers.cast<py::list>();
+          require(list.size() == 1 || list.size() == c.shifts.size(),
+                  fmt::format("controllers: one model for every block or one per block ({} shifts), got {}", c.shifts.size(),
+                              list.size()));
+          for (std::size_t b = 0; b < c.shifts.size(); ++b)
+            blocks.push_back({c.shifts[b], statespace_from(list[list.size() == 1 ? 0 : b]),
+                              fmt::format("controllers[{}]", list.size() == 1 ? 0 : b)});
+        }
+        const auto g = design::design_geometry(p);
+        design::check_cascade(chan, g, p, blocks, c.x_end);
+        if (!out.empty()) io::ensure_directory(out);
+        const auto a = long_call(progress, [&] {
+          const auto band = design::design_growth_band(chan, p, job.omega, progress);
+          return design::cascade_analysis(chan, g, p, blocks, band, c.x_end, progress);
+        });
+        if (!out.empty()) design::write_cascade(out, a, cfg.resolved_toml());
+        py::dict d = json_to_python(design::cascade_report(a)).cast<py::dict>();
+        d["omega"] = a.omega;
+        d["x"] = a.x;
+        d["Z_uncontrolled"] = a.Zu;
+        d["Z_controlled"] = a.Zc;
+        py::list prefix;
+        for (const auto& z : a.Zc_prefix) prefix.append(z);
+        d["Z_controlled_prefix"] = prefix;
+        return d;
+      },
+      py::arg("config") = py::none(), py::arg("overrides") = py::dict(), py::arg("controllers") = py::none(),
+      py::arg("out") = "", py::arg("progress") = true);
 }
 
 // ---- cfd

@@ -8,6 +8,8 @@ the CLI and once from Python, with the fast settings of tests/cli/test_design.sh
   - save/load restores the whole state (flow, pumps, controller, external actions): bit-identical;
   - the H-infinity controller as the reference policy scores above the uncontrolled flow and a
     random policy; reset(seed) draws reproducible inlet phases; VectorEnv equals n single envs;
+  - hinflow.cascade with the design's controller in memory gives the CLI's cascade.json from the
+    controller file, bit for bit, and its arrays are cascade.h5's;
   - bad input raises InputError naming the culprit.
 """
 import json
@@ -74,6 +76,35 @@ def test_design_equals_the_cli(designs):
     scipy_signal = pytest.importorskip("scipy.signal")
     sys = scipy_signal.StateSpace(*py.controller)
     assert sys.A.shape == (py.controller.states, py.controller.states)
+
+
+def test_cascade_equals_the_cli(designs, tmp_path):
+    d, py = designs
+    shifts = {"cascade.shifts": ["0", "40pi"]}
+    j = json.loads(run_cli("cascade", EXAMPLES / "paper.toml", "--out", tmp_path / "cli", "--no-figures", "--json",
+                           "--set", 'cascade.shifts=["0", "40pi"]',
+                           "--set", f'cascade.controllers=["{d / "py" / "controller.mat"}"]').stdout)
+    r = hinflow.cascade(EXAMPLES / "paper.toml", overrides=shifts, controllers=py.controller, out=tmp_path / "py",
+                        progress=False)
+    print(f"two blocks 40 pi apart: {r['total']['at_0.22']:.6g} at 0.22, coupling {r['coupling']['at_0.22']:.6g}")
+    for k in ("at_0.22", "worst_in_band", "band_rms", "worst_omega"):
+        assert r["total"][k] == j["total"][k], k  # the same computation on the same matrices
+    assert r["coupling"]["max_abs_log10_in_band"] == j["coupling"]["max_abs_log10_in_band"]
+    assert r["controllers"] == ["controllers[0]", "controllers[0]"]
+    with h5py.File(tmp_path / "cli" / "cascade.h5", "r") as f:
+        zc = f["Z_controlled"][()]
+        assert np.array_equal(r["Z_controlled"], zc)  # h5py reads the compound {r, i} as complex
+        assert np.array_equal(r["x"], f["x"][()])
+    assert r["Z_controlled_prefix"][-1].shape == r["Z_controlled"].shape
+    # one model per block, and their number checked
+    r2 = hinflow.cascade(EXAMPLES / "paper.toml", overrides=shifts, controllers=[py.controller, py.controller],
+                         progress=False)
+    assert r2["total"]["at_0.22"] == r["total"]["at_0.22"]
+    with pytest.raises(hinflow.InputError, match="one model for every block or one per block"):
+        hinflow.cascade(EXAMPLES / "paper.toml", overrides=shifts, controllers=[py.controller] * 3, progress=False)
+    with pytest.raises(hinflow.InputError, match="overlaps"):
+        hinflow.cascade(EXAMPLES / "paper.toml", overrides={"cascade.shifts": ["0", "4pi"]}, controllers=py.controller,
+                        progress=False)
 
 
 def loop_config(controller):
