@@ -21,22 +21,11 @@ HF="$1"; SRC="$2"
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 export HINFLOW_QUIET=1
 EX="$SRC/examples/study_quick.toml"
-command -v mpirun > /dev/null || { echo "mpirun not found: install openmpi-bin (scripts/install-deps.sh)"; exit 1; }
-# As root OpenMPI needs --allow-run-as-root; --oversubscribe lets 2 ranks start on a 1-core box;
-# the shared-memory transport without single-copy (CMA is often blocked in containers).
-MPIRUN=(mpirun --allow-run-as-root --oversubscribe --mca btl self,vader --mca btl_vader_single_copy_mechanism none -n 2)
+. "$SRC/tests/cli/common.sh"
+require_mpirun
 PY=/usr/bin/python3
-
 fail() { echo "test_study: $*"; exit 1; }
-
-# expect_error PATTERN CMD...: exit status 2 and PATTERN in the one-line message
-expect_error() {
-  local pat="$1"; shift
-  set +e; "$@" > "$T/out" 2> "$T/err"; local rc=$?; set -e
-  [ "$rc" = 2 ] || fail "expected exit 2, got $rc for: $* ($(cat "$T/err"))"
-  grep -qF -- "$pat" "$T/err" || fail "message does not name '$pat': $(cat "$T/err")"
-  [ "$(wc -l < "$T/err")" = 1 ] || fail "more than one line: $(cat "$T/err")"
-}
+expect_error() { expect_one_line_error "$@"; }
 
 # ---- bad input: one clear message each, nonzero exit, nothing written --------------------------
 expect_error "unknown key 'study.chek' (did you mean 'study.check'?)" "$HF" study "$EX" --out "$T/bad" --set study.chek=1

@@ -15,17 +15,11 @@ set -euo pipefail
 HF="$1"; SRC="$2"
 T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
 export HINFLOW_QUIET=1
-command -v mpirun > /dev/null || { echo "mpirun not found: install openmpi-bin (scripts/install-deps.sh)"; exit 1; }
-MPIRUN=(mpirun --allow-run-as-root --oversubscribe --mca btl self,vader --mca btl_vader_single_copy_mechanism none -n 2)
+. "$SRC/tests/cli/common.sh"
+require_mpirun
 PY=/usr/bin/python3
 fail() { echo "test_study_cascade: $*"; exit 1; }
-expect_error() {
-  local pat="$1"; shift
-  set +e; "$@" > "$T/out" 2> "$T/err"; local rc=$?; set -e
-  [ "$rc" = 2 ] || fail "expected exit 2, got $rc for: $* ($(cat "$T/err"))"
-  grep -qF -- "$pat" "$T/err" || fail "message does not name '$pat': $(cat "$T/err")"
-  [ "$(wc -l < "$T/err")" = 1 ] || fail "more than one line: $(cat "$T/err")"
-}
+expect_error() { expect_one_line_error "$@"; }
 
 # the study file: study_quick.toml's design and check settings, the cascade grid in front
 {
