@@ -8,6 +8,32 @@
 
 namespace hinflow::cfd {
 
+io::Json amplitude_rows(const Eigen::MatrixXd& amplitude) {
+  io::Json rows = io::Json::array();
+  for (Eigen::Index i = 0; i < amplitude.rows(); ++i) {
+    std::vector<double> row(static_cast<std::size_t>(amplitude.cols()));
+    for (Eigen::Index f = 0; f < amplitude.cols(); ++f) row[static_cast<std::size_t>(f)] = amplitude(i, f);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+double interpolate_linear(const std::vector<double>& x, const std::vector<double>& f, double t) {
+  for (std::size_t q = 0; q + 1 < x.size(); ++q)
+    if (t >= x[q] && t <= x[q + 1]) return f[q] + (f[q + 1] - f[q]) * (t - x[q]) / (x[q + 1] - x[q]);
+  return NAN;
+}
+
+double predicted_forced_rms(const std::vector<double>& reference_amplitude, const std::vector<double>& reduction) {
+  double num = 0, den = 0;
+  for (std::size_t f = 0; f < reference_amplitude.size(); ++f) {
+    const double a = reference_amplitude[f];
+    num += a * a;
+    den += a * a / (reduction[f] * reduction[f]);
+  }
+  return std::sqrt(num / den);
+}
+
 Eigen::MatrixXd forced_amplitudes(const std::vector<double>& t, const std::vector<double>& y, int ns,
                                   const std::vector<double>& omega, std::size_t from) {
   const int nf = static_cast<int>(omega.size());

@@ -40,6 +40,17 @@ struct MeasuredReduction {
   io::Json json() const;
 };
 
+/// The amplitudes (sensors x forcing omega) as summary.json holds them: one array per sensor.
+io::Json amplitude_rows(const Eigen::MatrixXd& amplitude);
+
+/// f(x) linearly interpolated at t between the listed points (x increasing); NaN outside them.
+double interpolate_linear(const std::vector<double>& x, const std::vector<double>& f, double t);
+
+/// The forced-content reduction that a linear prediction R_f = |Zu| / |Zc| at each forcing omega
+/// gives for the reference (uncontrolled) amplitudes A_f: sqrt(sum_f A_f^2 / sum_f A_f^2 / R_f^2),
+/// the quantity MeasuredReduction::forced_rms measures.
+double predicted_forced_rms(const std::vector<double>& reference_amplitude, const std::vector<double>& reduction);
+
 /// InputError naming `what` unless the reference summary.json is forced at `omega` and has at
 /// least one of the positions `sensor_x` (what measured_reduction needs; simulate checks it before
 /// a run with cfd.output.reference).

@@ -669,13 +669,7 @@ void write_summary(const std::string& dir, const SimulationConfig& cfg, const Ru
     j["blocks"] = blocks;
   }
   j["forcing_omega"] = res.forcing_omega;
-  io::Json amp = io::Json::array();
-  for (Eigen::Index i = 0; i < res.sensor_amplitude.rows(); ++i) {
-    std::vector<double> row(static_cast<std::size_t>(res.sensor_amplitude.cols()));
-    for (Eigen::Index f = 0; f < res.sensor_amplitude.cols(); ++f) row[static_cast<std::size_t>(f)] = res.sensor_amplitude(i, f);
-    amp.push_back(row);
-  }
-  j["sensor_amplitude_last_quarter"] = amp;
+  j["sensor_amplitude_last_quarter"] = amplitude_rows(res.sensor_amplitude);
   if (!cfg.reference.empty() && !res.diverged)
     j["reduction_against_reference"] = {{"reference", cfg.reference},
                                         {"measured", measured_reduction(io::read_json(cfg.reference + "/summary.json"), j,

@@ -42,13 +42,6 @@ std::optional<io::Json> prediction_block(const io::Json& design, const std::stri
   return std::nullopt;
 }
 
-/// f(omega) linearly interpolated in the listed points; NaN outside them.
-double interpolate(const std::vector<double>& w, const std::vector<double>& f, double omega) {
-  for (std::size_t q = 0; q + 1 < w.size(); ++q)
-    if (omega >= w[q] && omega <= w[q + 1]) return f[q] + (f[q + 1] - f[q]) * (omega - w[q]) / (w[q + 1] - w[q]);
-  return NAN;
-}
-
 io::Json number_or_null(double v) { return std::isfinite(v) ? io::Json(v) : io::Json(nullptr); }
 
 /// The controller file relative to the results folder when it lies inside it (design_downstream/controller.mat).
@@ -102,18 +95,15 @@ io::Json compare(const fs::path& ref_dir, const fs::path& run_dir, DesignCache& 
         const auto w = pt.at("omega").get<std::vector<double>>(), f = pt.at("reduction").get<std::vector<double>>();
         std::size_t iref = 0;
         while (iref < xs_ref.size() && std::abs(xs_ref[iref] - m.x[i]) > 1e-6) ++iref;
-        double num = 0, den = 0;
+        std::vector<double> r(m.omega.size());
         io::Json po = io::Json::array();
         for (std::size_t k = 0; k < m.omega.size(); ++k) {
-          const double r = interpolate(w, f, m.omega[k]);
-          po.push_back(number_or_null(r));
-          const double a = amp_ref[iref][k];
-          num += a * a;
-          den += a * a / (r * r);
+          r[k] = cfd::interpolate_linear(w, f, m.omega[k]);
+          po.push_back(number_or_null(r[k]));
         }
         p["name"] = pt.at("name");
         p["predicted"] = po;
-        p["predicted_rms"] = number_or_null(std::sqrt(num / den));
+        p["predicted_rms"] = number_or_null(cfd::predicted_forced_rms(amp_ref[iref], r));
         p["predicted_min_in_growth_band"] = pt.at("reduction_min_in_growth_band");
         p["predicted_band_rms_flat_spectrum"] = pt.at("reduction_band_rms_flat_spectrum");
         break;

@@ -12,6 +12,7 @@
 #include <optional>
 #include <set>
 
+#include "hinflow/cfd/probes.hpp"
 #include "hinflow/io/atomic.hpp"
 #include "hinflow/io/error.hpp"
 #include "hinflow/io/interrupt.hpp"
@@ -156,16 +157,6 @@ std::optional<io::Json> uncontrolled_result(const fs::path& dir, const PointPlan
   return j;
 }
 
-io::Json amplitude_rows(const Eigen::MatrixXd& a) {
-  io::Json rows = io::Json::array();
-  for (Eigen::Index i = 0; i < a.rows(); ++i) {
-    io::Json row = io::Json::array();
-    for (Eigen::Index k = 0; k < a.cols(); ++k) row.push_back(a(i, k));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 void run_uncontrolled(const fs::path& dir, const PointPlan& p) {
   const fs::path final = dir / "uncontrolled" / p.uncontrolled_key;
   io::ensure_directory(final.parent_path().string());
@@ -182,7 +173,7 @@ void run_uncontrolled(const fs::path& dir, const PointPlan& p) {
     r["sensor_x"] = p.uncontrolled.sensor_x;
     r["sensor_rms_last_quarter"] = res.sensor_rms;
     r["forcing_omega"] = res.forcing_omega;
-    r["sensor_amplitude_last_quarter"] = amplitude_rows(res.sensor_amplitude);
+    r["sensor_amplitude_last_quarter"] = cfd::amplitude_rows(res.sensor_amplitude);
     r["max_wall_shear"] = res.max_wall_shear;
   } catch (const io::Interrupted&) {
     std::error_code ec;
@@ -221,19 +212,10 @@ io::Json run_cascade(const fs::path& tmp, const PointPlan& p, const design::Desi
           {"coupling_max_log10", a.coupling.max_log10}};
 }
 
-// Linear interpolation of y(x) at t (x increasing), clamped to the ends.
-double interpolate(const std::vector<double>& x, const std::vector<double>& y, double t) {
-  if (t <= x.front()) return y.front();
-  if (t >= x.back()) return y.back();
-  const auto i = static_cast<std::size_t>(std::upper_bound(x.begin(), x.end(), t) - x.begin());
-  const double s = (t - x[i - 1]) / (x[i] - x[i - 1]);
-  return y[i - 1] + s * (y[i] - y[i - 1]);
-}
-
 // At the cascade's probe (x_end): the measured reduction of the forced content,
 // sqrt(sum_f |A_u,f|^2 / sum_f |A_c,f|^2), and the linear prediction of the same quantity,
 // sqrt(sum_f |A_u,f|^2 / sum_f |A_u,f|^2 / R(omega_f)^2) with R = |Zu| / |Zc| at x_end
-// interpolated in omega (cfd/probes.hpp, report/downstream.cpp: the same weighting).
+// interpolated in omega (cfd/probes.hpp: the weighting of the design's probes' predictions too).
 void forced_at_probe(io::Json& c, const io::Json& u, std::size_t iu, const cfd::RunResult& res, std::size_t k,
                      const design::CascadeAnalysis& a) {
   const auto omega = u.at("forcing_omega").get<std::vector<double>>();
@@ -244,17 +226,17 @@ void forced_at_probe(io::Json& c, const io::Json& u, std::size_t iu, const cfd::
     const auto i = static_cast<Eigen::Index>(w);
     ratio[w] = std::abs(a.Zu(i, last)) / std::abs(a.Zc(i, last));
   }
-  double su = 0, sc = 0, sp = 0;
+  std::vector<double> predicted(omega.size());
+  double su = 0, sc = 0;
   for (std::size_t f = 0; f < omega.size(); ++f) {
     const double ac = res.sensor_amplitude(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(f));
-    const double r = interpolate(a.omega, ratio, omega[f]);
+    predicted[f] = cfd::interpolate_linear(a.omega, ratio, omega[f]);
     su += au[f] * au[f];
     sc += ac * ac;
-    sp += au[f] * au[f] / (r * r);
   }
   c["forcing_omega"] = omega;
   c["reduction_forced"] = std::sqrt(su / sc);
-  c["predicted_forced"] = std::sqrt(su / sp);
+  c["predicted_forced"] = cfd::predicted_forced_rms(au, predicted);
 }
 
 int most_downstream(const std::vector<double>& x) {

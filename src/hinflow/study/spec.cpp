@@ -153,7 +153,9 @@ Read read_all(io::Config& c, const StudySpec& spec) {
     r.cascade = design::read_cascade_parameters(c, r.channel, r.design);
     if (spec.check.enabled) {  // the linear x (relative to the design's pair 1) + pair_x0
       r.layout.x0 += r.cascade.shifts.front();
-      r.layout.probes = {spec.check.pair_x0 + r.cascade.x_end};
+      // at the analysis's last point (cascade_analysis: multiples of the output step up to x_end)
+      const double step = r.channel.delta * r.channel.sample_every;
+      r.layout.probes = {spec.check.pair_x0 + std::floor((r.cascade.x_end + 1e-9) / step) * step};
       std::vector<double> rel;
       for (std::size_t b = 1; b < r.cascade.shifts.size(); ++b) rel.push_back(r.cascade.shifts[b] - r.cascade.shifts[0]);
       c.set("cfd.blocks.shifts=" + toml_list(rel));

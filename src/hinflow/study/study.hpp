@@ -32,7 +32,8 @@
 //   examples/study_cascade_spacing.toml) and design::cascade_analysis solves the coupled linear
 //   loop up to cascade.x_end (points/<name>/cascade/: cascade.h5, cascade.json). With the check,
 //   the nonlinear channel gets the same blocks (cfd.blocks.shifts relative to block 1, which sits
-//   at check.pair_x0 + shifts[0]) and one probe at check.pair_x0 + cascade.x_end, not fed back;
+//   at check.pair_x0 + shifts[0]) and one probe at check.pair_x0 + the analysis's last x (cascade.x_end
+//   on the output grid), not fed back;
 //   the uncontrolled run has the same probe. At that probe the table holds the measured
 //   reduction of the forced content (the amplitudes at the inlet modes' omega, cfd/probes.hpp)
 //   beside the linear prediction at the same x and omega, weighted by the uncontrolled
