@@ -127,7 +127,7 @@ rev = h5py.File(f"{T}/one/study.h5", "r").attrs["git_revision"]
 rev = rev.decode() if isinstance(rev, bytes) else rev
 assert f"# git_revision: {rev}" in head and "#   [study.grid]" in head
 # figures from the table, with provenance in the PNG metadata
-for f in ("study_gamma.png", "study_reduction.png"):
+for f in ("study_gamma.png", "study_reduction.png", "study_band.png"):
     raw = open(f"{T}/one/{f}", "rb").read()
     assert raw[:8] == b"\x89PNG\r\n\x1a\n" and rev.encode() in raw, f
 print("test_study: 1 rank == 2 ranks; rows == design.json and the nonlinear runs; csv == h5")

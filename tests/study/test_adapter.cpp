@@ -43,6 +43,8 @@ design::DesignResult result(double gamma, bool stable) {
   r.analysis.reduction_022 = 43.5;
   r.analysis.reduction_min = 9.0;
   r.analysis.reduction_max = 80.0;
+  r.analysis.reduction_peak = 61.0;
+  r.analysis.growth_peak_omega = 0.236;
   r.analysis.peak_effort = 0.0236;
   r.analysis.probes = {{"sensor 4", 0, true, {}, 6.4, 0.2, 30.0}, {"last sensor + 20 pi", 0, false, {}, 5.8, 0.18, 44.0}};
   r.reduced = {reduced(32, ReductionMethod::Performance, true, 0.95), reduced(32, ReductionMethod::ClosedLoop, false, 1.096),
@@ -69,6 +71,8 @@ TEST(StudyAdapter, EveryNumberFromItsField) {
   EXPECT_EQ(n.reduction_022, 43.5);
   EXPECT_EQ(n.reduction_band_min, 9.0);
   EXPECT_EQ(n.reduction_band_max, 80.0);
+  EXPECT_EQ(n.reduction_peak, 61.0);
+  EXPECT_EQ(n.growth_peak_omega, 0.236);
   EXPECT_EQ(n.far_reduction_band_min, 5.8);  // the most downstream probe, not the first
   EXPECT_EQ(n.far_reduction_band_rms, 44.0);
   EXPECT_EQ(n.theorem1_ratio, 0.9999999);

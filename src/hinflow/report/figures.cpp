@@ -113,6 +113,11 @@ const std::vector<Known>& known() {
        "analysis, circles) and, where the nonlinear check ran, in the nonlinear solver (squares, dashed), on "
        "a log axis.",
        "whether the nonlinear reduction follows the linear one across the grid."},
+      {"study_band.png",
+       "Design study: the downstream shear reduction over the growth band at the most downstream probe of each "
+       "point's analysis (linear, full order): the worst value in the band (circles) and the band-integrated "
+       "reduction of a flat-spectrum input (squares, dashed), on a log axis.",
+       "which settings raise the worst case in the band, and what they cost in the integrated reduction."},
   };
   return k;
 }

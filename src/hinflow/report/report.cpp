@@ -171,7 +171,7 @@ void add_study(Document& doc, const fs::path& dir, const fs::path& sdir, std::se
       t.rows.push_back(cells);
     }
   }
-  add_figures(doc, dir, {sdir / "study_gamma.png", sdir / "study_reduction.png"},
+  add_figures(doc, dir, {sdir / "study_gamma.png", sdir / "study_reduction.png", sdir / "study_band.png"},
               "Study `" + name + "`, " + std::to_string(rows.size()) + " points.", shown);
 }
 

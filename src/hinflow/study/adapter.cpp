@@ -19,6 +19,8 @@ DesignNumbers design_numbers(const design::DesignResult& r) {
   n.reduction_022 = r.analysis.reduction_022;
   n.reduction_band_min = r.analysis.reduction_min;
   n.reduction_band_max = r.analysis.reduction_max;
+  n.reduction_peak = r.analysis.reduction_peak;
+  n.growth_peak_omega = r.analysis.growth_peak_omega;
   n.peak_control = r.analysis.peak_effort;
   if (!r.analysis.probes.empty()) {  // the most downstream probe
     n.far_reduction_band_min = r.analysis.probes.back().min_in_band;

@@ -128,6 +128,8 @@ io::Json design_json(const DesignNumbers& n) {
           {"reduction_022", n.reduction_022},
           {"reduction_band_min", n.reduction_band_min},
           {"reduction_band_max", n.reduction_band_max},
+          {"reduction_peak", n.reduction_peak},
+          {"growth_peak_omega", n.growth_peak_omega},
           {"far_reduction_band_min", n.far_reduction_band_min},
           {"far_reduction_band_rms", n.far_reduction_band_rms},
           {"peak_control", n.peak_control},

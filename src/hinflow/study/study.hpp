@@ -182,6 +182,8 @@ struct DesignNumbers {
   std::string warnings;  ///< design.json "warnings" joined by "; " (guarantee kept, downstream amplified)
   double gamma = NAN, rho = NAN, rs_norm = NAN, closed_loop_abscissa = NAN, theorem1_ratio = NAN;
   double reduction_022 = NAN, reduction_band_min = NAN, reduction_band_max = NAN, peak_control = NAN;
+  /// at the same point as reduction_022, at the analysis frequency nearest the growth band's peak
+  double reduction_peak = NAN, growth_peak_omega = NAN;
   /// the most downstream probe of the closed-loop analysis (design.analysis.probes): worst over the
   /// growth band, and the rms ratio for a flat-spectrum input over the band
   double far_reduction_band_min = NAN, far_reduction_band_rms = NAN;

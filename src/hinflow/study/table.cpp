@@ -33,6 +33,8 @@ const std::vector<Column>& result_columns() {
       {"reduction_022", "/design/reduction_022", false},
       {"reduction_band_min", "/design/reduction_band_min", false},
       {"reduction_band_max", "/design/reduction_band_max", false},
+      {"reduction_peak", "/design/reduction_peak", false},
+      {"growth_peak_omega", "/design/growth_peak_omega", false},
       {"far_reduction_band_min", "/design/far_reduction_band_min", false},
       {"far_reduction_band_rms", "/design/far_reduction_band_rms", false},
       {"peak_control", "/design/peak_control", false},

@@ -27,6 +27,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import LogFormatterSciNotation  # noqa: E402
 import numpy as np  # noqa: E402
 
 
@@ -143,6 +144,8 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
             ax.axhline(1.0, color="k", lw=0.8, ls=":")
         if logy:
             ax.set_yscale("log")
+            # label the 2x and 5x ticks too where the axis spans less than about two decades
+            ax.yaxis.set_minor_formatter(LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
         if labels is not None:
             ax.set_xticks(np.arange(len(labels)) if len(varying[a]) > 1 else x)
             ax.set_xticklabels(labels, rotation=0 if len(varying[a]) > 1 and len(labels) <= 3 else 30, ha="center" if len(varying[a]) > 1 and len(labels) <= 3 else "right", fontsize=7)
@@ -229,6 +232,12 @@ def main(path, out):
            "Downstream shear reduction: linear analysis of the full-order design at omega = 0.22 (circles), nonlinear check (squares, dashed"
            + (f", the {check_order}-state controller)" if check_order else ")"),
            os.path.join(out, "study_reduction.png"), meta, logy=True, extra="reduction_nonlinear")
+    if "far_reduction_band_min" in t and np.isfinite(t["far_reduction_band_min"][()]).any():
+        panels(t, keys, varying, "far_reduction_band_min", "reduction factor",
+               "Over the growth band, at the most downstream probe of the design's analysis (linear, full order): "
+               "the worst reduction in the band (circles) and the band-integrated one, a flat-spectrum input "
+               f"(squares, dashed); hinflow git {rev}",
+               os.path.join(out, "study_band.png"), meta, logy=True, extra="far_reduction_band_rms")
     if "cascade_blocks" in t:
         cascade_figure(t, os.path.join(out, "study_cascade.png"), meta)
 
