@@ -96,6 +96,70 @@ TEST(DesignWeights, FrequencyShiftAndNormalisation) {
   EXPECT_LT(std::abs(wt.W4.eval({0.0, 1.2 * 0.22})(0, 0) - design::weight_W4().eval({0.0, 0.22})(0, 0)), 1e-9);
 }
 
+// Rule (d2): the weights' band stretched by k in log frequency about the printed centre w_c.
+// Reference 1, the rule written out per quadratic: omega_n -> w_c (omega_n / w_c)^k, zeta -> k zeta
+// (complex pairs), each real root moved alone. Reference 2, what the rule is for: the band where
+// |W4| is within 3 dB of its peak is k times as wide in log frequency, and the band where |w2| is
+// widens too, by less than k (both measured on a dense log grid; the test prints the factors).
+TEST(DesignWeights, BandStretchWidensTheBandInLogFrequency) {
+  const double wc = 0.21424285285628;
+  auto mag = [](const StateSpace& g, double w) { return std::abs(g.eval({0.0, w})(0, 0)); };
+  auto quad = [&](double c1, double c0, double k, cd s) {  // the rule, written out again
+    const double disc = c1 * c1 - 4 * c0;
+    auto mv = [&](double w) { return wc * std::pow(w / wc, k); };
+    if (disc < 0) {
+      const double wn = std::sqrt(c0), z = c1 / (2 * wn), m = mv(wn);
+      return s * s + 2 * k * z * m * s + m * m;
+    }
+    const double r1 = (c1 + std::sqrt(disc)) / 2, r2 = (c1 - std::sqrt(disc)) / 2;
+    return (s + mv(r1)) * (s + mv(r2));
+  };
+  // log-width of the band where |g| >= its peak / sqrt(2) (one connected band around the peak)
+  auto width_3db = [&](const StateSpace& g) {
+    std::vector<double> w, m;
+    for (int i = 0; i <= 20000; ++i) w.push_back(0.02 * std::pow(10.0, 2.0 * i / 20000)), m.push_back(mag(g, w.back()));
+    const auto ip = std::max_element(m.begin(), m.end()) - m.begin();
+    const double lim = m[ip] / std::sqrt(2.0);
+    auto lo = ip, hi = ip;
+    while (lo > 0 && m[lo - 1] >= lim) --lo;
+    while (hi + 1 < static_cast<long>(m.size()) && m[hi + 1] >= lim) ++hi;
+    return std::log(w[hi] / w[lo]);
+  };
+  const double W4_width = width_3db(design::weight_W4()), w2_width = width_3db(design::weight_w2(1.0));
+  for (double k : {0.7, 1.5, 2.0}) {
+    const design::BandStretch st{k, wc};
+    const auto W4 = design::weight_W4(st), w2 = design::weight_w2(1.0, st);
+    const cd sc(0.0, wc);
+    const cd printed_c = 2.0 * (sc * sc + 1.349 * sc + 1.007) * (sc * sc + 0.0649 * sc + 0.0023) /
+                         ((sc * sc + 0.0382 * sc + 0.0569) * (sc * sc + 0.0325 * sc + 0.0412));
+    const cd raw_c = 2.0 * quad(1.349, 1.007, k, sc) * quad(0.0649, 0.0023, k, sc) /
+                     (quad(0.0382, 0.0569, k, sc) * quad(0.0325, 0.0412, k, sc));
+    for (double w : {0.01, 0.15, 0.214, 0.3, 2.0}) {
+      const cd s(0.0, w);
+      const cd W4s = 2.0 * quad(1.349, 1.007, k, s) * quad(0.0649, 0.0023, k, s) /
+                     (quad(0.0382, 0.0569, k, s) * quad(0.0325, 0.0412, k, s)) * (std::abs(printed_c) / std::abs(raw_c));
+      const cd w2s = quad(2.135 + 0.0248, 2.135 * 0.0248, k, s) / quad(0.2847, 0.2, k, s) * quad(2.136, 4.7197, k, s) /
+                     quad(0.36, 0.0529, k, s) * quad(0.0239, 6e-4, k, s) / quad(0.0753, 0.014, k, s);
+      EXPECT_LT(std::abs(W4.eval(s)(0, 0) - W4s) / std::abs(W4s), 1e-11) << k << " " << w;
+      EXPECT_LT(std::abs(w2.eval(s)(0, 0) - w2s) / std::abs(w2s), 1e-11) << k << " " << w;
+    }
+    EXPECT_NEAR(mag(W4, wc), std::abs(printed_c), 1e-12 * std::abs(printed_c));  // the level at the centre kept
+    const double rW4 = width_3db(W4) / W4_width, rw2 = width_3db(w2) / w2_width;
+    std::printf("bandwidth %.2f: 3 dB log-width of W4 x %.4f, of w2 x %.4f\n", k, rW4, rw2);
+    // W4 (two resonances near w_c): k times as wide to 1.1 % (reached: 0.0012, 0.0034, 0.011 of k).
+    EXPECT_NEAR(rW4, k, 0.025 * k) << k;
+    // w2 (broad, its edges set by sections with fixed slopes): wider for k > 1, narrower for k < 1,
+    // by less than k (reached: x 0.731, 1.317, 1.502 for k = 0.7, 1.5, 2).
+    EXPECT_GT(rw2, std::min(k, 1.0) + 0.02) << k;
+    EXPECT_LT(rw2, std::max(k, 1.0) - 0.02) << k;
+  }
+  // factor 1 is the printed weights, bit for bit, through design_weights too
+  const auto a = design::design_weights(1.2, 0.26), b = design::design_weights(1.2, 0.26, 1.0, wc);
+  EXPECT_EQ(a.w2.C, b.w2.C);
+  EXPECT_EQ(a.w3.A, b.w3.A);
+  EXPECT_EQ(a.W4.D, b.W4.D);
+}
+
 TEST(DesignPlant, MatchesBlockAlgebraAtRandomFrequencies) {
   const unsigned seed = 20261212;
   std::printf("[seed] %u\n", seed);

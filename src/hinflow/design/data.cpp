@@ -244,19 +244,21 @@ RowFits fit_rows(const control::FrequencyResponse& data, const DesignParameters&
 
 // ---- 4. weights -----------------------------------------------------------------------------------
 
-Weights design_weights(double shift, double centre) {
+Weights design_weights(double shift, double centre, double bandwidth, double band_reference) {
   Weights w;
   w.shift = shift;
   w.centre = centre;
+  w.bandwidth = bandwidth;
+  const BandStretch st{bandwidth, band_reference};  // rule (d2), in the printed axis
   auto unit_at = [&](StateSpace g) {  // |g(j centre)| = 1
     const double a = std::abs(g.eval({0.0, centre})(0, 0));
     g.C /= a;
     g.D /= a;
     return g;
   };
-  w.w2 = unit_at(frequency_scaled(weight_w2(1.0), shift));
-  w.w3 = unit_at(frequency_scaled(weight_w3(), shift));
-  w.W4 = frequency_scaled(weight_W4(), shift);
+  w.w2 = unit_at(frequency_scaled(weight_w2(1.0, st), shift));
+  w.w3 = unit_at(frequency_scaled(weight_w3(st), shift));
+  w.W4 = frequency_scaled(weight_W4(st), shift);
   return w;
 }
 

@@ -340,7 +340,7 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
 
   stage("4/9 weights");
   res.weights = design_weights(p.band_shift ? res.disturbance.band_centre / p.band_reference : 1.0,
-                               res.disturbance.band_centre);
+                               res.disturbance.band_centre, p.bandwidth, p.band_reference);
   if (!p.residual_file.empty()) {  // a block behind another: the wave it meets is that block's residual
     res.residual = residual_spectrum(p.residual_file, res.disturbance.band(), p.residual_order);
     res.weights.W4 = control::series(res.weights.W4, res.residual.weight);

@@ -27,6 +27,12 @@
 //   d) Weight placement (rule): the printed shapes w2, w3, W4 and the disturbance-fit band are for
 //      the growth band [0.17, 0.27] of Re = 1e4; for another configuration their frequency axis is
 //      scaled by band_centre / band_reference, the growth band found from the data (|F_2pi| > 1).
+//   d2) Band width (a free choice, default the printed one): bandwidth = k stretches the shapes'
+//      band in log frequency about band_reference before the shift of (d): every root magnitude
+//      w_n of their quadratics moves to w_c (w_n / w_c)^k and a complex pair's damping is k times
+//      as large (each resonance k times as wide in log frequency); W4 keeps its level at w_c, w2 and
+//      w3 are normalised there as always. k > 1 asks the controller to act over a wider band; the
+//      disturbance model F (the physics) is not touched. k = 1 is the paper's weights, bit for bit.
 //   e) Downstream objective (rule, DesignParameters::objective = downstream): z1 also penalises the
 //      shear at unmeasured points x_f = x_k + d_f past the last sensor x_k (objective_points, whole
 //      multiples of 2 pi): z1_f = q_f w2(s) y_f, y_f = G_f u + F_f W4 w2, with G_f the rational fit of
@@ -111,6 +117,7 @@ struct DesignParameters {
   /// band the printed weights were made for; band_shift = false keeps the printed axis.
   bool band_shift = true;
   double band_reference = 0.21424285285628;
+  double bandwidth = 1.0;  ///< rule (d2): the weights' band stretched by this factor in log frequency
   /// Units of the shear in the design: the design sees G / shear_scale. The normalised coprime
   /// factorisation (22) is not scale invariant, so this is a modelling choice. 0 (default): the
   /// rule shear_scale = Re, i.e. the design works with the wall shear STRESS tau_w / (rho U0^2) =
@@ -183,9 +190,16 @@ struct DesignParameters {
 DesignParameters read_design_parameters(io::Config& cfg);
 
 // ---- weights of Section III-A, printed (unshifted) ------------------------------------------------
-control::StateSpace weight_w2(double gain);  ///< 6th order band-pass, printed gain 2.8e4
-control::StateSpace weight_W4();             ///< 4th order
-control::StateSpace weight_w3();             ///< 5.12e5 W4^{-3}, 12th order (band-stop)
+/// The weights' band stretched in log frequency about `centre` (printed axis) by `factor`: every
+/// root magnitude omega_n of the shapes' quadratics moves to centre (omega_n / centre)^factor and
+/// every complex pair's damping is multiplied by factor (rule (d2)); factor 1: the printed shapes.
+struct BandStretch {
+  double factor = 1.0;
+  double centre = 0;  ///< in the printed axis (design_weights: DesignParameters::band_reference); unused at factor 1
+};
+control::StateSpace weight_w2(double gain, const BandStretch& stretch = {});  ///< 6th order band-pass, printed gain 2.8e4
+control::StateSpace weight_W4(const BandStretch& stretch = {});  ///< 4th order; its level at the centre kept
+control::StateSpace weight_w3(const BandStretch& stretch = {});  ///< 5.12e5 W4^{-3}, 12th order (band-stop)
 control::StateSpace fit_weight();            ///< (30 s + 1)/(2.5 s + 1)^2
 /// g(s / a): the frequency axis of g scaled by a (a > 1 moves features to higher frequency).
 control::StateSpace frequency_scaled(const control::StateSpace& g, double a);

@@ -128,6 +128,7 @@ io::Json weights_json(const DesignResult& r) {
           {"w5", r.parameters.w5},
           {"w6", r.parameters.w6},
           {"band_shift", w.shift},
+          {"bandwidth", w.bandwidth},
           {"growth_band_centre", r.disturbance.band_centre},
           {"w2_order", w.w2.states()},
           {"w3_order", w.w3.states()},

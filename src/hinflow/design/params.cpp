@@ -79,6 +79,7 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   if (!p.residual_file.empty() && !std::filesystem::exists(p.residual_file))
     r.invalid("disturbance.residual", "'" + p.residual_file + "' not found (the closedloop.h5 of the block upstream)");
   p.band_shift = r.flag("weights.band_shift");
+  p.bandwidth = r.number("weights.bandwidth");
   p.shear_scale = r.number("weights.shear_scale");
   p.q2 = r.per_channel("weights.q2", k);
   if (auto c = r.auto_per_channel("weights.control_penalty", m)) p.control_penalty = *c;  // else "auto": empty

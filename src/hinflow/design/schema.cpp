@@ -88,6 +88,10 @@ const io::Section& config_section() {
     s.table("weights", "Section III-A: the printed shapes; their levels by the rules of design.hpp");
     s.boolean("weights.band_shift", d.band_shift,
               "rule (d): scale the weights' frequency axis to this configuration's growth band");
+    s.number("weights.bandwidth", d.bandwidth,
+             "rule (d2): the band of w2, w3, W4 stretched by this factor in log frequency about the growth band "
+             "centre (root magnitudes w_c (w_n / w_c)^k, resonance dampings times k); 1: the printed shapes")
+        .above(0);
     s.number("weights.shear_scale", d.shear_scale,
              "units of the design's shear; 0: the rule shear_scale = Re (wall stress (1/Re) du/dy)")
         .at_least(0);

@@ -140,11 +140,14 @@ struct Weights {
   control::StateSpace W4;  ///< disturbance shape (band-pass, printed gain 2)
   double shift = 1;        ///< frequency scaling: w(s) here = w_printed(s / shift)
   double centre = 0;       ///< growth band centre w_c where w2 and w3 are normalised
+  double bandwidth = 1;    ///< rule (d2): the printed band stretched by this factor in log frequency
 };
 /// Purpose  Stage 4: the printed weight shapes, their frequency axis scaled by `shift`, w2 and
 ///          w3 normalised to unit gain at the growth-band centre (their printed gains are levels,
 ///          absorbed by q2, the control-penalty rule and rho).
-Weights design_weights(double shift, double centre);
+///          With bandwidth != 1 the shapes' band is first stretched about band_reference (the
+///          printed axis's centre) by rule (d2) of design.hpp.
+Weights design_weights(double shift, double centre, double bandwidth = 1.0, double band_reference = 0.0);
 
 /// v itself (n entries) or its one entry repeated n times; InputError naming `what` otherwise.
 std::vector<double> per_channel(const std::vector<double>& v, int n, const char* what);
