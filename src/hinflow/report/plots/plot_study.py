@@ -49,8 +49,9 @@ def axis_values(col):
                 vals.append(a * np.pi / (float(m.group(2)) if m.group(2) else 1.0))
             else:
                 vals.append(float(s))
-        except ValueError:
-            return np.arange(len(labels), dtype=float), labels  # categorical
+        except ValueError:  # categorical: one position per distinct value, in the order they appear
+            cats = list(dict.fromkeys(labels))
+            return np.array([float(cats.index(v)) for v in labels]), cats
     return np.array(vals), None
 
 
@@ -147,7 +148,7 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
             # label the 2x and 5x ticks too where the axis spans less than about two decades
             ax.yaxis.set_minor_formatter(LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
         if labels is not None:
-            ax.set_xticks(np.arange(len(labels)) if len(varying[a]) > 1 else x)
+            ax.set_xticks(np.arange(len(labels)))
             ax.set_xticklabels(labels, rotation=0 if len(varying[a]) > 1 and len(labels) <= 3 else 30, ha="center" if len(varying[a]) > 1 and len(labels) <= 3 else "right", fontsize=7)
         ax.set_xlabel(" / ".join(varying[a]) if len(varying[a]) > 1 else key)
         ax.set_ylabel(ylabel)
@@ -206,12 +207,13 @@ def cascade_figure(t, path, meta):
 def main(path, out):
     f = h5py.File(path, "r")
     t = f["table"]
-    # one key per grid axis (a linked axis sets several keys: take its first numeric one)
+    # one key per grid axis (a linked axis sets several keys: take its first numeric one that
+    # changes over the table, else the first that changes, else its first)
     keys, varying = [], []
     for ax in json.loads(t.attrs["axes"]):
-        numeric = [k for k in ax if axis_values(t[k][()])[1] is None]
-        keys.append(numeric[0] if numeric else ax[0])
         changes = [k for k in ax if len(set(value_text(t, k))) > 1]
+        numeric = [k for k in changes if axis_values(t[k][()])[1] is None]
+        keys.append(numeric[0] if numeric else (changes or ax)[0])
         varying.append(changes or [keys[-1]])
     rev = f.attrs.get("git_revision", b"?")
     rev = rev.decode() if isinstance(rev, bytes) else rev
