@@ -34,7 +34,10 @@ Register reg("simulate", "nonlinear Navier-Stokes simulation of the channel with
     cfd::RunOptions opt;
     opt.out_dir = a->out;
     opt.restart = a->restart;
+    for (const auto& w : sim.warnings) std::fprintf(stderr, "hinflow: simulate: warning: %s\n", w.c_str());
     auto res = cfd::run_simulation(sim, opt, cfg.resolved_toml());
+    for (std::size_t i = sim.warnings.size(); i < res.warnings.size(); ++i)  // found while running
+      std::fprintf(stderr, "hinflow: simulate: warning: %s\n", res.warnings[i].c_str());
     if (a->json) {
       io::Json j;
       j["out"] = a->out;

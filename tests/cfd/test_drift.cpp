@@ -93,7 +93,8 @@ std::string controller_files(const fs::path& dir) {
 
 std::string scheduled(const fs::path& dir, const std::string& transfer) {
   return "[cfd.control]\ntype = \"scheduled\"\n[cfd.control.schedule]\nfiles = [\"" + (dir / "K0.mat").string() +
-         "\", \"" + (dir / "K1.mat").string() + "\"]\nre = [9000.0, 11000.0]\ntransfer = \"" + transfer + "\"\n";
+         "\", \"" + (dir / "K1.mat").string() + "\"]\nre = [9000.0, 11000.0]\noutside = \"nearest\"\ntransfer = \"" +
+         transfer + "\"\n";  // the drift runs 8000 .. 12000: outside the members, the nearest runs
 }
 
 // Largest |a - b| over the datasets of two HDF5 files (-1: a shape differs or a dataset is missing).
@@ -218,7 +219,7 @@ TEST(ScheduledControl, OneMemberEqualsStatespace) {
                            "[cfd.output]\nseries_every = 1\nwall_times = [4.0]\nfield_times = []\n";
   const DriftRun a = run(dir / "a", rest + "[cfd.control]\ntype = \"statespace\"\nfile = \"" + k0 + "\"\n");
   const DriftRun b = run(dir / "b", rest + "[cfd.control]\ntype = \"scheduled\"\n[cfd.control.schedule]\nfiles = [\"" + k0 +
-                                   "\"]\nre = [10000.0]\n");
+                                   "\"]\nre = [10000.0]\noutside = \"nearest\"\n");  // one member: every other Re is outside
   const double d = max_diff(a.dir / "simulation.h5", b.dir / "simulation.h5", kSeries);
   const double dk = max_diff(a.dir / "checkpoint.h5", b.dir / "checkpoint.h5", {"/psih", "/loop/state", "/loop/y_prev"});
   double umax = 0;

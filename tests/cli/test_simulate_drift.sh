@@ -2,8 +2,11 @@
 # `hinflow simulate` with a drifting Reynolds number and a scheduled controller:
 #   1. bad input exits with status 2 and names the key: drift times and re of different lengths,
 #      drift times not increasing, a drift Re <= 0, schedule files and re of different lengths,
-#      schedule re not increasing or <= 0, no member files, an unknown transfer;
-#   2. a short drifting run 8000 -> 12000 with two scheduled members (tiny grid) writes the Re
+#      schedule re not increasing or <= 0, no member files, an unknown transfer, a measured Re
+#      (cfd.re, the drift, with the measurement error) outside the members' design Re; with
+#      cfd.control.schedule.outside = "nearest" that run goes on with the nearest member and a
+#      warning on stderr and in summary.json;
+#   2. a short drifting run 8000 -> 12000 with two scheduled members at 8000 and 12000 (tiny grid) writes the Re
 #      history (/series/re, /series/active_member) and the summary's reynolds / schedule blocks:
 #      the operators were updated, Re reached the end of the ramp within the update tolerance, the
 #      scheduler switched once, from member 0 to member 1, and member 1 is active in the last quarter.
@@ -42,10 +45,28 @@ bad cfd.control.schedule.re "${SCHED[@]}" --set 'cfd.control.schedule.re=[0.0,90
 bad cfd.control.schedule.files --set 'cfd.actuators.x0=[10.0,16.3]' --set 'cfd.sensors.x=[7.2,19.8]' \
     --set cfd.control.type=scheduled --set 'cfd.control.schedule.re=[9000.0]'
 bad cfd.control.schedule.transfer "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' --set cfd.control.schedule.transfer=hot
-echo "bad input: exit 2 naming the key (9 cases)"
+# a measured Re outside the members' range [9000, 11000]: refused naming the key that sets it
+bad "cfd.re: the measured Re 7000 lies outside the schedule's range \[9000, 11000\]" "${SCHED[@]}" \
+    --set 'cfd.control.schedule.re=[9000.0,11000.0]' --set cfd.re=7000.0
+bad "cfd.reynolds_drift.re: the measured Re spans \[8000, 12000\], partly outside" "${SCHED[@]}" "${DRIFT[@]}" \
+    --set 'cfd.control.schedule.re=[9000.0,11000.0]'
+bad "cfd.re: the measured Re 11110 lies outside" "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' \
+    --set cfd.re=11000.0 --set cfd.control.schedule.measurement_error=0.01
+bad cfd.control.schedule.outside "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' --set cfd.control.schedule.outside=clip
+echo "bad input: exit 2 naming the key (13 cases)"
+# ... or, with outside = "nearest", the nearest member runs, with a warning on stderr and in summary.json
+"$HF" simulate "$CFG" --out "$T/near" "${SMALL[@]}" "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' \
+  --set cfd.re=7000.0 --set cfd.control.schedule.outside=nearest > /dev/null 2> "$T/near.err"
+grep -q "^hinflow: simulate: warning: the measured Re 7000 lies outside the schedule's range \[9000, 11000\].*nearest member" "$T/near.err" \
+  || { echo "no warning for a Re outside the schedule:"; cat "$T/near.err"; exit 1; }
+/usr/bin/python3 -c "
+import json, sys; s = json.load(open('$T/near/summary.json'))
+assert s['status'] == 'ok' and len(s['warnings']) == 1 and 'outside' in s['warnings'][0], s['warnings']
+assert s['schedule']['active_per_quarter'][3]['active'] == 0, s['schedule']"
+echo "outside the range with outside = nearest: member 0 runs, the warning on stderr and in summary.json"
 
 # 2: a drifting scheduled run
-"$HF" simulate "$CFG" --out "$T/run" "${SMALL[@]}" "${SCHED[@]}" "${DRIFT[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' > /dev/null
+"$HF" simulate "$CFG" --out "$T/run" "${SMALL[@]}" "${SCHED[@]}" "${DRIFT[@]}" --set 'cfd.control.schedule.re=[8000.0,12000.0]' > /dev/null
 /usr/bin/python3 - "$T/run" <<'PY'
 import sys, json, h5py, numpy as np
 d = sys.argv[1]

@@ -9,7 +9,9 @@
 #   3. restart: a run stopped at t = 20 (its final checkpoint) and continued with --restart to
 #      t = 40 equals the straight run to t = 40 BIT-FOR-BIT (sensor series, pump inputs, the
 #      controller's weights and delay lines in the checkpoint);
-#   4. bad input: a missing plant file, taps = 0, an error sensor beyond cfd.sensors.x, an error
+#   4. a step past the stability bound: a warning, exit 4, the divergence message names the step and
+#      its bound, the last checkpoint kept;
+#   5. bad input: a missing plant file, taps = 0, an error sensor beyond cfd.sensors.x, an error
 #      sensor not routed, a routing that does not match the plant's nmeas, a plant without nmeas:
 #      exit 2, the key named; a checkpoint whose controller does not match the configuration (other
 #      taps, or none configured): exit 2, the dataset named.
@@ -83,6 +85,21 @@ for k in ["psih", "g", "fxlms/w", "fxlms/r", "fxlms/x", "fxlms/z", "fxlms/zf", "
     assert np.array_equal(a[k][()], b[k][()]), k
 print("restart at t = 20: bit-identical to the straight run")
 PY
+
+# a step past the stability bound: a warning, then the run stops with exit 4, a message naming the
+# step and its bound, and the last checkpoint kept
+set +e
+"$HF" simulate "$CFG" --out "$T/past" "${BASE[@]}" --set cfd.t_end=40.0 --set cfd.output.checkpoint_every=2.0 \
+  --set cfd.control.fxlms.step_size=10.0 > /dev/null 2> "$T/past.err"; rc=$?
+set -e
+[ "$rc" = 4 ] || { echo "a step past the bound: rc=$rc, expected 4"; cat "$T/past.err"; exit 1; }
+grep -q "^hinflow: simulate: warning: cfd.control.fxlms.step_size = 10 is .* times the FXLMS stability bound" "$T/past.err" \
+  && grep -q "^hinflow: simulate: diverged at t = .*cfd.control.fxlms.step_size = 10 is .* times its stability bound .* (past it: lower the step); last checkpoint kept in $T/past/checkpoint.h5" "$T/past.err" \
+  && [ -s "$T/past/checkpoint.h5" ] || { echo "a step past the bound: wrong messages or no checkpoint"; cat "$T/past.err"; exit 1; }
+/usr/bin/python3 -c "
+import json; s = json.load(open('$T/past/summary.json'))
+assert s['status'] == 'diverged' and 'stability bound' in s['warnings'][0] and 'step_size' in s['message'], s"
+echo "a step past the FXLMS bound: warning, exit 4, message naming cfd.control.fxlms.step_size, checkpoint kept"
 
 bad() {  # bad NAME KEY ARGS...: exit 2 and the key named
   local name=$1 key=$2; shift 2

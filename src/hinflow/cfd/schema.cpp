@@ -136,6 +136,10 @@ const io::Section& config_section() {
     s.number("control.schedule.measurement_error", d.schedule.measurement_error,
              "relative bias of the measured Re the scheduler sees: Re_measured = Re (1 + measurement_error)")
         .above(-1);
+    s.string("control.schedule.outside", d.schedule.nearest_outside ? "nearest" : "error", {"error", "nearest"},
+             "a measured Re (cfd.re or cfd.reynolds_drift.re, times 1 + measurement_error) outside the members' "
+             "design Re [first, last]: error (refused, naming the key) or nearest (the nearest member, with a warning "
+             "on stderr and in summary.json)");
     s.string("control.schedule.transfer", transfer_name(d.schedule.transfer), {"bumpless", "warm", "none"},
              "at a switch: bumpless (incoming state: minimum-norm solution of C x + D y = u_old), warm (every member "
              "runs in parallel; stable members only), none (incoming state at rest)");

@@ -313,6 +313,25 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
       if (!(sc.re[i] > sc.re[i - 1])) c.invalid("control.schedule.re", "must be strictly increasing");
     for (const auto& f : sc.files)
       if (f.empty()) c.invalid("control.schedule.files", "holds an empty file name");
+    sc.nearest_outside = c.string("control.schedule.outside") == "nearest";
+    // the Re the scheduler will measure: cfd.re, or the drift's nodes (it is linear between them)
+    const bool drifting = !s.drift.times.empty();
+    const std::vector<double> run_re = drifting ? s.drift.re : std::vector<double>{s.dns.re};
+    const double lo = *std::min_element(run_re.begin(), run_re.end()) * (1 + sc.measurement_error);
+    const double hi = *std::max_element(run_re.begin(), run_re.end()) * (1 + sc.measurement_error);
+    const double tol = 1e-9 * sc.re.back();
+    if (lo < sc.re.front() - tol || hi > sc.re.back() + tol) {
+      const std::string what = fmt::format(
+          "the measured Re {} outside the schedule's range [{}, {}] (the members' design Re, "
+          "cfd.control.schedule.re)",
+          lo == hi ? fmt::format("{:g} lies", lo) : fmt::format("spans [{:g}, {:g}], partly", lo, hi), sc.re.front(),
+          sc.re.back());
+      if (!sc.nearest_outside)
+        c.invalid(drifting ? "reynolds_drift.re" : "re",
+                  what + "; no member is designed there (cfd.control.schedule.outside = \"nearest\" runs the nearest "
+                         "one)");
+      s.warnings.push_back(what + ": the nearest member runs there, outside every member's certificate");
+    }
   }
   if (s.control == ControlType::StateSpace || s.control == ControlType::Gain || s.control == ControlType::Fxlms ||
       s.control == ControlType::Scheduled) {
@@ -534,8 +553,17 @@ void integrate(ClosedLoop& loop, Recorder& rec, const RunOptions& opt, const std
       res.t_fail = d->t;
       res.x_fail = d->x;
       res.message = fmt::format("diverged at t = {:.4f} (step {}), x = {:.4f}: |wall shear perturbation| = {} > "
-                                "cfd.divergence.max_shear = {}; last checkpoint kept in {}",
-                                d->t, n, d->x, d->max_shear, cfg.max_shear, ckpt);
+                                "cfd.divergence.max_shear = {}",
+                                d->t, n, d->x, d->max_shear, cfg.max_shear);
+      if (const auto f = loop.fxlms_summary())  // the adaptive filter's step is the usual culprit
+        res.message += fmt::format("; the FXLMS step cfd.control.fxlms.step_size = {:.4g} is {:.3g} times its "
+                                   "stability bound {:.4g}{}",
+                                   f->step_size, f->step_size / f->step_bound, f->step_bound,
+                                   f->step_size > f->step_bound ? " (past it: lower the step)" : "");
+      res.message += std::filesystem::exists(ckpt)
+                         ? "; last checkpoint kept in " + ckpt
+                         : fmt::format("; no checkpoint was written before (cfd.output.checkpoint_every = {:g})",
+                                       cfg.checkpoint_every);
       break;
     }
     if (!(resumed && n == first)) rec.sample(loop, n, tau, ysens);  // (a restart's first state is recorded already)
@@ -645,6 +673,7 @@ void write_summary(const std::string& dir, const SimulationConfig& cfg, const Ru
                    const std::string& toml) {
   io::Json j;
   j["status"] = status_of(res);
+  j["warnings"] = res.warnings;
   j["t_reached"] = res.t_reached;
   if (res.diverged) {
     j["t_fail"] = res.t_fail;
@@ -713,6 +742,11 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   if (!opt.restart.empty()) rec.read_checkpoint(opt.restart, loop);
 
   RunResult res;
+  res.warnings = cfg.warnings;
+  if (const auto f = loop.fxlms_summary(); f && f->step_size > f->step_bound)
+    res.warnings.push_back(fmt::format("cfd.control.fxlms.step_size = {:.4g} is {:.3g} times the FXLMS stability bound "
+                                       "{:.4g}: the adaptation is expected to diverge",
+                                       f->step_size, f->step_size / f->step_bound, f->step_bound));
   res.forcing_omega = loop.forcing_omega();
   res.fed_back = loop.fed_back();
   if (!cfg.reference.empty())  // before the run: forced at the same frequencies, with some of its sensors

@@ -74,6 +74,10 @@ struct ScheduleOptions {
   double hysteresis = 0.01;         ///< relative half-width of the band around each switching Re
   double measurement_error = 0.0;   ///< the scheduler sees Re (1 + measurement_error)
   ScheduleTransfer transfer = ScheduleTransfer::Bumpless;
+  /// a measured Re outside [re.front(), re.back()] (cfd.re, cfd.reynolds_drift.re, with the
+  /// measurement error): false (default) refuses the run naming the key, true runs the nearest
+  /// member there with a warning (stderr, summary.json "warnings")
+  bool nearest_outside = false;
 };
 
 /// [cfd.control.fxlms]: the adaptive feedforward controller (control/fxlms.hpp) in the loop. The
@@ -163,6 +167,7 @@ struct SimulationConfig {
   std::string reference;
   double max_shear = 2.0;       // divergence: |shear perturbation| above this (mean shear is 2)
   EnvOptions env;
+  std::vector<std::string> warnings;  ///< found while reading (a measured Re outside the schedule's range)
 };
 
 /// Reads [cfd] through the schema (cfd/schema.hpp: types, defaults, ranges) and checks the
@@ -182,6 +187,9 @@ struct RunOptions {
 };
 
 struct RunResult {
+  /// what the user should know (SimulationConfig::warnings, an FXLMS step past its bound); the
+  /// command prints each on stderr, summary.json "warnings" holds them
+  std::vector<std::string> warnings;
   bool diverged = false;
   bool interrupted = false;  ///< SIGINT/SIGTERM: run_simulation throws io::Interrupted after writing everything
   double t_reached = 0;
