@@ -189,43 +189,57 @@ TEST(ChannelModelTest, DiscreteTsWavenumberConvergesAtSecondOrderInDelta) {
   }
 }
 
+// Briggs–Bers by brute force: follow every eigenvalue from Re s = 0.05 (all downstream modes inside
+// the unit circle) to Re s = 0 in small steps and count the modes SpatialModes classifies otherwise.
+int continuation_mismatches(const ChannelModel& m, double w) {
+  SpatialModes ref(m, 0, {0.0, w});
+  const int n = ref.count();
+  SpatialModes start(m, 0, {0.05, w});
+  Eigen::VectorXcd track = start.lambda();
+  std::vector<bool> down(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) down[static_cast<std::size_t>(j)] = std::abs(track(j)) < 1;
+  for (int step = 1; step <= 200; ++step) {
+    double sigma = 0.05 * (1 - step / 200.0);
+    SpatialModes cur(m, 0, {sigma, w});
+    Eigen::VectorXcd next(n);
+    std::vector<bool> used(static_cast<std::size_t>(n), false);
+    for (int j = 0; j < n; ++j) {  // nearest-neighbour matching
+      int best = -1;
+      for (int i = 0; i < n; ++i)
+        if (!used[static_cast<std::size_t>(i)] && (best < 0 || std::abs(cur.lambda()(i) - track(j)) < std::abs(cur.lambda()(best) - track(j)))) best = i;
+      used[static_cast<std::size_t>(best)] = true;
+      next(j) = cur.lambda()(best);
+    }
+    track = next;
+  }
+  int mismatches = 0;
+  for (int j = 0; j < n; ++j) {
+    int best = 0;
+    for (int i = 0; i < n; ++i)
+      if (std::abs(ref.lambda()(i) - track(j)) < std::abs(ref.lambda()(best) - track(j))) best = i;
+    if (ref.downstream(best) != down[static_cast<std::size_t>(j)]) ++mismatches;
+  }
+  std::printf("Re %.0f, omega %.6f: %d of %d modes classified differently from the continuation\n",
+              m.parameters().re, w, mismatches, n);
+  return mismatches;
+}
+
 TEST(ChannelModelTest, CausalSplitMatchesContinuationFromLargeGrowthRate) {
-  // Briggs–Bers by brute force: follow every eigenvalue from Re s = 0.05 (all downstream modes
-  // inside the unit circle) to Re s = 0 in small steps and compare with the classification.
   ModelParameters p;
   p.chebyshev_order = 16;
   ChannelModel m(p);
-  for (double w : {0.22, 0.43}) {
-    SpatialModes ref(m, 0, {0.0, w});
-    const int n = ref.count();
-    SpatialModes start(m, 0, {0.05, w});
-    Eigen::VectorXcd track = start.lambda();
-    std::vector<bool> down(static_cast<std::size_t>(n));
-    for (int j = 0; j < n; ++j) down[static_cast<std::size_t>(j)] = std::abs(track(j)) < 1;
-    for (int step = 1; step <= 200; ++step) {
-      double sigma = 0.05 * (1 - step / 200.0);
-      SpatialModes cur(m, 0, {sigma, w});
-      Eigen::VectorXcd next(n);
-      std::vector<bool> used(static_cast<std::size_t>(n), false);
-      for (int j = 0; j < n; ++j) {  // nearest-neighbour matching
-        int best = -1;
-        for (int i = 0; i < n; ++i)
-          if (!used[static_cast<std::size_t>(i)] && (best < 0 || std::abs(cur.lambda()(i) - track(j)) < std::abs(cur.lambda()(best) - track(j)))) best = i;
-        used[static_cast<std::size_t>(best)] = true;
-        next(j) = cur.lambda()(best);
-      }
-      track = next;
-    }
-    int mismatches = 0;
-    for (int j = 0; j < n; ++j) {
-      int best = 0;
-      for (int i = 0; i < n; ++i)
-        if (std::abs(ref.lambda()(i) - track(j)) < std::abs(ref.lambda()(best) - track(j))) best = i;
-      if (ref.downstream(best) != down[static_cast<std::size_t>(j)]) ++mismatches;
-    }
-    std::printf("omega %.2f: %d of %d modes classified differently from the continuation\n", w, mismatches, n);
-    EXPECT_EQ(mismatches, 0);
-  }
+  for (double w : {0.22, 0.43}) EXPECT_EQ(continuation_mismatches(m, w), 0);
+}
+
+// At Re = 9250, omega = 0.228033 (a design's analysis point on the 17-point Re grid) two saw-tooth
+// modes (alpha ~ pi / delta) nearly coincide just outside the unit circle; the eigenvector formula
+// gave one of them a small inward drift, so the split counted 43 downstream modes instead of 42
+// and the design stopped. The paper's resolution, against the continuation.
+TEST(ChannelModelTest, CausalSplitHoldsWhereSawToothModesNearlyCoincide) {
+  ModelParameters p;  // chebyshev_order 40, delta = pi / 50: the paper's
+  p.re = 9250;
+  ChannelModel m(p);
+  EXPECT_EQ(continuation_mismatches(m, 0.228033), 0);
 }
 
 TEST(ChannelModelTest, ResponseDoesNotDependOnTheLifting) {

@@ -48,6 +48,11 @@ SpatialModes::SpatialModes(const ChannelModel& model, int parity, cd s)
   // saw-tooth modes lambda ~ -1 of the central differences move outwards):
   //   d lambda / ds = -(w^T P_s v) / (w^T P_lambda v) = -rho_j P_s(lambda_j) v_j,
   // with our normalisation rho_j P_lambda v_j = 1. Exactly 2K modes must come out downstream.
+  // The exception is for resolved waves only (Re lambda > 0: |Re alpha| delta < pi / 2; the TS
+  // wave has alpha delta ~ 0.06): the saw-tooth modes come in nearly coincident pairs, where the
+  // eigenvector formula for d lambda / ds is ill-conditioned and can give one of them a small
+  // negative drift (Re = 9250, omega = 0.228: drifts 0.155 and -0.0047 for |lambda| = 1.01698 and
+  // 1.01690), which counted it downstream and broke the split.
   std::array<Mat, 5> E;
   {
     const auto A1 = model.stencil(parity, s + 1.0);
@@ -65,7 +70,7 @@ SpatialModes::SpatialModes(const ChannelModel& model, int parity, cd s)
     const cd dlds = -(rho_.row(j) * (Ps * v_.col(j)))(0, 0);
     drift_(j) = (dlds / L).real();  // d ln|lambda| / d(Re s)
     const double lnmod = std::log(std::abs(L));
-    const bool d = lnmod <= 0 || (lnmod < tau && drift_(j) < 0);
+    const bool d = lnmod <= 0 || (lnmod < tau && drift_(j) < 0 && L.real() > 0);
     down_[static_cast<std::size_t>(j)] = d;
     ndown += d;
   }
