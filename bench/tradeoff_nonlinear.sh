@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# tradeoff_nonlinear — points of examples/study_tradeoff.toml in the nonlinear flow: the main job's
+# shortened setting (768 x 49, t = 0..600, single inlet mode alpha_r = 1, the design's sensors and
+# the probes 10 pi and 20 pi past sensor 4, as bench_operating_range.sh), each point's full-order
+# controller (points/<name>/controller.mat) against one uncontrolled run. Prints, per point, the
+# measured reduction of the forced amplitude (summary.json reduction_against_reference) at sensor 4
+# and at the two probes, beside the design's linear prediction at the far probe at the same omega.
+# Usage: bench/tradeoff_nonlinear.sh HINFLOW STUDY_DIR OUT [POINT ...]   (default points: all;
+#        about 30 s per run on one core; finished runs are kept)
+set -euo pipefail
+HF=$1; STUDY=$2; OUT=$3; shift 3
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+mkdir -p "$OUT"
+export HINFLOW_QUIET=1 OMP_NUM_THREADS=1
+common=(--set cfd.grid.nx=768 --set cfd.grid.ny=49 --set cfd.t_end=600.0 --set "cfd.output.wall_times=[600.0]"
+        --set "cfd.output.field_times=[]" --set cfd.output.checkpoint_every=0.0 --set cfd.threads=1
+        --set "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]"
+        --set "cfd.control.sensor_order=[0, 1, 2, 3, 4]")
+points=("$@")
+[ ${#points[@]} -gt 0 ] || mapfile -t points < <(ls "$STUDY/points")
+[ -f "$OUT/open/summary.json" ] || "$HF" -q simulate "$SRC/examples/cfd_single_mode.toml" --out "$OUT/open" "${common[@]}" > "$OUT/open.log" 2>&1
+for p in "${points[@]}"; do
+  [ -f "$OUT/$p/summary.json" ] || "$HF" -q simulate "$SRC/examples/cfd_controller.toml" --out "$OUT/$p" "${common[@]}" \
+    --set "cfd.control.file=\"$STUDY/points/$p/controller.mat\"" --set "cfd.output.reference=\"$OUT/open\"" > "$OUT/$p.log" 2>&1
+done
+/usr/bin/python3 - "$STUDY" "$OUT" "${points[@]}" <<'PY'
+import json, sys
+import numpy as np
+study, out, points = sys.argv[1], sys.argv[2], sys.argv[3:]
+print("| point | parameters | sensor 4 | probe + 10pi | probe + 20pi (predicted) |")
+print("|---|---|---|---|---|")
+for p in points:
+    m = json.load(open(f"{out}/{p}/summary.json"))["reduction_against_reference"]["measured"]
+    w = json.load(open(f"{out}/{p}/summary.json"))["forcing_omega"][0]
+    far = json.load(open(f"{study}/points/{p}/design.json"))["closed_loop_analysis"]["probes"]["points"][-1]
+    pred = float(np.interp(w, far["omega"], far["reduction"]))
+    par = json.load(open(f"{study}/points/{p}/point.json"))["parameters"]
+    f = m["forced_rms"]
+    print(f"| {p} | {', '.join(f'{k.split(chr(46))[-1]}={v}' for k, v in par.items())} | {f[4]:.3g} | {f[5]:.3g} | {f[6]:.3g} ({pred:.3g}) |")
+PY
