@@ -6,12 +6,17 @@
 #   1. the nominal design (examples/paper.toml, Re = 1e4) and the family of
 #      examples/study_schedule.toml (members at 8000, 9000, ..., 12000, each guaranteed over its
 #      sub-interval by Theorem 1);
+#      and the same family designed with the downstream objective (design.objective =
+#      "downstream", rule (e): the shear 10 pi and 20 pi past the last sensor penalised too), each
+#      member at full order (its 32-state reduction does not keep gamma < 1 for every member);
 #   2. the robust controller: `hinflow tune` of the nominal 32-state controller over the members'
 #      plants at 8000, 10000 and 12000 (the multi-model descent), with its gamma on each plant;
 #   3. at Re = 8000, 9000, 10000, 11000, 12000 (main job's shortened setting: 768 x 49,
 #      t = 0..600, single inlet mode alpha_r = 1): uncontrolled, nominal (controller_32),
-#      scheduled (the five members' controller_32, the scheduler given the solver's Re), robust,
+#      scheduled (the five members' controller_32, the scheduler given the solver's Re),
+#      scheduled_down (the downstream family's controller.mat, likewise), robust,
 #      FXLMS (secondary path from the nominal plant.mat);
+#      the same at every Re with the wave packet of Figs. 14-16 (five modes, alpha_r = 0.8..1.2);
 #   4. Re drifting 8000 -> 12000 -> 8000 over t = 0..600 (examples/cfd_drift.toml's drift) for
 #      each controller and uncontrolled, the scheduled one with bumpless and with warm transfer
 #      (cfd.control.schedule.transfer: the members are stable, so all can run in parallel), and
@@ -29,11 +34,19 @@ SRC=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$OUT"
 export HINFLOW_QUIET=1
 # ---- 1. designs ----
-[ -f "$OUT/nominal/controller_32.mat" ] || "$HF" -q design "$SRC/examples/paper.toml" --out "$OUT/nominal" > "$OUT/nominal.log" 2>&1
+# the nominal design analysed on the 17-point grid 8000, 8250, ..., 12000 (Theorem 1 on the data at
+# each Re with its model set, the reduction there), as the family's members are
+fine="[8000.0, 8250.0, 8500.0, 8750.0, 9000.0, 9250.0, 9500.0, 9750.0, 10250.0, 10500.0, 10750.0, 11000.0, 11250.0, 11500.0, 11750.0, 12000.0]"
+[ -f "$OUT/nominal/controller_32.mat" ] || "$HF" -q design "$SRC/examples/paper.toml" --out "$OUT/nominal" \
+  --set "design.robustness.analyse_re=$fine" > "$OUT/nominal.log" 2>&1
 # (a finished family is kept: the study would redo every point after a change of the schema's defaults)
 [ -f "$OUT/schedule/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule" > "$OUT/schedule.log" 2>&1
-# the members' folders in the order of their Re
-mapfile -t MEMBERS < <(/usr/bin/python3 - "$OUT/schedule" <<'PY'
+[ -f "$OUT/schedule_down/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule_down" \
+  --set 'design.objective="downstream"' --set study.check.controller_order=0 > "$OUT/schedule_down.log" 2>&1
+# members FAMILY: the members' folders of a family in the order of their Re, into RES and DIRS
+members() {
+  local m
+  mapfile -t m < <(/usr/bin/python3 - "$OUT/$1" <<'PY'
 import json, pathlib, sys
 pts = sorted(pathlib.Path(sys.argv[1], "points").glob("p*/point.json"))
 rows = sorted((json.load(open(p))["parameters"]["channel.re"], p.parent) for p in pts)
@@ -41,9 +54,14 @@ for re, d in rows:
     print(f"{re:.1f} {d}")
 PY
 )
-RES=(); DIRS=()
-for m in "${MEMBERS[@]}"; do RES+=("${m%% *}"); DIRS+=("${m#* }"); done
-[ ${#RES[@]} = 5 ] || { echo "bench_operating_range: expected 5 members, found ${#RES[@]}" >&2; exit 1; }
+  RES=(); DIRS=()
+  for e in "${m[@]}"; do RES+=("${e%% *}"); DIRS+=("${e#* }"); done
+  [ ${#RES[@]} = 5 ] || { echo "bench_operating_range: $1: expected 5 members, found ${#RES[@]}" >&2; exit 1; }
+}
+members schedule_down
+files_down=""
+for i in 0 1 2 3 4; do files_down+="\"${DIRS[$i]}/controller.mat\", "; done
+members schedule
 # ---- 2. one robust controller over the range ----
 [ -f "$OUT/robust_32.mat" ] || "$HF" tune --plant "${DIRS[0]}/plant.mat" --plant "${DIRS[2]}/plant.mat" \
   --plant "${DIRS[4]}/plant.mat" --start "$OUT/nominal/controller_32.mat" --out "$OUT/robust_32.mat" \
@@ -68,7 +86,10 @@ args_of() {
     scheduled) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
                   --set "cfd.control.schedule.files=[${files%, }]" --set "cfd.control.schedule.re=[${res%, }]") ;;
     member) A=("$SRC/examples/cfd_controller.toml" --set "cfd.control.file=\"${DIRS[2]}/controller_32.mat\"") ;;
+    scheduled_down) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
+                       --set "cfd.control.schedule.files=[${files_down%, }]" --set "cfd.control.schedule.re=[${res%, }]") ;;
     scheduled_warm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
+    scheduled_down_warm) args_of scheduled_down; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
     fxlms) A=("$SRC/examples/cfd_fxlms.toml" --set "cfd.control.fxlms.plant=\"$OUT/nominal/plant.mat\"") ;;
   esac
 }
@@ -81,7 +102,7 @@ run() {
   OMP_NUM_THREADS=1 "$HF" -q simulate "${A[@]}" --out "$dir" "${common[@]}" "$@" > "$dir.log" 2>&1 || rc=$?
   [ $rc = 0 ] || echo "bench_operating_range: $name exited with status $rc (see $dir.log)" >&2
 }
-kinds=(nominal scheduled robust fxlms)
+kinds=(nominal scheduled scheduled_down robust fxlms)
 for re in 8000 9000 10000 11000 12000; do
   run "re${re}_open" open --set cfd.re=$re.0
   pids=()
@@ -91,16 +112,28 @@ for re in 8000 9000 10000 11000 12000; do
   done
   [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 done
+# the wave packet of Figs. 14-16 (five modes, alpha_r = 0.8 .. 1.2, 3e-5 each) at every Re
+packet=(--set "cfd.inflow.alpha_r=[0.8, 0.9, 1.0, 1.1, 1.2]" --set "cfd.inflow.amplitude=[3.0e-5]"
+        --set "cfd.inflow.phase=[0.0, 0.0, 0.0, 0.0, 0.0]")
+for re in 8000 9000 10000 11000 12000; do
+  run "pk${re}_open" open --set cfd.re=$re.0 "${packet[@]}"
+  pids=()
+  for k in "${kinds[@]}"; do
+    run "pk${re}_$k" "$k" --set cfd.re=$re.0 "${packet[@]}" --set "cfd.output.reference=\"$OUT/runs/pk${re}_open\"" & pids+=($!)
+    [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
+  done
+  [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
+done
 run drift_open open "${drift[@]}"
 pids=()
-for k in "${kinds[@]}" scheduled_warm; do
+for k in "${kinds[@]}" scheduled_warm scheduled_down_warm; do
   run "drift_$k" "$k" "${drift[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done
 [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 run slow_open open "${slow[@]}"
 pids=()
-for k in "${kinds[@]}" scheduled_warm member; do
+for k in "${kinds[@]}" scheduled_warm scheduled_down_warm member; do
   run "slow_$k" "$k" "${slow[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done

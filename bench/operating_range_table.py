@@ -1,6 +1,6 @@
 """The table and figures of bench_operating_range.sh, from the stored runs.
 
-Usage: operating_range_table.py OUT
+Usage: operating_range_table.py OUT [HINFLOW]
 
 Every number comes from OUT/runs/<name>/simulation.h5 (the series of the sensors and of the peak
 wall velocity) and OUT/robust_32.json (the robust controller's gamma on each plant): the rms wall
@@ -8,10 +8,19 @@ shear at sensor 4 (column 4 of cfd.sensors.x) and at the far probe (column 6, 20
 uncontrolled / controlled, over the last quarter of a fixed-Re run and over each quarter of the
 drifting run; the peak |v_w| over the whole run. Writes OUT/operating_range.json,
 OUT/operating_range.png (reduction against Re) and OUT/operating_range_drift.png.
+
+The certificates come from the designs' design.json "reynolds_robustness" (OUT/nominal and every
+member of OUT/schedule, OUT/schedule_down): on the 17-point grid 8000, 8250, ..., 12000, the
+controller the scheduler runs there (the member nearest in Re; at a switching point both
+neighbours, the worse counted), the Theorem-1 ratio of the data at that Re against its model set
+(<= 1: covered, with gamma < 1 robust stability), and its linear reduction at the far probe at the
+omega of the inlet TS mode (alpha_r = 1, from `HINFLOW os --alpha-r 1 --json` at that Re).
 """
 import json
 import pathlib
+import subprocess
 import sys
+import tomllib
 
 import h5py
 import numpy as np
@@ -21,7 +30,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 OUT = pathlib.Path(sys.argv[1])
-KINDS = ["nominal", "scheduled", "robust", "fxlms"]
+HINFLOW = sys.argv[2] if len(sys.argv) > 2 else "build/hinflow"
+FINE = [8000 + 250 * i for i in range(17)]
+KINDS = ["nominal", "scheduled", "scheduled_down", "robust", "fxlms"]
 RES = [8000, 9000, 10000, 11000, 12000]
 POINTS = {"sensor 4": 4, "far probe": 6}
 
@@ -47,6 +58,9 @@ def windows(t, parts):
 
 
 def reductions(run, ref, parts):
+    s = json.load(open(OUT / "runs" / run / "summary.json"))
+    if s["status"] == "diverged":  # a run that stopped: where and when, no reduction
+        return {"diverged": True, "t_fail": s["t_fail"], "x_fail": s["x_fail"]}
     t, y, v, _ = series(run)
     tr, yr, _, _ = series(ref)
     assert len(t) == len(tr) and np.allclose(t, tr), (run, ref)
@@ -57,21 +71,69 @@ def reductions(run, ref, parts):
     return out
 
 
-table = {"fixed_re": {}, "drift": {}}
-for k in KINDS:
-    table["fixed_re"][k] = {}
-    for re in RES:
-        run = f"re{re}_{k}"
-        if not (OUT / "runs" / run / "simulation.h5").exists():
-            table["fixed_re"][k][str(re)] = None
-            continue
-        table["fixed_re"][k][str(re)] = reductions(run, f"re{re}_open", 1)
+table = {"fixed_re": {}, "packet": {}, "drift": {}}
+for key, pre in (("fixed_re", "re"), ("packet", "pk")):
+    for k in KINDS:
+        table[key][k] = {}
+        for re in RES:
+            run = f"{pre}{re}_{k}"
+            have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"{pre}{re}_open" / "simulation.h5").exists()
+            table[key][k][str(re)] = reductions(run, f"{pre}{re}_open", 1) if have else None
 table["slow_drift"] = {}
-for k in KINDS + ["scheduled_warm", "member"]:
+for k in KINDS + ["scheduled_warm", "scheduled_down_warm", "member"]:
     for key, pre in (("drift", "drift"), ("slow_drift", "slow")):
         run = f"{pre}_{k}"
         have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"{pre}_open" / "simulation.h5").exists()
         table[key][k] = reductions(run, f"{pre}_open", 4) if have else None
+
+# ---- certificates on the fine grid ----
+def omega_ts(re):
+    out = subprocess.run([HINFLOW, "-q", "os", "--re", str(float(re)), "--alpha-r", "1", "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    return json.loads(out)["omega"][0]
+
+
+def analysed(design_dir):
+    """{Re: (Theorem-1 ratio, certified, far-probe reduction per omega)} of one design, its own Re included."""
+    j = json.load(open(design_dir / "design.json"))
+    own = tomllib.loads(j["configuration"])["channel"]["re"]
+    far = j["closed_loop_analysis"]["probes"]["points"][-1]
+    out = {float(own): {"ratio": j["validation"]["final_worst_norm_ratio"], "certified": j["robust_stability_guaranteed"],
+                        "omega": far["omega"], "reduction": far["reduction"], "gamma": j["synthesis"]["gamma"]}}
+    for e in j.get("reynolds_robustness", {}).get("reynolds", []):
+        f = e["probes"]["points"][-1]
+        out[float(e["re"])] = {"ratio": e["model_set_worst_ratio"], "certified": e["certified_stable"],
+                               "omega": f["omega"], "reduction": f["reduction"], "gamma": j["synthesis"]["gamma"]}
+    return own, out
+
+
+def certificates(dirs):
+    """Per Re of FINE: the scheduler's member(s) there and what their analysis says (None: not analysed)."""
+    members = sorted(analysed(d) for d in dirs)
+    res = [m[0] for m in members]
+    rows = {}
+    for re in FINE:
+        dist = [abs(re - r) for r in res]
+        used = [i for i, d in enumerate(dist) if abs(d - min(dist)) < 1e-9]  # both at a switching point
+        entries = [members[i][1].get(float(re)) for i in used]
+        if any(e is None for e in entries):
+            rows[str(re)] = None
+            continue
+        w = omega_ts(re)
+        worst = max(entries, key=lambda e: e["ratio"])
+        rows[str(re)] = {"members": [res[i] for i in used], "ratio": worst["ratio"],
+                         "certified": all(e["certified"] for e in entries),
+                         "omega_ts": w,
+                         "reduction_far_ts": min(float(np.interp(w, e["omega"], e["reduction"])) for e in entries)}
+    return rows
+
+
+table["certificates"] = {}
+for name, dirs in (("nominal", [OUT / "nominal"]),
+                   ("scheduled", sorted((OUT / "schedule" / "points").glob("p*"))),
+                   ("scheduled_down", sorted((OUT / "schedule_down" / "points").glob("p*")))):
+    if len(dirs) == (1 if name == "nominal" else len(RES)) and all((d / "design.json").exists() for d in dirs):
+        table["certificates"][name] = certificates(dirs)
 robust = json.load(open(OUT / "robust_32.json"))
 table["robust_gamma"] = {"start": [p["gamma_start"] for p in robust["plants"]],
                          "tuned": [p["gamma"] for p in robust["plants"]],
@@ -79,21 +141,25 @@ table["robust_gamma"] = {"start": [p["gamma_start"] for p in robust["plants"]],
 json.dump(table, open(OUT / "operating_range.json", "w"), indent=2)
 
 # ---- printed table ----
-print("Reduction of the rms wall shear (uncontrolled / controlled, last quarter), 768 x 49, t = 0..600")
-print(f"{'controller':<10} {'point':<10} " + " ".join(f"{re:>8}" for re in RES) + "   peak |v_w|")
-for k in KINDS:
-    for label in POINTS:
-        row = [table["fixed_re"][k][str(re)] for re in RES]
-        cells = " ".join(f"{r[label][0]:8.1f}" if r else f"{'-':>8}" for r in row)
-        peak = max((r["peak_wall_velocity"] for r in row if r), default=float("nan"))
-        print(f"{k:<10} {label:<10} {cells}   {peak:.2e}")
+for key, what in (("fixed_re", "single inlet mode"), ("packet", "wave packet (five modes)")):
+    print(f"Reduction of the rms wall shear (uncontrolled / controlled, last quarter), {what}, 768 x 49, t = 0..600")
+    print(f"{'controller':<14} {'point':<10} " + " ".join(f"{re:>8}" for re in RES) + "   peak |v_w|")
+    for k in KINDS:
+        for label in POINTS:
+            row = [table[key][k][str(re)] for re in RES]
+            cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
+            peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
+            print(f"{k:<14} {label:<10} {cells}   {peak:.2e}")
 for key, span in (("drift", 600), ("slow_drift", 2000)):
     print(f"Re drifting 8000 -> 12000 -> 8000 over t = 0..{span}: reduction per quarter of the run, peak |v_w|")
-    for k in KINDS + ["scheduled_warm", "member"]:
+    for k in KINDS + ["scheduled_warm", "scheduled_down_warm", "member"]:
         d = table[key].get(k)
         if not d:
             if k != "member":  # the member alone runs in the slow drift only
                 print(f"{k:<14} (no run)")
+            continue
+        if d.get("diverged"):
+            print(f"{k:<14} diverged at t = {d['t_fail']:.1f}, x = {d['x_fail']:.1f}")
             continue
         for label in POINTS:
             print(f"{k:<14} {label:<10} " + " ".join(f"{v:8.1f}" for v in d[label]) + f"   {d['peak_wall_velocity']:.2e}")
@@ -104,29 +170,52 @@ if w_drift:
     def far_at(design_dir, w):
         far = json.load(open(design_dir / "design.json"))["closed_loop_analysis"]["probes"]["points"][-1]
         return float(np.interp(w, far["omega"], far["reduction"]))
-    members = sorted((json.load(open(p))["parameters"]["channel.re"], p.parent)
-                     for p in (OUT / "schedule" / "points").glob("p*/point.json"))
-    preds = [("nominal (Re 1e4)", OUT / "nominal")] + [(f"member {re:.0f}", d) for re, d in members]
+    def members(family):
+        return sorted((json.load(open(p))["parameters"]["channel.re"], p.parent)
+                      for p in (OUT / family / "points").glob("p*/point.json"))
+    preds = ([("nominal (Re 1e4)", OUT / "nominal")] + [(f"member {re:.0f}", d) for re, d in members("schedule")]
+             + [(f"downstream member {re:.0f}", d) for re, d in members("schedule_down")])
     table["predicted_far_at_drift_omega"] = {"omega": w_drift, **{n: far_at(d, w_drift) for n, d in preds}}
     print(f"design's linear reduction at the far probe at the drift's omega {w_drift:.4f} (frozen Re of each design): " +
           ", ".join(f"{n} {far_at(d, w_drift):.1f}" for n, d in preds))
 json.dump(table, open(OUT / "operating_range.json", "w"), indent=2)
+for name, rows in table["certificates"].items():
+    print(f"certificate of {name} on the fine grid: Re, member(s) used, Theorem-1 ratio (<= 1: covered), "
+          "certified, linear reduction at the far probe at the TS omega")
+    for re in FINE:
+        r = rows[str(re)]
+        if r is None:
+            print(f"  {re:>6}  (not analysed)")
+            continue
+        print(f"  {re:>6}  {'/'.join(f'{m:.0f}' for m in r['members']):>11}  {r['ratio']:12.8g}  "
+              f"{'yes' if r['certified'] else 'no ':>3}  {r['reduction_far_ts']:8.1f}")
+    got = [r for r in rows.values() if r]
+    print(f"  {sum(r['certified'] for r in got)} of {len(got)} analysed Re certified")
 print("robust controller (hinflow tune over the members' plants): gamma start -> tuned: " +
       ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(table["robust_gamma"]["start"], table["robust_gamma"]["tuned"])))
 
 # ---- figures ----
-fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-for ax, label in zip(axes, POINTS):
-    for k in KINDS:
-        xs = [re for re in RES if table["fixed_re"][k][str(re)]]
-        ys = [table["fixed_re"][k][str(re)][label][0] for re in xs]
-        ax.semilogy(xs, ys, "o-", label=k)
-    ax.axhline(30, color="0.5", ls="--", lw=1)
+fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), sharey=True, sharex=True)
+for row, (key, what) in zip(axes, (("fixed_re", "single mode"), ("packet", "wave packet"))):
+    for ax, label in zip(row, POINTS):
+        for c, k in enumerate(KINDS):
+            xs = [re for re in RES if table[key][k][str(re)] and not table[key][k][str(re)].get("diverged")]
+            ys = [table[key][k][str(re)][label][0] for re in xs]
+            if xs:
+                ax.semilogy(xs, ys, "o", color=f"C{c}", label=k + " (nonlinear)")
+            cert = table["certificates"].get(k)
+            if key == "fixed_re" and label == "far probe" and cert:  # the design's linear prediction there
+                xr = [re for re in FINE if cert[str(re)]]
+                ax.semilogy(xr, [cert[str(re)]["reduction_far_ts"] for re in xr], "-", color=f"C{c}", lw=1,
+                            label=k + " (linear)")
+        ax.axhline(30, color="0.5", ls="--", lw=1)
+        ax.set_title(f"{what}: rms wall shear reduction, {label}", fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+    row[0].set_ylabel("uncontrolled / controlled")
+for ax in axes[1]:
     ax.set_xlabel("Re")
-    ax.set_title(f"rms wall shear reduction, {label}")
-    ax.grid(True, which="both", alpha=0.3)
-axes[0].set_ylabel("uncontrolled / controlled")
-axes[0].legend()
+axes[0][0].legend(fontsize=7)
+axes[0][1].legend(fontsize=7)
 fig.tight_layout()
 fig.savefig(OUT / "operating_range.png", dpi=120)
 
@@ -147,10 +236,11 @@ for ax, (key, pre, span) in zip(axes, (("drift", "drift", 600), ("slow_drift", "
         continue
     t, y, _, re = series(f"{pre}_open")
     ax.semilogy(*running_rms(t, y[:, col], period), color="0.4", lw=1.5, label="uncontrolled")
-    for k in KINDS + ["scheduled_warm"]:
-        if table[key][k]:
+    for k in KINDS + ["scheduled_warm", "scheduled_down_warm"]:
+        if table[key].get(k):
             tk, yk, _, _ = series(f"{pre}_{k}")
-            ax.semilogy(*running_rms(tk, yk[:, col], period), lw=1, label=k)
+            lab = k + (f" (diverged at t = {table[key][k]['t_fail']:.0f})" if table[key][k].get("diverged") else "")
+            ax.semilogy(*running_rms(tk, yk[:, col], period), lw=1, label=lab)
     ax.set_xlabel("t")
     ax.set_ylabel("rms shear, far probe (one period)")
     ax.legend(loc="lower left", ncol=3, fontsize=8)
