@@ -25,7 +25,7 @@
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
-# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 50 min on 2 cores; finished steps are
+# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 90 min on 2 cores; finished steps are
 #        skipped when run again: the study restarts, runs with a summary.json are kept)
 set -euo pipefail
 HF=$1
