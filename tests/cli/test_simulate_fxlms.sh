@@ -93,8 +93,8 @@ set +e
   --set cfd.control.fxlms.step_size=10.0 > /dev/null 2> "$T/past.err"; rc=$?
 set -e
 [ "$rc" = 4 ] || { echo "a step past the bound: rc=$rc, expected 4"; cat "$T/past.err"; exit 1; }
-grep -q "^hinflow: simulate: warning: cfd.control.fxlms.step_size = 10 is .* times the FXLMS stability bound" "$T/past.err" \
-  && grep -q "^hinflow: simulate: diverged at t = .*cfd.control.fxlms.step_size = 10 is .* times its stability bound .* (past it: lower the step); last checkpoint kept in $T/past/checkpoint.h5" "$T/past.err" \
+grep -q "^hinflow: simulate: warning: cfd.control.fxlms.step_size = 10 is .* times its stability bound .*expected to diverge" "$T/past.err" \
+  && grep -q "^hinflow: simulate: diverged at t = .*the FXLMS step cfd.control.fxlms.step_size = 10 is .* times its stability bound .* (past it: lower the step); last checkpoint kept in $T/past/checkpoint.h5" "$T/past.err" \
   && [ -s "$T/past/checkpoint.h5" ] || { echo "a step past the bound: wrong messages or no checkpoint"; cat "$T/past.err"; exit 1; }
 /usr/bin/python3 -c "
 import json; s = json.load(open('$T/past/summary.json'))

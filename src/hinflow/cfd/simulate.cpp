@@ -536,6 +536,13 @@ struct Recorder {
 };
 
 // Steps the loop to cfg.t_end, sampling between steps; stops at divergence or SIGINT/SIGTERM.
+// "cfd.control.fxlms.step_size = S is R times its stability bound B": the warning and the divergence
+// message say it the same way.
+std::string step_against_bound(const FxlmsSummary& f) {
+  return fmt::format("cfd.control.fxlms.step_size = {:.4g} is {:.3g} times its stability bound {:.4g}", f.step_size,
+                     f.step_size / f.step_bound, f.step_bound);
+}
+
 void integrate(ClosedLoop& loop, Recorder& rec, const RunOptions& opt, const std::string& ckpt,
                const std::string& toml, RunResult& res) {
   const SimulationConfig& cfg = loop.config();
@@ -556,10 +563,8 @@ void integrate(ClosedLoop& loop, Recorder& rec, const RunOptions& opt, const std
                                 "cfd.divergence.max_shear = {}",
                                 d->t, n, d->x, d->max_shear, cfg.max_shear);
       if (const auto f = loop.fxlms_summary())  // the adaptive filter's step is the usual culprit
-        res.message += fmt::format("; the FXLMS step cfd.control.fxlms.step_size = {:.4g} is {:.3g} times its "
-                                   "stability bound {:.4g}{}",
-                                   f->step_size, f->step_size / f->step_bound, f->step_bound,
-                                   f->step_size > f->step_bound ? " (past it: lower the step)" : "");
+        res.message += "; the FXLMS step " + step_against_bound(*f) +
+                       (f->step_size > f->step_bound ? " (past it: lower the step)" : "");
       res.message += std::filesystem::exists(ckpt)
                          ? "; last checkpoint kept in " + ckpt
                          : fmt::format("; no checkpoint was written before (cfd.output.checkpoint_every = {:g})",
@@ -744,9 +749,7 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   RunResult res;
   res.warnings = cfg.warnings;
   if (const auto f = loop.fxlms_summary(); f && f->step_size > f->step_bound)
-    res.warnings.push_back(fmt::format("cfd.control.fxlms.step_size = {:.4g} is {:.3g} times the FXLMS stability bound "
-                                       "{:.4g}: the adaptation is expected to diverge",
-                                       f->step_size, f->step_size / f->step_bound, f->step_bound));
+    res.warnings.push_back(step_against_bound(*f) + ": the adaptation is expected to diverge");
   res.forcing_omega = loop.forcing_omega();
   res.fed_back = loop.fed_back();
   if (!cfg.reference.empty())  // before the run: forced at the same frequencies, with some of its sensors

@@ -51,8 +51,8 @@ SpatialModes::SpatialModes(const ChannelModel& model, int parity, cd s)
   // The exception is for resolved waves only (Re lambda > 0: |Re alpha| delta < pi / 2; the TS
   // wave has alpha delta ~ 0.06): the saw-tooth modes come in nearly coincident pairs, where the
   // eigenvector formula for d lambda / ds is ill-conditioned and can give one of them a small
-  // negative drift (Re = 9250, omega = 0.228: drifts 0.155 and -0.0047 for |lambda| = 1.01698 and
-  // 1.01690), which counted it downstream and broke the split.
+  // negative drift, which would count it downstream
+  // (ChannelModelTest.CausalSplitHoldsWhereSawToothModesNearlyCoincide).
   std::array<Mat, 5> E;
   {
     const auto A1 = model.stencil(parity, s + 1.0);

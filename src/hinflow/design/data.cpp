@@ -2,6 +2,7 @@
 // row fits (Section II-B) and the weight shapes (Section III-A). See stages.hpp.
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "hinflow/control/interconnect.hpp"
 #include "hinflow/design/design.hpp"
@@ -249,6 +250,8 @@ Weights design_weights(double shift, double centre, double bandwidth, double ban
   w.shift = shift;
   w.centre = centre;
   w.bandwidth = bandwidth;
+  if (bandwidth != 1.0 && !(band_reference > 0))
+    throw std::logic_error("design_weights: a band stretch needs the printed band's centre (band_reference > 0)");
   const BandStretch st{bandwidth, band_reference};  // rule (d2), in the printed axis
   auto unit_at = [&](StateSpace g) {  // |g(j centre)| = 1
     const double a = std::abs(g.eval({0.0, centre})(0, 0));
