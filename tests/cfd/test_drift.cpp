@@ -6,7 +6,8 @@
 //   3. a scheduled controller with one member equals type statespace with its file, bit for bit;
 //   4. a drifting, switching run stopped half way and restarted from its checkpoint equals the
 //      straight run bit for bit (series, Re history, active member, switch times, final state);
-//   5. at a switch the pump input u is continuous with bumpless transfer and jumps without it.
+//   5. at a switch the pump input u is continuous with bumpless transfer (and with warm_bumpless)
+//      and jumps without it.
 // Tiny grids (96 x 25); deterministic (no random input).
 #include <gtest/gtest.h>
 
@@ -275,9 +276,9 @@ TEST(ScheduledControl, BumplessTransferKeepsThePumpInputContinuous) {
   controller_files(dir);
   const std::string drift = "[cfd.reynolds_drift]\ntimes = [0.0, 4.0]\nre = [8000.0, 12000.0]\n";
   const std::string out = "[cfd.output]\nseries_every = 1\nwall_times = [4.0]\nfield_times = []\n";
-  double ratio[3] = {0, 0, 0}, jump[3] = {0, 0, 0}, size[3] = {0, 0, 0};
-  const char* names[3] = {"bumpless", "none", "warm"};
-  for (int m = 0; m < 3; ++m) {
+  double ratio[4] = {0, 0, 0, 0}, jump[4] = {0, 0, 0, 0}, size[4] = {0, 0, 0, 0};
+  const char* names[4] = {"bumpless", "none", "warm", "warm_bumpless"};
+  for (int m = 0; m < 4; ++m) {
     const DriftRun r = run(dir / names[m], "t_end = 4.0\n" + drift + scheduled(dir, names[m]) + out);
     io::H5Reader s((r.dir / "simulation.h5").string());
     const auto u = s.read("/series/u"), mem = s.read("/series/active_member");
@@ -309,5 +310,7 @@ TEST(ScheduledControl, BumplessTransferKeepsThePumpInputContinuous) {
   EXPECT_GT(jump[1], 0.5 * size[1]);  // measured 7.5e-8 against max |u| 6.9e-8
   // warm: the inactive member ran open loop on the sensors; its u differs (measured ratio 95)
   EXPECT_GT(ratio[2], 10.0);
+  // warm, corrected at the switch: continuous again
+  EXPECT_LT(ratio[3], 2.0);  // measured 1.035 (these members' C is square: the same state as bumpless)
   fs::remove_all(dir);
 }

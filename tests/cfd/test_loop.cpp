@@ -7,10 +7,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <random>
 
 #include "hinflow/cfd/actuation.hpp"
 #include "hinflow/cfd/disturbance.hpp"
 #include "hinflow/cfd/simulate.hpp"
+#include "hinflow/control/lyapunov.hpp"
 #include "hinflow/control/statespace.hpp"
 #include "hinflow/io/config.hpp"
 #include "hinflow/io/h5.hpp"
@@ -41,6 +43,81 @@ TEST(DiscreteLoop, PumpResponseToRampIsExact) {
 
 // After a step with the implicit coupling the sensors read exactly y0 + R q: the wall
 // response used to solve the loop is the solver's own (superposition is exact).
+// Bumpless transfer (DiscreteLoop::bumpless_map): the incoming state x solves C x = r (u continuous)
+// with the least free-response output energy x^T W x. Checked against a second method, for a
+// stable and an unstable controller (the discounted energy): W from the complex-Schur Lyapunov
+// solver and the closed form x = W^{-1} C^T (C W^{-1} C^T)^{-1} r, energy r^T (C W^{-1} C^T)^{-1} r;
+// and realisation independence: the same controller in coordinates scaled by 1e-3 .. 1e3 gets
+// the state T x (the free response is the same), where the minimum-norm state is not T times the
+// other's and its energy is larger. Seeds (std::mt19937): 17 for the matrices, 18 for the warm state.
+TEST(DiscreteLoop, BumplessTransferIsTheLeastEnergyStateInAnyRealisation) {
+  std::mt19937 gen(17);
+  std::normal_distribution<double> nd;
+  auto rnd = [&](int r, int c) { return Eigen::MatrixXd(Eigen::MatrixXd::NullaryExpr(r, c, [&] { return nd(gen); })); };
+  const int n = 6, m = 2, p = 3;
+  for (const double shift : {-1.5, 0.3}) {  // stable, then unstable (spectral abscissa > 0)
+    Eigen::MatrixXd A = 0.5 * rnd(n, n);
+    A -= (A.eigenvalues().real().maxCoeff() - shift) * Eigen::MatrixXd::Identity(n, n);  // alpha(A) = shift
+    const Eigen::MatrixXd B = rnd(n, p), C = rnd(m, n), D = 1e-2 * rnd(m, p);
+    Eigen::VectorXd scale(n);
+    scale << 1e-3, 1e-2, 1.0, 10.0, 1e2, 1e3;
+    const Eigen::MatrixXd T = scale.asDiagonal() * Eigen::MatrixXd(Eigen::HouseholderQR<Eigen::MatrixXd>(rnd(n, n)).householderQ());
+    const Eigen::MatrixXd Ti = T.inverse();
+    const control::StateSpace k1(A, B, C, D), k2(T * A * Ti, T * B, C * Ti, D);
+    cfd::DiscreteLoop from(k1, cfd::PumpModel{}, 0.025), in1(k1, cfd::PumpModel{}, 0.025), in2(k2, cfd::PumpModel{}, 0.025);
+    from.state_ = rnd(n + m, 1);
+    from.state_.head(n) *= 0.3;
+    const Eigen::VectorXd y = rnd(p, 1);
+    const Eigen::VectorXd r = from.pump_input(y) - D * y;
+    in1.take_over(from, y, cfd::DiscreteLoop::Transfer::Bumpless);
+    in2.take_over(from, y, cfd::DiscreteLoop::Transfer::Bumpless);
+    const Eigen::VectorXd x1 = in1.state_.head(n), x2 = in2.state_.head(n);
+    // second method: the closed form with the independently solved Gramian
+    const double s = std::max(0.0, shift + cfd::DiscreteLoop::kBumplessDiscountMargin);
+    const Eigen::MatrixXd As = A - s * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd W = control::solve_lyapunov_complex_schur(As.transpose(), C.transpose() * C);
+    const Eigen::MatrixXd Wi = W.inverse();
+    const Eigen::MatrixXd S = C * Wi * C.transpose();
+    const Eigen::VectorXd xref = Wi * C.transpose() * S.ldlt().solve(r);
+    const double eref = r.dot(S.ldlt().solve(r));
+    const double e1 = x1.dot(W * x1), e2 = (Ti * x2).dot(W * (Ti * x2));
+    const Eigen::VectorXd xmn = C.completeOrthogonalDecomposition().solve(r);
+    cfd::DiscreteLoop mn2(k2, cfd::PumpModel{}, 0.025);
+    mn2.take_over(from, y, cfd::DiscreteLoop::Transfer::MinimumNorm);
+    const Eigen::VectorXd xmn2 = mn2.state_.head(n);
+    const double cont = (C * x1 - r).norm() / r.norm(), ref = (x1 - xref).norm() / xref.norm();
+    const double inv = (x2 - T * x1).norm() / (T * x1).norm(), mn_dep = (xmn2 - T * xmn).norm() / (T * xmn).norm();
+    const double emn = xmn.dot(W * xmn), emn2 = (Ti * xmn2).dot(W * (Ti * xmn2));
+    std::printf("alpha(A) = %+.1f: |C x - r|/|r| %.1e, |x - closed form|/|x| %.1e, energy %.6e (closed form %.6e), "
+                "(rel. %.1e, other realisation %.1e), other realisation's state %.1e; minimum-norm: realisation "
+                "dependence %.2f, energy %.3e / %.3e\n",
+                shift, cont, ref, e1, eref, std::abs(e1 - eref) / eref, std::abs(e2 - eref) / eref, inv, mn_dep, emn, emn2);
+    EXPECT_LT(cont, 1e-13);              // measured <= 8.4e-15
+    EXPECT_LT(ref, 5e-11);               // measured <= 4.8e-12 (W's condition number enters)
+    EXPECT_NEAR(e1, eref, 5e-13 * eref);  // measured <= 6.0e-14 relative
+    EXPECT_NEAR(e2, eref, 5e-13 * eref);  // measured <= 2.3e-14 relative
+    EXPECT_LT(inv, 1e-9);                // measured <= 9.0e-11 (T's condition number 1e6 enters)
+    EXPECT_GT(mn_dep, 0.1);                    // the minimum-norm state depends on the realisation
+    EXPECT_GT(emn, eref);                      // and costs more energy
+    EXPECT_GT(emn2, eref);
+    // pumps and the last sample are carried over whatever the transfer
+    EXPECT_EQ(in1.state_.tail(m), from.state_.tail(m));
+    // Correct (warm_bumpless): a warm state x0 moved by the least-energy correction: u continuous,
+    // and the correction costs the energy of the mismatch r - C x0 alone (closed form again)
+    cfd::DiscreteLoop warm(k1, cfd::PumpModel{}, 0.025);
+    std::mt19937 gen_warm(18);  // its own seed: the matrices of the next case stay those of seed 17
+    warm.state_.head(n) = Eigen::VectorXd::NullaryExpr(n, [&] { return nd(gen_warm); });
+    const Eigen::VectorXd x0 = warm.state_.head(n), miss = r - C * x0;
+    warm.take_over(from, y, cfd::DiscreteLoop::Transfer::Correct);
+    const Eigen::VectorXd dx = warm.state_.head(n) - x0;
+    const double cont_w = (C * warm.state_.head(n) - r).norm() / r.norm();
+    const double e_dx = dx.dot(W * dx), e_miss = miss.dot(S.ldlt().solve(miss));
+    std::printf("  warm state corrected: |C x - r|/|r| %.1e, correction energy %.6e (closed form %.6e)\n", cont_w, e_dx, e_miss);
+    EXPECT_LT(cont_w, 5e-13);                 // measured <= 3.6e-14
+    EXPECT_NEAR(e_dx, e_miss, 5e-13 * e_miss);  // measured: 7 digits printed agree
+  }
+}
+
 TEST(DiscreteLoop, ImplicitCouplingIsConsistentWithTheFlow) {
   cfd::DnsOptions o;
   o.re = 1e4, o.dt = 0.05, o.nx = 96, o.ny = 25, o.length = 10 * kPi, o.fringe.length = 4 * kPi;

@@ -7,6 +7,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "hinflow/channel/model.hpp"
+#include "hinflow/control/lyapunov.hpp"
 #include "hinflow/io/error.hpp"
 
 namespace hinflow::cfd {
@@ -64,6 +65,7 @@ DiscreteLoop::DiscreteLoop(const control::StateSpace& k, const PumpModel& pump, 
   nk_ = k.states();
   m_ = k.outputs();
   const int p = k.inputs();
+  ak_ = k.A;
   ck_ = k.C;
   dk_ = k.D;
   bk_ = k.B;
@@ -128,16 +130,41 @@ void DiscreteLoop::rest() {
   have_prev_ = false;
 }
 
-void DiscreteLoop::take_over(const DiscreteLoop& from, const Eigen::VectorXd& y, bool bumpless) {
+void DiscreteLoop::take_over(const DiscreteLoop& from, const Eigen::VectorXd& y, Transfer transfer) {
   require(from.m_ == m_ && from.inputs() == inputs() && y.size() == inputs(),
           "cfd.control.schedule.files: the members must have the same inputs and outputs");
-  if (bumpless && nk_ > 0) {
-    const Eigen::VectorXd u = from.pump_input(y);
-    state_.head(nk_) = ck_.completeOrthogonalDecomposition().solve(u - dk_ * y);
+  if (transfer != Transfer::Keep && nk_ > 0) {
+    const Eigen::VectorXd r = from.pump_input(y) - dk_ * y;
+    if (transfer == Transfer::Correct)
+      state_.head(nk_) += bumpless_map() * (r - ck_ * state_.head(nk_));
+    else
+      state_.head(nk_) = transfer == Transfer::Bumpless ? Eigen::VectorXd(bumpless_map() * r)
+                                                        : Eigen::VectorXd(ck_.completeOrthogonalDecomposition().solve(r));
   }
   state_.tail(m_) = from.state_.tail(m_);
   y_prev_ = from.y_prev_;
   have_prev_ = from.have_prev_;
+}
+
+const Eigen::MatrixXd& DiscreteLoop::bumpless_map() const {
+  if (bumpless_map_.size() > 0 || nk_ == 0) return bumpless_map_;
+  const double alpha = ak_.eigenvalues().real().maxCoeff();
+  const double s = std::max(0.0, alpha + kBumplessDiscountMargin);
+  const Eigen::MatrixXd as = ak_ - s * Eigen::MatrixXd::Identity(nk_, nk_);
+  // Null-space method (no inverse of W, which is nearly singular along weakly observable
+  // directions): x = C^+ r + N z with C N = 0 (N: the last columns of Q in C^T = Q R), z minimising
+  // (C^+ r + N z)^T W (C^+ r + N z).
+  const Eigen::MatrixXd w = control::observability_gramian(as, ck_);
+  const Eigen::MatrixXd cp = ck_.completeOrthogonalDecomposition().pseudoInverse();  // nk x m
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(ck_.transpose());
+  const int free = nk_ - static_cast<int>(qr.rank());
+  bumpless_map_ = cp;
+  if (free == 0) return bumpless_map_;  // C x = r fixes x
+  const Eigen::MatrixXd q = qr.householderQ();
+  const Eigen::MatrixXd n = q.rightCols(free);
+  const Eigen::MatrixXd h = n.transpose() * w * n;
+  bumpless_map_ -= n * Eigen::MatrixXd(0.5 * (h + h.transpose())).completeOrthogonalDecomposition().solve(n.transpose() * w * cp);
+  return bumpless_map_;
 }
 
 Eigen::VectorXd DiscreteLoop::q() const { return pc_ * state_.tail(m_); }

@@ -73,14 +73,39 @@ class DiscreteLoop {
   void rest();
   /// Scheduled control (loop.hpp): this loop's controller takes over from `from` (same inputs and
   /// outputs) at the current time, y = the current sensor sample. The pumps are physical and
-  /// continue: their state and the last sensor sample are copied from `from`. bumpless: the
-  /// controller state is set to the minimum-norm least-squares solution x of C x = u_from - D y
-  /// (complete orthogonal decomposition of C), so that the pump input u = C x + D y equals the
-  /// outgoing controller's u exactly when C has full row rank (outputs <= states), and as closely
-  /// as C allows otherwise; a static gain (no states) keeps its D y. Not bumpless: the controller
-  /// state is kept as it is (at rest for a cold start, or warm when it ran in parallel).
+  /// continue: their state and the last sensor sample are copied from `from`. The controller state:
+  ///   Transfer::Bumpless: x minimises the incoming controller's own free-response output energy
+  ///     x^T W x subject to C x = u_from - D y (see bumpless_map()), so that the pump input u = C x
+  ///     + D y equals the outgoing controller's u exactly when C has full row rank, and the state
+  ///     that achieves it starts the smallest transient the controller can give on its own;
+  ///   Transfer::MinimumNorm: x is the minimum-norm least-squares solution of the same equation
+  ///     (complete orthogonal decomposition of C); depends on the realisation (kept for comparison);
+  ///   Transfer::Correct: the state it has (warm: it ran in parallel on the measured signal) plus
+  ///     the least-energy correction that makes u continuous: x + T (u_from - D y - C x), T =
+  ///     bumpless_map();
+  ///   Transfer::Keep: the controller state is kept as it is (at rest for a cold start, or warm
+  ///     when it ran in parallel).
+  /// A static gain (no states) keeps its D y.
   /// Errors: InputError ("cfd.control.schedule.files") when the sizes differ.
-  void take_over(const DiscreteLoop& from, const Eigen::VectorXd& y, bool bumpless);
+  enum class Transfer { Bumpless, MinimumNorm, Correct, Keep };
+  void take_over(const DiscreteLoop& from, const Eigen::VectorXd& y, Transfer transfer);
+  /// The bumpless transfer's map T (states x outputs): x = T r is the solution of
+  ///   minimise x^T W x subject to C x = r,   W = int_0^inf e^{-2 s t} e^{A^T t} C^T C e^{A t} dt,
+  /// the energy of the controller's free response u(t) = C e^{A t} x, discounted at the rate
+  /// 2 s with s = max(0, alpha(A) + kBumplessDiscountMargin) (alpha: the spectral abscissa; s = 0,
+  /// the plain output energy, for a stable controller). The result does not depend on the
+  /// controller's realisation (W transforms as a quadratic form). Computed on first use, by the
+  /// null-space method (W is never inverted: it is nearly singular along weakly observable
+  /// directions): T = C^+ - N (N^T W N)^+ N^T W C^+, N an orthonormal basis of ker C. Why not the
+  /// minimum-norm state C^+ r alone: in the unbalanced realisations the design writes, C^+ r
+  /// excites directions whose free response grows to 1e4 times |r| some 70 time units after the
+  /// switch (measured on the Re-schedule members, docs/results.md), enough to drive the flow
+  /// nonlinear; this state's grows to at most 1.2 |r|.
+  /// References: Turner & Walker, Linear quadratic bumpless transfer, Automatica 36 (2000)
+  /// 1089–1101 (a quadratic cost on the incoming controller's output after the switch).
+  const Eigen::MatrixXd& bumpless_map() const;
+  /// s - alpha(A) for an unstable controller (1 / time unit): its growth discounted with a margin.
+  static constexpr double kBumplessDiscountMargin = 1e-2;
   /// Pump input u at the current state for sensor sample y (for output).
   Eigen::VectorXd pump_input(const Eigen::VectorXd& y) const;
   Eigen::VectorXd q() const;
@@ -92,7 +117,8 @@ class DiscreteLoop {
 
  private:
   int nk_, m_;
-  Eigen::MatrixXd ck_, dk_, bk_;
+  Eigen::MatrixXd ak_, ck_, dk_, bk_;
+  mutable Eigen::MatrixXd bumpless_map_;  // on first use (bumpless_map())
   Eigen::MatrixXd phi_, gam0_, gam1_;
   Eigen::VectorXd pending_a_;
   double pc_;

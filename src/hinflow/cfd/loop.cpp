@@ -94,7 +94,7 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
   build_responses(true);
   if (cfg_.control == ControlType::Scheduled) {
     initial_member_ = active_ = initial_member(cfg_);
-    const bool warm = cfg_.schedule.transfer == ScheduleTransfer::Warm;
+    const bool warm = runs_warm(cfg_.schedule.transfer);
     for (std::size_t i = 0; i < cfg_.schedule.files.size(); ++i) {
       const control::StateSpace k = routed_controller(cfg_, cfg_.schedule.files[i]);
       if (warm && k.states() > 0) {
@@ -162,7 +162,12 @@ void ClosedLoop::switch_member(int j, const Eigen::VectorXd& yin) {
   bank_[std::size_t(active_)] = loop_;  // the outgoing member as it is (it runs on in parallel when warm)
   DiscreteLoop& in = bank_[std::size_t(j)];
   if (cfg_.schedule.transfer == ScheduleTransfer::None) in.rest();
-  in.take_over(loop_, yin, cfg_.schedule.transfer == ScheduleTransfer::Bumpless);
+  using T = DiscreteLoop::Transfer;
+  const ScheduleTransfer tr = cfg_.schedule.transfer;
+  in.take_over(loop_, yin, tr == ScheduleTransfer::Bumpless       ? T::Bumpless
+                           : tr == ScheduleTransfer::MinimumNorm  ? T::MinimumNorm
+                           : tr == ScheduleTransfer::WarmBumpless ? T::Correct
+                                                                  : T::Keep);
   loop_ = in;
   active_ = j;
   switch_t_.push_back(dns_.time());
@@ -390,7 +395,7 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
     dns_.add_wall_correction(dg);
     const Eigen::VectorXd y1 = y0 + r * q_;
     loop_.commit(y1);
-    if (cfg_.schedule.transfer == ScheduleTransfer::Warm && !bank_.empty()) {
+    if (runs_warm(cfg_.schedule.transfer) && !bank_.empty()) {
       // the inactive members on the same sensor signal (linear over the step, y^n to y^{n+1})
       const Eigen::MatrixXd none = Eigen::MatrixXd::Zero(r.rows(), r.cols());
       for (int k = 0; k < int(bank_.size()); ++k)

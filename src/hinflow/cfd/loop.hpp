@@ -47,9 +47,14 @@
 //   hovering at a boundary does not make the scheduler chatter. The first member is the one whose
 //   interval holds Re_m(0). At a switch the pumps continue (their state is physical) and the
 //   incoming controller starts (cfd.control.schedule.transfer):
-//     bumpless: its state x is the minimum-norm least-squares solution of C_new x + D_new y = u_old
-//               (DiscreteLoop::take_over): the pump input u is continuous at the switch when
-//               C_new has full row rank;
+//     bumpless: its state x solves C_new x + D_new y = u_old (the pump input u is continuous at the
+//               switch when C_new has full row rank) and, among those, gives the least energy of
+//               the new controller's own free response C_new e^{A_new t} x
+//               (DiscreteLoop::bumpless_map: realisation-independent);
+//     min_norm: the minimum-norm solution of the same equation, for comparison: continuous u, but
+//               in the realisations the design writes its free response can grow 1e4-fold within
+//               about 70 time units (the Re-schedule members), and the downstream family diverged
+//               with it in both drifting runs (docs/results.md);
 //     warm:     every member runs in parallel on the measured sensor signal all the time (each
 //               advanced exactly like the active one, only the active one's u reaches the pumps),
 //               so the incoming one starts from the state it reached on the measured signal, with
@@ -57,6 +62,9 @@
 //               InputError otherwise), since the inactive ones run open loop. u jumps by the
 //               difference of the two members' outputs (measured: more than bumpless, see
 //               tests/cfd/test_drift.cpp);
+//     warm_bumpless: warm, and at the switch the incoming state x_w moved by the least-energy
+//               correction that makes u continuous (DiscreteLoop::Transfer::Correct):
+//               x = x_w + T (u_old - D_new y - C_new x_w), T = DiscreteLoop::bumpless_map;
 //     none:     its state at rest (cold start), for comparison: u jumps to D_new y.
 //   Why the scheduled loop stays stable while Re drifts slowly. For a frozen Re in member i's
 //   interval, the loop with K_i is exponentially stable (each member is designed to stabilise the

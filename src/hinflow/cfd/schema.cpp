@@ -26,7 +26,9 @@ std::string control_name(ControlType t) {
 std::string transfer_name(ScheduleTransfer t) {
   switch (t) {
     case ScheduleTransfer::Bumpless: return "bumpless";
+    case ScheduleTransfer::MinimumNorm: return "min_norm";
     case ScheduleTransfer::Warm: return "warm";
+    case ScheduleTransfer::WarmBumpless: return "warm_bumpless";
     case ScheduleTransfer::None: return "none";
   }
   throw std::logic_error("schema: unknown cfd schedule transfer");
@@ -140,9 +142,12 @@ const io::Section& config_section() {
              "a measured Re (cfd.re or cfd.reynolds_drift.re, times 1 + measurement_error) outside the members' "
              "design Re [first, last]: error (refused, naming the key) or nearest (the nearest member, with a warning "
              "on stderr and in summary.json)");
-    s.string("control.schedule.transfer", transfer_name(d.schedule.transfer), {"bumpless", "warm", "none"},
-             "at a switch: bumpless (incoming state: minimum-norm solution of C x + D y = u_old), warm (every member "
-             "runs in parallel; stable members only), none (incoming state at rest)");
+    s.string("control.schedule.transfer", transfer_name(d.schedule.transfer), {"bumpless", "min_norm", "warm", "warm_bumpless", "none"},
+             "at a switch: bumpless (incoming state: the one with the least free-response output energy among those "
+             "with C x + D y = u_old), min_norm (the minimum-norm solution of C x + D y = u_old: depends on the "
+             "realisation, for comparison), warm (every member runs in parallel; stable members only), warm_bumpless "
+             "(warm, then the least-energy correction of the warm state that makes u continuous), none (incoming state at "
+             "rest)");
     s.computed("control.sensor_order", KeyType::IntegerList, "every sensor in order",
                "types statespace/gain/scheduled: controller input i <- cfd.sensors.x[sensor_order[i]]; type fxlms: plant "
                "measurement row i <-> cfd.sensors.x[sensor_order[i]]")

@@ -64,7 +64,9 @@ struct ReynoldsDrift {
 };
 
 /// How the incoming member of a scheduled controller starts at a switch (see loop.hpp).
-enum class ScheduleTransfer { Bumpless, Warm, None };
+enum class ScheduleTransfer { Bumpless, MinimumNorm, Warm, WarmBumpless, None };
+/// Warm and WarmBumpless run every member in parallel on the measured signal.
+inline bool runs_warm(ScheduleTransfer t) { return t == ScheduleTransfer::Warm || t == ScheduleTransfer::WarmBumpless; }
 
 /// [cfd.control.schedule]: a family of state-space controllers, member i designed at re[i]
 /// (increasing), switched on the measured Reynolds number (loop.hpp).
