@@ -6,6 +6,9 @@
 #   1. the nominal design (examples/paper.toml, Re = 1e4) and the family of
 #      examples/study_schedule.toml (members at 8000, 9000, ..., 12000, each guaranteed over its
 #      sub-interval by Theorem 1);
+#      the family of examples/study_schedule_fine.toml (nine members 500 apart, each covering
+#      250 either side; run as scheduled_fine, each member's 32-state reduction where it keeps
+#      gamma < 1, else the smallest order that does);
 #      and the same family designed with the downstream objective (design.objective =
 #      "downstream", rule (e): the shear 10 pi and 20 pi past the last sensor penalised too), each
 #      member at full order (its 32-state reduction does not keep gamma < 1 for every member);
@@ -18,8 +21,10 @@
 #      FXLMS (secondary path from the nominal plant.mat);
 #      the same at every Re with the wave packet of Figs. 14-16 (five modes, alpha_r = 0.8..1.2);
 #   4. Re drifting 8000 -> 12000 -> 8000 over t = 0..600 (examples/cfd_drift.toml's drift) for
-#      each controller and uncontrolled, the scheduled one with bumpless and with warm transfer
-#      (cfd.control.schedule.transfer: the members are stable, so all can run in parallel), and
+#      each controller and uncontrolled, the scheduled ones with each state transfer at a switch
+#      (cfd.control.schedule.transfer): the default (auto: the members are stable, so warm_bumpless:
+#      all run in parallel, corrected to a continuous u at the switch), bumpless, warm, and the
+#      minimum-norm state (min_norm, the old bumpless rule, for comparison), and
 #      the same drift over t = 0..2000 (slow against the flow's transit time), there also the
 #      member of Re = 1e4 alone (no switching), to tell the switching from the members.
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
@@ -41,9 +46,11 @@ fine="[8000.0, 8250.0, 8500.0, 8750.0, 9000.0, 9250.0, 9500.0, 9750.0, 10250.0, 
   --set "design.robustness.analyse_re=$fine" > "$OUT/nominal.log" 2>&1
 # (a finished family is kept: the study would redo every point after a change of the schema's defaults)
 [ -f "$OUT/schedule/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule" > "$OUT/schedule.log" 2>&1
+[ -f "$OUT/schedule_fine/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule_fine.toml" --out "$OUT/schedule_fine" \
+  > "$OUT/schedule_fine.log" 2>&1
 [ -f "$OUT/schedule_down/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule_down" \
   --set 'design.objective="downstream"' --set study.check.controller_order=0 > "$OUT/schedule_down.log" 2>&1
-# members FAMILY: the members' folders of a family in the order of their Re, into RES and DIRS
+# members FAMILY COUNT: the members' folders of a family in the order of their Re, into RES and DIRS
 members() {
   local m
   mapfile -t m < <(/usr/bin/python3 - "$OUT/$1" <<'PY'
@@ -56,12 +63,27 @@ PY
 )
   RES=(); DIRS=()
   for e in "${m[@]}"; do RES+=("${e%% *}"); DIRS+=("${e#* }"); done
-  [ ${#RES[@]} = 5 ] || { echo "bench_operating_range: $1: expected 5 members, found ${#RES[@]}" >&2; exit 1; }
+  [ ${#RES[@]} = "$2" ] || { echo "bench_operating_range: $1: expected $2 members, found ${#RES[@]}" >&2; exit 1; }
 }
-members schedule_down
+members schedule_fine 9
+# each member's 32-state performance reduction where it keeps gamma < 1, else the smallest order
+# that does (design.json "reduction")
+guaranteed() {
+  /usr/bin/python3 - "$1" <<'PY'
+import json, sys
+red = json.load(open(sys.argv[1] + "/design.json"))["reduction"]
+ok = lambda e: isinstance(e.get("gamma"), float) and e["gamma"] < 1 and e.get("file")
+k32 = [e for e in red if e["order"] == 32 and e["method"] == "performance" and ok(e)]
+small = [e for e in red if e["method"] == "performance_smallest" and ok(e)]
+print(sys.argv[1] + "/" + (k32 or small)[0]["file"])
+PY
+}
+files_fine=""; res_fine=""
+for i in "${!DIRS[@]}"; do files_fine+="\"$(guaranteed "${DIRS[$i]}")\", "; res_fine+="${RES[$i]}, "; done
+members schedule_down 5
 files_down=""
 for i in 0 1 2 3 4; do files_down+="\"${DIRS[$i]}/controller.mat\", "; done
-members schedule
+members schedule 5
 # ---- 2. one robust controller over the range ----
 [ -f "$OUT/robust_32.mat" ] || "$HF" tune --plant "${DIRS[0]}/plant.mat" --plant "${DIRS[2]}/plant.mat" \
   --plant "${DIRS[4]}/plant.mat" --start "$OUT/nominal/controller_32.mat" --out "$OUT/robust_32.mat" \
@@ -88,8 +110,15 @@ args_of() {
     member) A=("$SRC/examples/cfd_controller.toml" --set "cfd.control.file=\"${DIRS[2]}/controller_32.mat\"") ;;
     scheduled_down) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
                        --set "cfd.control.schedule.files=[${files_down%, }]" --set "cfd.control.schedule.re=[${res%, }]") ;;
+    scheduled_fine) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
+                    --set "cfd.control.schedule.files=[${files_fine%, }]" --set "cfd.control.schedule.re=[${res_fine%, }]") ;;
+    scheduled_fine_bumpless) args_of scheduled_fine; A+=(--set 'cfd.control.schedule.transfer="bumpless"') ;;
     scheduled_warm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
     scheduled_down_warm) args_of scheduled_down; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
+    scheduled_min_norm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="min_norm"') ;;
+    scheduled_down_min_norm) args_of scheduled_down; A+=(--set 'cfd.control.schedule.transfer="min_norm"') ;;
+    scheduled_bumpless) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="bumpless"') ;;
+    scheduled_down_bumpless) args_of scheduled_down; A+=(--set 'cfd.control.schedule.transfer="bumpless"') ;;
     fxlms) A=("$SRC/examples/cfd_fxlms.toml" --set "cfd.control.fxlms.plant=\"$OUT/nominal/plant.mat\"") ;;
   esac
 }
@@ -102,7 +131,7 @@ run() {
   OMP_NUM_THREADS=1 "$HF" -q simulate "${A[@]}" --out "$dir" "${common[@]}" "$@" > "$dir.log" 2>&1 || rc=$?
   [ $rc = 0 ] || echo "bench_operating_range: $name exited with status $rc (see $dir.log)" >&2
 }
-kinds=(nominal scheduled scheduled_down robust fxlms)
+kinds=(nominal scheduled scheduled_fine scheduled_down robust fxlms)
 for re in 8000 9000 10000 11000 12000; do
   run "re${re}_open" open --set cfd.re=$re.0
   pids=()
@@ -126,16 +155,19 @@ for re in 8000 9000 10000 11000 12000; do
 done
 run drift_open open "${drift[@]}"
 pids=()
-for k in "${kinds[@]}" scheduled_warm scheduled_down_warm; do
+for k in "${kinds[@]}" scheduled_warm scheduled_down_warm scheduled_bumpless scheduled_fine_bumpless scheduled_down_bumpless scheduled_min_norm scheduled_down_min_norm; do
   run "drift_$k" "$k" "${drift[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done
 [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 run slow_open open "${slow[@]}"
 pids=()
-for k in "${kinds[@]}" scheduled_warm scheduled_down_warm member; do
+for k in "${kinds[@]}" scheduled_warm scheduled_down_warm scheduled_bumpless scheduled_fine_bumpless scheduled_down_bumpless scheduled_min_norm scheduled_down_min_norm member; do
   run "slow_$k" "$k" "${slow[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done
 [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 /usr/bin/python3 "$SRC/bench/operating_range_table.py" "$OUT"
+# why min_norm diverges with the downstream family: the members' free response after a switch
+/usr/bin/python3 "$SRC/bench/bumpless_free_response.py" "$OUT"/schedule_down/points/p00{0,1,2,3,4} \
+  "$OUT"/schedule/points/p00{0,1,2,3,4}/controller_32.h5

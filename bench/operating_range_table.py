@@ -10,7 +10,7 @@ drifting run; the peak |v_w| over the whole run. Writes OUT/operating_range.json
 OUT/operating_range.png (reduction against Re) and OUT/operating_range_drift.png.
 
 The certificates come from the designs' design.json "reynolds_robustness" (OUT/nominal and every
-member of OUT/schedule, OUT/schedule_down): on the 17-point grid 8000, 8250, ..., 12000, the
+member of OUT/schedule, OUT/schedule_fine, OUT/schedule_down): on the 17-point grid 8000, 8250, ..., 12000, the
 controller the scheduler runs there (the member nearest in Re; at a switching point both
 neighbours, the worse counted), the Theorem-1 ratio of the data at that Re against its model set
 (<= 1: covered, with gamma < 1 robust stability), and its linear reduction at the far probe at the
@@ -32,7 +32,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 OUT = pathlib.Path(sys.argv[1])
 HINFLOW = sys.argv[2] if len(sys.argv) > 2 else "build/hinflow"
 FINE = [8000 + 250 * i for i in range(17)]
-KINDS = ["nominal", "scheduled", "scheduled_down", "robust", "fxlms"]
+KINDS = ["nominal", "scheduled", "scheduled_fine", "scheduled_down", "robust", "fxlms"]
+FAMILIES = {"scheduled": ("schedule", 5), "scheduled_fine": ("schedule_fine", 9), "scheduled_down": ("schedule_down", 5)}
 RES = [8000, 9000, 10000, 11000, 12000]
 POINTS = {"sensor 4": 4, "far probe": 6}
 
@@ -80,7 +81,9 @@ for key, pre in (("fixed_re", "re"), ("packet", "pk")):
             have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"{pre}{re}_open" / "simulation.h5").exists()
             table[key][k][str(re)] = reductions(run, f"{pre}{re}_open", 1) if have else None
 table["slow_drift"] = {}
-for k in KINDS + ["scheduled_warm", "scheduled_down_warm", "member"]:
+DRIFT_KINDS = KINDS + ["scheduled_warm", "scheduled_down_warm", "scheduled_bumpless", "scheduled_fine_bumpless",
+                       "scheduled_down_bumpless", "scheduled_min_norm", "scheduled_down_min_norm"]
+for k in DRIFT_KINDS + ["member"]:
     for key, pre in (("drift", "drift"), ("slow_drift", "slow")):
         run = f"{pre}_{k}"
         have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"{pre}_open" / "simulation.h5").exists()
@@ -129,10 +132,9 @@ def certificates(dirs):
 
 
 table["certificates"] = {}
-for name, dirs in (("nominal", [OUT / "nominal"]),
-                   ("scheduled", sorted((OUT / "schedule" / "points").glob("p*"))),
-                   ("scheduled_down", sorted((OUT / "schedule_down" / "points").glob("p*")))):
-    if len(dirs) == (1 if name == "nominal" else len(RES)) and all((d / "design.json").exists() for d in dirs):
+for name, (folder, count) in {"nominal": ("nominal", 1), **FAMILIES}.items():
+    dirs = [OUT / "nominal"] if name == "nominal" else sorted((OUT / folder / "points").glob("p*"))
+    if len(dirs) == count and all((d / "design.json").exists() for d in dirs):
         table["certificates"][name] = certificates(dirs)
 robust = json.load(open(OUT / "robust_32.json"))
 table["robust_gamma"] = {"start": [p["gamma_start"] for p in robust["plants"]],
@@ -143,26 +145,26 @@ json.dump(table, open(OUT / "operating_range.json", "w"), indent=2)
 # ---- printed table ----
 for key, what in (("fixed_re", "single inlet mode"), ("packet", "wave packet (five modes)")):
     print(f"Reduction of the rms wall shear (uncontrolled / controlled, last quarter), {what}, 768 x 49, t = 0..600")
-    print(f"{'controller':<14} {'point':<10} " + " ".join(f"{re:>8}" for re in RES) + "   peak |v_w|")
+    print(f"{'controller':<15} {'point':<10} " + " ".join(f"{re:>8}" for re in RES) + "   peak |v_w|")
     for k in KINDS:
         for label in POINTS:
             row = [table[key][k][str(re)] for re in RES]
             cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
             peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
-            print(f"{k:<14} {label:<10} {cells}   {peak:.2e}")
+            print(f"{k:<15} {label:<10} {cells}   {peak:.2e}")
 for key, span in (("drift", 600), ("slow_drift", 2000)):
     print(f"Re drifting 8000 -> 12000 -> 8000 over t = 0..{span}: reduction per quarter of the run, peak |v_w|")
-    for k in KINDS + ["scheduled_warm", "scheduled_down_warm", "member"]:
+    for k in DRIFT_KINDS + ["member"]:
         d = table[key].get(k)
         if not d:
             if k != "member":  # the member alone runs in the slow drift only
-                print(f"{k:<14} (no run)")
+                print(f"{k:<28} (no run)")
             continue
         if d.get("diverged"):
-            print(f"{k:<14} diverged at t = {d['t_fail']:.1f}, x = {d['x_fail']:.1f}")
+            print(f"{k:<28} diverged at t = {d['t_fail']:.1f}, x = {d['x_fail']:.1f}")
             continue
         for label in POINTS:
-            print(f"{k:<14} {label:<10} " + " ".join(f"{v:8.1f}" for v in d[label]) + f"   {d['peak_wall_velocity']:.2e}")
+            print(f"{k:<28} {label:<10} " + " ".join(f"{v:8.1f}" for v in d[label]) + f"   {d['peak_wall_velocity']:.2e}")
 # the designs' linear prediction at the far probe at the drift's forcing frequency (frozen Re)
 w_drift = json.load(open(OUT / "runs" / "slow_open" / "summary.json"))["forcing_omega"][0] \
     if (OUT / "runs" / "slow_open" / "summary.json").exists() else None
@@ -174,6 +176,7 @@ if w_drift:
         return sorted((json.load(open(p))["parameters"]["channel.re"], p.parent)
                       for p in (OUT / family / "points").glob("p*/point.json"))
     preds = ([("nominal (Re 1e4)", OUT / "nominal")] + [(f"member {re:.0f}", d) for re, d in members("schedule")]
+             + [(f"dense member {re:.0f}", d) for re, d in members("schedule_fine")]
              + [(f"downstream member {re:.0f}", d) for re, d in members("schedule_down")])
     table["predicted_far_at_drift_omega"] = {"omega": w_drift, **{n: far_at(d, w_drift) for n, d in preds}}
     print(f"design's linear reduction at the far probe at the drift's omega {w_drift:.4f} (frozen Re of each design): " +
@@ -195,7 +198,7 @@ print("robust controller (hinflow tune over the members' plants): gamma start ->
       ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(table["robust_gamma"]["start"], table["robust_gamma"]["tuned"])))
 
 # ---- figures ----
-fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), sharey=True, sharex=True)
+fig, axes = plt.subplots(2, 2, figsize=(10, 8.5), sharey=True, sharex=True)
 for row, (key, what) in zip(axes, (("fixed_re", "single mode"), ("packet", "wave packet"))):
     for ax, label in zip(row, POINTS):
         for c, k in enumerate(KINDS):
@@ -214,9 +217,9 @@ for row, (key, what) in zip(axes, (("fixed_re", "single mode"), ("packet", "wave
     row[0].set_ylabel("uncontrolled / controlled")
 for ax in axes[1]:
     ax.set_xlabel("Re")
-axes[0][0].legend(fontsize=7)
-axes[0][1].legend(fontsize=7)
-fig.tight_layout()
+handles, labels = axes[0][1].get_legend_handles_labels()  # every controller, nonlinear and linear
+fig.tight_layout(rect=(0, 0.12, 1, 1))
+fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
 fig.savefig(OUT / "operating_range.png", dpi=120)
 
 def running_rms(t, y, width):
@@ -227,7 +230,9 @@ def running_rms(t, y, width):
     return t[n // 2: n // 2 + len(r)], r
 
 
-fig, axes = plt.subplots(2, 1, figsize=(10, 7.5))
+fig, axes = plt.subplots(2, 1, figsize=(10, 8.5))
+# the controllers of the fixed-Re table (default transfer), and one other transfer to show what it costs
+DRAWN = KINDS + ["scheduled_bumpless", "scheduled_down_min_norm"]
 period = 2 * np.pi / 0.247  # the inlet mode's period at Re(0) = 8000 (omega 0.247)
 col = POINTS["far probe"]
 for ax, (key, pre, span) in zip(axes, (("drift", "drift", 600), ("slow_drift", "slow", 2000))):
@@ -236,19 +241,21 @@ for ax, (key, pre, span) in zip(axes, (("drift", "drift", 600), ("slow_drift", "
         continue
     t, y, _, re = series(f"{pre}_open")
     ax.semilogy(*running_rms(t, y[:, col], period), color="0.4", lw=1.5, label="uncontrolled")
-    for k in KINDS + ["scheduled_warm", "scheduled_down_warm"]:
+    for c, k in enumerate(DRAWN):
         if table[key].get(k):
             tk, yk, _, _ = series(f"{pre}_{k}")
-            lab = k + (f" (diverged at t = {table[key][k]['t_fail']:.0f})" if table[key][k].get("diverged") else "")
-            ax.semilogy(*running_rms(tk, yk[:, col], period), lw=1, label=lab)
+            lab = k + (" (diverged)" if table[key][k].get("diverged") else "")
+            ax.semilogy(*running_rms(tk, yk[:, col], period), lw=1, color=f"C{c}", label=lab,
+                        ls="--" if k in ("scheduled_bumpless", "scheduled_down_min_norm") else "-")
     ax.set_xlabel("t")
     ax.set_ylabel("rms shear, far probe (one period)")
-    ax.legend(loc="lower left", ncol=3, fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     if re is not None:
         ax2 = ax.twinx()
         ax2.plot(t, re, "k--", lw=1)
         ax2.set_ylabel("Re(t) (dashed)")
     ax.set_title(f"Re drifting 8000 -> 12000 -> 8000 over t = 0..{span} (768 x 49)")
-fig.tight_layout()
+handles, labels = axes[0].get_legend_handles_labels()
+fig.tight_layout(rect=(0, 0.08, 1, 1))
+fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=8)
 fig.savefig(OUT / "operating_range_drift.png", dpi=120)

@@ -9,7 +9,8 @@ flat-spectrum input), the reduction at omega = 0.22 and at the omega of the inle
 (alpha_r = 1, from `HINFLOW os --alpha-r 1 --json` at the study's Re; interpolated linearly in
 omega between the analysis frequencies), gamma and rho*, and the 32-state reduction's gamma, for
 each point's gamma target, objective, far-row weight and design.weights.bandwidth.
-Prints a markdown table and, for each target of the downstream objective on the paper
+Prints a markdown table (with the Re, the pair count and the TS omega of each row when the study
+varies the configuration, as examples/study_tradeoff_neighbours.toml does) and, for each target of the downstream objective on the paper
 configuration (>= 100x at the TS omega, >= 30x band-integrated, >= 10x worst in the band, gamma <
 1), the points that meet it. Writes OUT/tradeoff.json.
 """
@@ -35,7 +36,8 @@ names, status = text(t["name"][()]), text(t["status"][()])
 rows = []
 for i, name in enumerate(names):
     j = json.load(open(OUT / "points" / name / "design.json"))
-    re_ = tomllib.loads(j["configuration"])["channel"]["re"]  # the point's resolved configuration
+    cfg = tomllib.loads(j["configuration"])  # the point's resolved configuration
+    re_ = cfg["channel"]["re"]
     os_ = json.loads(subprocess.run([HINFLOW, "-q", "os", "--re", str(re_), "--alpha-r", "1", "--json"],
                                     check=True, capture_output=True, text=True).stdout)
     w_ts = os_["omega"][0]
@@ -46,10 +48,12 @@ for i, name in enumerate(names):
            if e.get("order") == 32 and e.get("method") == "performance"]
     rows.append({
         "name": name,
-        "gamma_target": float(t["design.gamma_target"][i]),
-        "objective": text(t["design.objective"][()])[i],
-        "objective_weight": float(t["design.objective_weight"][i]),
-        "bandwidth": float(t["design.weights.bandwidth"][i]) if "design.weights.bandwidth" in t else 1.0,
+        "re": float(re_),
+        "pairs": int(cfg["design"]["pairs"]),
+        "gamma_target": float(cfg["design"]["gamma_target"]),
+        "objective": cfg["design"]["objective"],
+        "objective_weight": float(cfg["design"]["objective_weight"]),
+        "bandwidth": float(cfg["design"]["weights"]["bandwidth"]),
         "status": status[i],
         "gamma": float(t["gamma"][i]),
         "rho": float(t["rho"][i]),
@@ -62,11 +66,14 @@ for i, name in enumerate(names):
         "gamma_32": k32[0] if k32 else None,
     })
 
-print("| γ target | objective | weight | bandwidth | γ | ρ* | at TS ω | at 0.22 | worst in band (ω) | band rms | γ of K32 |")
-print("|---|---|---|---|---|---|---|---|---|---|---|")
+varies = len({(r["re"], r["pairs"]) for r in rows}) > 1  # a study over configurations: name each row's
+lead = "| Re | pairs | TS ω " if varies else ""
+print(lead + "| γ target | objective | weight | bandwidth | γ | ρ* | at TS ω | at 0.22 | worst in band (ω) | band rms | γ of K32 |")
+print(("|---|---|---" if varies else "") + "|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
     g32 = "%.4f" % r["gamma_32"] if isinstance(r["gamma_32"], float) else (r["gamma_32"] or "-")
-    print(f"| {r['gamma_target']:g} | {r['objective']} | {r['objective_weight'] if r['objective'] == 'downstream' else '-'} "
+    row_lead = f"| {r['re']:g} | {r['pairs']} | {r['omega_ts']:.4f} " if varies else ""
+    print(row_lead + f"| {r['gamma_target']:g} | {r['objective']} | {r['objective_weight'] if r['objective'] == 'downstream' else '-'} "
           f"| {r['bandwidth']:g} | {r['gamma']:.4f} | {r['rho']:.3g} | {r['reduction_ts']:.3g} "
           f"| {r['reduction_022']:.3g} | {r['worst_in_band']:.3g} ({r['omega_of_worst']:.3f}) | {r['band_rms']:.3g} | {g32} |")
 targets = [("reduction at the TS omega >= 100", lambda r: r["reduction_ts"] >= 100),
@@ -76,7 +83,8 @@ ok = [r for r in rows if r["status"] == "ok"]
 for label, f in targets:
     print(f"{label}: {', '.join(r['name'] for r in ok if f(r)) or 'none'}")
 print("all three: " + (", ".join(r["name"] for r in ok if all(f(r) for _, f in targets)) or "none"))
-print(f"omega of the TS mode (alpha_r = 1): {rows[0]['omega_ts']:.4f}")
+if not varies:
+    print(f"omega of the TS mode (alpha_r = 1): {rows[0]['omega_ts']:.4f}")
 tmp = OUT / "tradeoff.json.tmp"
 tmp.write_text(json.dumps(rows, indent=1))
 tmp.rename(OUT / "tradeoff.json")

@@ -276,10 +276,12 @@ TEST(ScheduledControl, BumplessTransferKeepsThePumpInputContinuous) {
   controller_files(dir);
   const std::string drift = "[cfd.reynolds_drift]\ntimes = [0.0, 4.0]\nre = [8000.0, 12000.0]\n";
   const std::string out = "[cfd.output]\nseries_every = 1\nwall_times = [4.0]\nfield_times = []\n";
-  double ratio[4] = {0, 0, 0, 0}, jump[4] = {0, 0, 0, 0}, size[4] = {0, 0, 0, 0};
-  const char* names[4] = {"bumpless", "none", "warm", "warm_bumpless"};
-  for (int m = 0; m < 4; ++m) {
+  double ratio[5] = {0, 0, 0, 0, 0}, jump[5] = {0, 0, 0, 0, 0}, size[5] = {0, 0, 0, 0, 0};
+  const char* names[5] = {"bumpless", "none", "warm", "warm_bumpless", "auto"};
+  for (int m = 0; m < 5; ++m) {
     const DriftRun r = run(dir / names[m], "t_end = 4.0\n" + drift + scheduled(dir, names[m]) + out);
+    // the transfer used, in summary.json: auto is warm_bumpless for these stable members
+    EXPECT_EQ(r.summary["schedule"]["transfer"].get<std::string>(), m == 4 ? std::string("warm_bumpless") : std::string(names[m]));
     io::H5Reader s((r.dir / "simulation.h5").string());
     const auto u = s.read("/series/u"), mem = s.read("/series/active_member");
     const std::size_t na = 2, nt = mem.size();
@@ -312,5 +314,6 @@ TEST(ScheduledControl, BumplessTransferKeepsThePumpInputContinuous) {
   EXPECT_GT(ratio[2], 10.0);
   // warm, corrected at the switch: continuous again
   EXPECT_LT(ratio[3], 2.0);  // measured 1.035 (these members' C is square: the same state as bumpless)
+  EXPECT_EQ(jump[4], jump[3]);  // auto is warm_bumpless, bit for bit
   fs::remove_all(dir);
 }

@@ -3,13 +3,15 @@
 #   1. bad input exits with status 2 and names the key: drift times and re of different lengths,
 #      drift times not increasing, a drift Re <= 0, schedule files and re of different lengths,
 #      schedule re not increasing or <= 0, no member files, an unknown transfer, a measured Re
-#      (cfd.re, the drift, with the measurement error) outside the members' design Re; with
+#      (cfd.re, the drift, with the measurement error) outside the members' design Re, warm
+#      transfer with an unstable member; with
 #      cfd.control.schedule.outside = "nearest" that run goes on with the nearest member and a
 #      warning on stderr and in summary.json;
 #   2. a short drifting run 8000 -> 12000 with two scheduled members at 8000 and 12000 (tiny grid) writes the Re
 #      history (/series/re, /series/active_member) and the summary's reynolds / schedule blocks:
 #      the operators were updated, Re reached the end of the ramp within the update tolerance, the
-#      scheduler switched once, from member 0 to member 1, and member 1 is active in the last quarter.
+#      scheduler switched once, from member 0 to member 1, and member 1 is active in the last quarter;
+#   3. the default transfer (auto) is warm_bumpless for stable members and bumpless with an unstable one.
 # $1 = hinflow executable, $2 = source directory.
 set -euo pipefail
 HF="$1"; SRC="$2"
@@ -24,6 +26,9 @@ import sys, numpy as np, scipy.io as sio
 A = np.array([[-0.5, 0.0], [0.1, -0.8]]); B = np.array([[2e-5, -1e-4], [-4e-6, 1.5e-4]])
 for i, C in enumerate([np.array([[0.3, -0.1], [0.05, 0.2]]), np.array([[-0.2, 0.25], [0.15, -0.1]])]):
     sio.savemat(f"{sys.argv[1]}/K{i}.mat", dict(A=A, B=B, C=C, D=np.zeros((2, 2))))
+# an unstable member (pole at +0.05): warm transfer cannot run it open loop
+sio.savemat(f"{sys.argv[1]}/Ku.mat", dict(A=np.array([[0.05, 0.0], [0.1, -0.8]]), B=B, C=np.array([[-0.2, 0.25], [0.15, -0.1]]),
+                                      D=np.zeros((2, 2))))
 PY
 SCHED=(--set 'cfd.actuators.x0=[10.0,16.3]' --set 'cfd.sensors.x=[7.2,19.8]' --set cfd.control.type=scheduled
        --set "cfd.control.schedule.files=[\"$T/K0.mat\",\"$T/K1.mat\"]")
@@ -53,7 +58,12 @@ bad "cfd.reynolds_drift.re: the measured Re spans \[8000, 12000\], partly outsid
 bad "cfd.re: the measured Re 11110 lies outside" "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' \
     --set cfd.re=11000.0 --set cfd.control.schedule.measurement_error=0.01
 bad cfd.control.schedule.outside "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' --set cfd.control.schedule.outside=clip
-echo "bad input: exit 2 naming the key (13 cases)"
+# warm transfer with an unstable member: refused, naming the key and the member's file
+bad "cfd.control.schedule.transfer: \"warm\" runs the inactive members open loop and needs stable members; $T/Ku.mat" \
+    --set 'cfd.actuators.x0=[10.0,16.3]' --set 'cfd.sensors.x=[7.2,19.8]' --set cfd.control.type=scheduled \
+    --set "cfd.control.schedule.files=[\"$T/K0.mat\",\"$T/Ku.mat\"]" --set 'cfd.control.schedule.re=[9000.0,11000.0]' \
+    --set cfd.re=9000.0 --set cfd.control.schedule.transfer=warm
+echo "bad input: exit 2 naming the key (14 cases)"
 # ... or, with outside = "nearest", the nearest member runs, with a warning on stderr and in summary.json
 "$HF" simulate "$CFG" --out "$T/near" "${SMALL[@]}" "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' \
   --set cfd.re=7000.0 --set cfd.control.schedule.outside=nearest > /dev/null 2> "$T/near.err"
@@ -85,4 +95,12 @@ assert sc["active_per_quarter"][0]["active"] == 0 and sc["active_per_quarter"][3
 print(f"drifting scheduled run: {r['operator_updates']} operator updates ({r['update_ms_mean']:.2f} ms each), "
       f"Re {re[0]:.0f} -> {re[-1]:.0f}, switch to member 1 at t = {sc['switch_times'][0]:.2f} (Re = {re[k]:.1f})")
 PY
+# the default transfer (auto): warm_bumpless for stable members (above), bumpless with an unstable one
+"$HF" simulate "$CFG" --out "$T/auto" "${SMALL[@]}" --set 'cfd.actuators.x0=[10.0,16.3]' --set 'cfd.sensors.x=[7.2,19.8]' \
+  --set cfd.control.type=scheduled --set "cfd.control.schedule.files=[\"$T/K0.mat\",\"$T/Ku.mat\"]" \
+  --set 'cfd.control.schedule.re=[9000.0,11000.0]' --set cfd.re=9000.0 > /dev/null
+/usr/bin/python3 -c "
+import json; a = json.load(open('$T/auto/summary.json'))['schedule']['transfer']; b = json.load(open('$T/run/summary.json'))['schedule']['transfer']
+assert (a, b) == ('bumpless', 'warm_bumpless'), (a, b)"
+echo "transfer auto: warm_bumpless with stable members, bumpless with an unstable one"
 echo "test_simulate_drift: all passed"

@@ -94,17 +94,23 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
   build_responses(true);
   if (cfg_.control == ControlType::Scheduled) {
     initial_member_ = active_ = initial_member(cfg_);
-    const bool warm = runs_warm(cfg_.schedule.transfer);
-    for (std::size_t i = 0; i < cfg_.schedule.files.size(); ++i) {
-      const control::StateSpace k = routed_controller(cfg_, cfg_.schedule.files[i]);
-      if (warm && k.states() > 0) {
-        const double rmax = k.A.eigenvalues().real().maxCoeff();
-        require(rmax < 0, fmt::format("cfd.control.schedule.transfer: \"warm\" runs the inactive members open loop and "
-                                      "needs stable members; {} has an eigenvalue with real part {:.3g}",
-                                      cfg_.schedule.files[i], rmax));
-      }
-      bank_.emplace_back(k, cfg_.pump, cfg_.dns.dt);
+    std::vector<control::StateSpace> ks;
+    double rmax = -1;  // the largest real part of the members' poles
+    std::string worst;
+    for (const auto& f : cfg_.schedule.files) {
+      ks.push_back(routed_controller(cfg_, f));
+      if (ks.back().states() == 0) continue;
+      const double r = ks.back().A.eigenvalues().real().maxCoeff();
+      if (worst.empty() || r > rmax) rmax = r, worst = f;
     }
+    transfer_ = cfg_.schedule.transfer;
+    if (transfer_ == ScheduleTransfer::Auto)  // warm where every member can run open loop
+      transfer_ = rmax < 0 ? ScheduleTransfer::WarmBumpless : ScheduleTransfer::Bumpless;
+    if (runs_warm(transfer_))
+      require(rmax < 0, fmt::format("cfd.control.schedule.transfer: \"{}\" runs the inactive members open loop and "
+                                    "needs stable members; {} has an eigenvalue with real part {:.3g}",
+                                    schedule_transfer_name(transfer_), worst, rmax));
+    for (const auto& k : ks) bank_.emplace_back(k, cfg_.pump, cfg_.dns.dt);
   }
   if (cfg_.control == ControlType::Proportional) prop_ = std::make_unique<ProportionalLoop>(dns_, cfg_.proportional);
   if (cfg_.control == ControlType::Fxlms) setup_fxlms();
@@ -161,9 +167,9 @@ int ClosedLoop::schedule_target(double re_m, int i) const {
 void ClosedLoop::switch_member(int j, const Eigen::VectorXd& yin) {
   bank_[std::size_t(active_)] = loop_;  // the outgoing member as it is (it runs on in parallel when warm)
   DiscreteLoop& in = bank_[std::size_t(j)];
-  if (cfg_.schedule.transfer == ScheduleTransfer::None) in.rest();
+  if (transfer_ == ScheduleTransfer::None) in.rest();
   using T = DiscreteLoop::Transfer;
-  const ScheduleTransfer tr = cfg_.schedule.transfer;
+  const ScheduleTransfer tr = transfer_;
   in.take_over(loop_, yin, tr == ScheduleTransfer::Bumpless       ? T::Bumpless
                            : tr == ScheduleTransfer::MinimumNorm  ? T::MinimumNorm
                            : tr == ScheduleTransfer::WarmBumpless ? T::Correct
@@ -395,7 +401,7 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
     dns_.add_wall_correction(dg);
     const Eigen::VectorXd y1 = y0 + r * q_;
     loop_.commit(y1);
-    if (runs_warm(cfg_.schedule.transfer) && !bank_.empty()) {
+    if (runs_warm(transfer_) && !bank_.empty()) {
       // the inactive members on the same sensor signal (linear over the step, y^n to y^{n+1})
       const Eigen::MatrixXd none = Eigen::MatrixXd::Zero(r.rows(), r.cols());
       for (int k = 0; k < int(bank_.size()); ++k)

@@ -46,7 +46,8 @@
 //   i - 1 when Re_m < b_{i-1} (1 - h) (h = cfd.control.schedule.hysteresis, default 1 %): Re
 //   hovering at a boundary does not make the scheduler chatter. The first member is the one whose
 //   interval holds Re_m(0). At a switch the pumps continue (their state is physical) and the
-//   incoming controller starts (cfd.control.schedule.transfer):
+//   incoming controller starts (cfd.control.schedule.transfer; the default, auto, is warm_bumpless
+//   when every member is stable and bumpless otherwise: measured best, docs/results.md):
 //     bumpless: its state x solves C_new x + D_new y = u_old (the pump input u is continuous at the
 //               switch when C_new has full row rank) and, among those, gives the least energy of
 //               the new controller's own free response C_new e^{A_new t} x
@@ -148,6 +149,8 @@ class ClosedLoop {
   double reynolds_update_seconds() const { return re_seconds_; }
   /// Type scheduled: the switches so far (time of the state the switch happened at, new member).
   const std::vector<double>& switch_times() const { return switch_t_; }
+  /// The state transfer at a switch (cfg.schedule.transfer with Auto resolved).
+  ScheduleTransfer transfer() const { return transfer_; }
   const std::vector<int>& switch_members() const { return switch_to_; }
 
   /// Sensor shears du'/dy at every cfd.sensors.x, at the current state.
@@ -216,6 +219,7 @@ class ClosedLoop {
   // its state at the last switch away from it)
   std::vector<DiscreteLoop> bank_;
   int active_ = -1, initial_member_ = -1;
+  ScheduleTransfer transfer_ = ScheduleTransfer::Bumpless;
   std::vector<double> switch_t_;
   std::vector<int> switch_to_;
   long re_updates_ = 0, re_timed_ = 0;

@@ -5,6 +5,19 @@
 #include "hinflow/cfd/simulate.hpp"
 
 namespace hinflow::cfd {
+
+std::string schedule_transfer_name(ScheduleTransfer t) {
+  switch (t) {
+    case ScheduleTransfer::Auto: return "auto";
+    case ScheduleTransfer::Bumpless: return "bumpless";
+    case ScheduleTransfer::MinimumNorm: return "min_norm";
+    case ScheduleTransfer::Warm: return "warm";
+    case ScheduleTransfer::WarmBumpless: return "warm_bumpless";
+    case ScheduleTransfer::None: return "none";
+  }
+  throw std::logic_error("schema: unknown cfd schedule transfer");
+}
+
 namespace {
 
 // The defaults are SimulationConfig's own (each exists once); lengths are shown as a user writes
@@ -22,16 +35,6 @@ std::string control_name(ControlType t) {
     case ControlType::Scheduled: return "scheduled";
   }
   throw std::logic_error("schema: unknown cfd control type");
-}
-std::string transfer_name(ScheduleTransfer t) {
-  switch (t) {
-    case ScheduleTransfer::Bumpless: return "bumpless";
-    case ScheduleTransfer::MinimumNorm: return "min_norm";
-    case ScheduleTransfer::Warm: return "warm";
-    case ScheduleTransfer::WarmBumpless: return "warm_bumpless";
-    case ScheduleTransfer::None: return "none";
-  }
-  throw std::logic_error("schema: unknown cfd schedule transfer");
 }
 
 std::vector<double> x0s(const std::vector<PanelPairGeometry>& gs) {
@@ -142,8 +145,9 @@ const io::Section& config_section() {
              "a measured Re (cfd.re or cfd.reynolds_drift.re, times 1 + measurement_error) outside the members' "
              "design Re [first, last]: error (refused, naming the key) or nearest (the nearest member, with a warning "
              "on stderr and in summary.json)");
-    s.string("control.schedule.transfer", transfer_name(d.schedule.transfer), {"bumpless", "min_norm", "warm", "warm_bumpless", "none"},
-             "at a switch: bumpless (incoming state: the one with the least free-response output energy among those "
+    s.string("control.schedule.transfer", schedule_transfer_name(d.schedule.transfer), {"auto", "bumpless", "min_norm", "warm", "warm_bumpless", "none"},
+             "at a switch: auto (warm_bumpless when every member is stable, bumpless otherwise; summary.json schedule.transfer "
+             "says which), bumpless (incoming state: the one with the least free-response output energy among those "
              "with C x + D y = u_old), min_norm (the minimum-norm solution of C x + D y = u_old: depends on the "
              "realisation, for comparison), warm (every member runs in parallel; stable members only), warm_bumpless "
              "(warm, then the least-energy correction of the warm state that makes u continuous), none (incoming state at "

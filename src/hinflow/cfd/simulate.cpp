@@ -306,7 +306,8 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
                   : tr == "warm_bumpless" ? ScheduleTransfer::WarmBumpless
                   : tr == "none"          ? ScheduleTransfer::None
                   : tr == "min_norm"      ? ScheduleTransfer::MinimumNorm
-                                          : ScheduleTransfer::Bumpless;
+                  : tr == "bumpless"      ? ScheduleTransfer::Bumpless
+                                          : ScheduleTransfer::Auto;
     if (sc.files.empty()) c.invalid("control.schedule.files", "type scheduled needs at least one controller file");
     if (sc.re.size() != sc.files.size())
       c.invalid("control.schedule.re", fmt::format("needs one Re per entry of cfd.control.schedule.files ({} given, {} files)",
@@ -672,6 +673,7 @@ void drift_summary(io::Json& j, const SimulationConfig& cfg, const Series& ser, 
     j["schedule"] = {{"design_re", cfg.schedule.re},
                      {"hysteresis", cfg.schedule.hysteresis},
                      {"measurement_error", cfg.schedule.measurement_error},
+                     {"transfer", res.schedule_transfer},
                      {"switch_times", res.switch_t},
                      {"switch_to", res.switch_to},
                      {"active_per_quarter", quarters}};
@@ -779,6 +781,7 @@ RunResult run_simulation(const SimulationConfig& cfg, const RunOptions& opt, con
   res.re_update_seconds = loop.reynolds_update_seconds();
   res.switch_t = loop.switch_times();
   res.switch_to = loop.switch_members();
+  if (cfg.control == ControlType::Scheduled) res.schedule_transfer = schedule_transfer_name(loop.transfer());
   write_summary(opt.out_dir, cfg, res, rec.ser, toml);
   if (res.interrupted)
     throw io::Interrupted(io::stop_signal(),

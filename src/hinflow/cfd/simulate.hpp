@@ -64,8 +64,10 @@ struct ReynoldsDrift {
 };
 
 /// How the incoming member of a scheduled controller starts at a switch (see loop.hpp).
-enum class ScheduleTransfer { Bumpless, MinimumNorm, Warm, WarmBumpless, None };
+enum class ScheduleTransfer { Auto, Bumpless, MinimumNorm, Warm, WarmBumpless, None };
 /// Warm and WarmBumpless run every member in parallel on the measured signal.
+/// The configuration's name of a transfer (cfd.control.schedule.transfer).
+std::string schedule_transfer_name(ScheduleTransfer t);
 inline bool runs_warm(ScheduleTransfer t) { return t == ScheduleTransfer::Warm || t == ScheduleTransfer::WarmBumpless; }
 
 /// [cfd.control.schedule]: a family of state-space controllers, member i designed at re[i]
@@ -75,7 +77,7 @@ struct ScheduleOptions {
   std::vector<double> re;
   double hysteresis = 0.01;         ///< relative half-width of the band around each switching Re
   double measurement_error = 0.0;   ///< the scheduler sees Re (1 + measurement_error)
-  ScheduleTransfer transfer = ScheduleTransfer::Bumpless;
+  ScheduleTransfer transfer = ScheduleTransfer::Auto;  ///< Auto: warm_bumpless if every member is stable, else bumpless
   /// a measured Re outside [re.front(), re.back()] (cfd.re, cfd.reynolds_drift.re, with the
   /// measurement error): false (default) refuses the run naming the key, true runs the nearest
   /// member there with a warning (stderr, summary.json "warnings")
@@ -215,6 +217,7 @@ struct RunResult {
   // type scheduled: the switches (time, member switched to) over the whole run
   std::vector<double> switch_t;
   std::vector<int> switch_to;
+  std::string schedule_transfer;  ///< the transfer the scheduler used (Auto resolved)
 };
 
 /// Runs the simulation; writes the outputs listed above. resolved_toml goes into every file.
