@@ -170,4 +170,5 @@ done
 /usr/bin/python3 "$SRC/bench/operating_range_table.py" "$OUT"
 # why min_norm diverges with the downstream family: the members' free response after a switch
 /usr/bin/python3 "$SRC/bench/bumpless_free_response.py" "$OUT"/schedule_down/points/p00{0,1,2,3,4} \
-  "$OUT"/schedule/points/p00{0,1,2,3,4}/controller_32.h5
+  "$OUT"/schedule/points/p00{0,1,2,3,4}/controller_32.h5 \
+  $(for d in "$OUT"/schedule_fine/points/p*; do f=$(guaranteed "$d"); echo "${f%.mat}.h5"; done)
