@@ -9,7 +9,9 @@
 #      the family of examples/study_schedule_fine.toml (nine members 500 apart, each covering
 #      250 either side; run as scheduled_fine, each member's 32-state reduction where it keeps
 #      gamma < 1, else the smallest order that does);
-#      and the same family designed with the downstream objective (design.objective =
+#      the dense family designed with the downstream objective (scheduled_fine_down, its members
+#      chosen as scheduled_fine's);
+#      and the five-member family designed with the downstream objective (design.objective =
 #      "downstream", rule (e): the shear 10 pi and 20 pi past the last sensor penalised too), each
 #      member at full order (its 32-state reduction does not keep gamma < 1 for every member);
 #   2. the robust controller: `hinflow tune` of the nominal 32-state controller over the members'
@@ -30,7 +32,7 @@
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
-# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 90 min on 2 cores; finished steps are
+# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 130 min on 2 cores; finished steps are
 #        skipped when run again: the study restarts, runs with a summary.json are kept)
 set -euo pipefail
 HF=$1
@@ -48,6 +50,9 @@ fine="[8000.0, 8250.0, 8500.0, 8750.0, 9000.0, 9250.0, 9500.0, 9750.0, 10250.0, 
 [ -f "$OUT/schedule/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule" > "$OUT/schedule.log" 2>&1
 [ -f "$OUT/schedule_fine/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule_fine.toml" --out "$OUT/schedule_fine" \
   > "$OUT/schedule_fine.log" 2>&1
+[ -f "$OUT/schedule_fine_down/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule_fine.toml" \
+  --out "$OUT/schedule_fine_down" --set 'design.objective="downstream"' --set study.check.controller_order=0 \
+  > "$OUT/schedule_fine_down.log" 2>&1
 [ -f "$OUT/schedule_down/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule_down" \
   --set 'design.objective="downstream"' --set study.check.controller_order=0 > "$OUT/schedule_down.log" 2>&1
 # members FAMILY COUNT: the members' folders of a family in the order of their Re, into RES and DIRS
@@ -67,7 +72,7 @@ PY
 }
 members schedule_fine 9
 # each member's 32-state performance reduction where it keeps gamma < 1, else the smallest order
-# that does (design.json "reduction")
+# that does, else the full-order controller (design.json "reduction")
 guaranteed() {
   /usr/bin/python3 - "$1" <<'PY'
 import json, sys
@@ -75,11 +80,14 @@ red = json.load(open(sys.argv[1] + "/design.json"))["reduction"]
 ok = lambda e: isinstance(e.get("gamma"), float) and e["gamma"] < 1 and e.get("file")
 k32 = [e for e in red if e["order"] == 32 and e["method"] == "performance" and ok(e)]
 small = [e for e in red if e["method"] == "performance_smallest" and ok(e)]
-print(sys.argv[1] + "/" + (k32 or small)[0]["file"])
+print(sys.argv[1] + "/" + ((k32 or small)[0]["file"] if k32 or small else "controller.mat"))
 PY
 }
 files_fine=""; res_fine=""
 for i in "${!DIRS[@]}"; do files_fine+="\"$(guaranteed "${DIRS[$i]}")\", "; res_fine+="${RES[$i]}, "; done
+members schedule_fine_down 9
+files_fine_down=""
+for i in "${!DIRS[@]}"; do files_fine_down+="\"$(guaranteed "${DIRS[$i]}")\", "; done
 members schedule_down 5
 files_down=""
 for i in 0 1 2 3 4; do files_down+="\"${DIRS[$i]}/controller.mat\", "; done
@@ -112,6 +120,8 @@ args_of() {
                        --set "cfd.control.schedule.files=[${files_down%, }]" --set "cfd.control.schedule.re=[${res%, }]") ;;
     scheduled_fine) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
                     --set "cfd.control.schedule.files=[${files_fine%, }]" --set "cfd.control.schedule.re=[${res_fine%, }]") ;;
+    scheduled_fine_down) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
+                         --set "cfd.control.schedule.files=[${files_fine_down%, }]" --set "cfd.control.schedule.re=[${res_fine%, }]") ;;
     scheduled_fine_bumpless) args_of scheduled_fine; A+=(--set 'cfd.control.schedule.transfer="bumpless"') ;;
     scheduled_warm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
     scheduled_down_warm) args_of scheduled_down; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
@@ -131,7 +141,7 @@ run() {
   OMP_NUM_THREADS=1 "$HF" -q simulate "${A[@]}" --out "$dir" "${common[@]}" "$@" > "$dir.log" 2>&1 || rc=$?
   [ $rc = 0 ] || echo "bench_operating_range: $name exited with status $rc (see $dir.log)" >&2
 }
-kinds=(nominal scheduled scheduled_fine scheduled_down robust fxlms)
+kinds=(nominal scheduled scheduled_fine scheduled_down scheduled_fine_down robust fxlms)
 for re in 8000 9000 10000 11000 12000; do
   run "re${re}_open" open --set cfd.re=$re.0
   pids=()

@@ -10,7 +10,7 @@ drifting run; the peak |v_w| over the whole run. Writes OUT/operating_range.json
 OUT/operating_range.png (reduction against Re) and OUT/operating_range_drift.png.
 
 The certificates come from the designs' design.json "reynolds_robustness" (OUT/nominal and every
-member of OUT/schedule, OUT/schedule_fine, OUT/schedule_down): on the 17-point grid 8000, 8250, ..., 12000, the
+member of OUT/schedule, OUT/schedule_fine, OUT/schedule_down, OUT/schedule_fine_down): on the 17-point grid 8000, 8250, ..., 12000, the
 controller the scheduler runs there (the member nearest in Re; at a switching point both
 neighbours, the worse counted), the Theorem-1 ratio of the data at that Re against its model set
 (<= 1: covered, with gamma < 1 robust stability), and its linear reduction at the far probe at the
@@ -32,8 +32,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 OUT = pathlib.Path(sys.argv[1])
 HINFLOW = sys.argv[2] if len(sys.argv) > 2 else "build/hinflow"
 FINE = [8000 + 250 * i for i in range(17)]
-KINDS = ["nominal", "scheduled", "scheduled_fine", "scheduled_down", "robust", "fxlms"]
-FAMILIES = {"scheduled": ("schedule", 5), "scheduled_fine": ("schedule_fine", 9), "scheduled_down": ("schedule_down", 5)}
+KINDS = ["nominal", "scheduled", "scheduled_fine", "scheduled_down", "scheduled_fine_down", "robust", "fxlms"]
+FAMILIES = {"scheduled": ("schedule", 5), "scheduled_fine": ("schedule_fine", 9), "scheduled_down": ("schedule_down", 5),
+            "scheduled_fine_down": ("schedule_fine_down", 9)}
 RES = [8000, 9000, 10000, 11000, 12000]
 POINTS = {"sensor 4": 4, "far probe": 6}
 
@@ -145,13 +146,13 @@ json.dump(table, open(OUT / "operating_range.json", "w"), indent=2)
 # ---- printed table ----
 for key, what in (("fixed_re", "single inlet mode"), ("packet", "wave packet (five modes)")):
     print(f"Reduction of the rms wall shear (uncontrolled / controlled, last quarter), {what}, 768 x 49, t = 0..600")
-    print(f"{'controller':<15} {'point':<10} " + " ".join(f"{re:>8}" for re in RES) + "   peak |v_w|")
+    print(f"{'controller':<20} {'point':<10} " + " ".join(f"{re:>8}" for re in RES) + "   peak |v_w|")
     for k in KINDS:
         for label in POINTS:
             row = [table[key][k][str(re)] for re in RES]
             cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
             peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
-            print(f"{k:<15} {label:<10} {cells}   {peak:.2e}")
+            print(f"{k:<20} {label:<10} {cells}   {peak:.2e}")
 for key, span in (("drift", 600), ("slow_drift", 2000)):
     print(f"Re drifting 8000 -> 12000 -> 8000 over t = 0..{span}: reduction per quarter of the run, peak |v_w|")
     for k in DRIFT_KINDS + ["member"]:
@@ -177,7 +178,8 @@ if w_drift:
                       for p in (OUT / family / "points").glob("p*/point.json"))
     preds = ([("nominal (Re 1e4)", OUT / "nominal")] + [(f"member {re:.0f}", d) for re, d in members("schedule")]
              + [(f"dense member {re:.0f}", d) for re, d in members("schedule_fine")]
-             + [(f"downstream member {re:.0f}", d) for re, d in members("schedule_down")])
+             + [(f"downstream member {re:.0f}", d) for re, d in members("schedule_down")]
+             + [(f"dense downstream member {re:.0f}", d) for re, d in members("schedule_fine_down")])
     table["predicted_far_at_drift_omega"] = {"omega": w_drift, **{n: far_at(d, w_drift) for n, d in preds}}
     print(f"design's linear reduction at the far probe at the drift's omega {w_drift:.4f} (frozen Re of each design): " +
           ", ".join(f"{n} {far_at(d, w_drift):.1f}" for n, d in preds))
