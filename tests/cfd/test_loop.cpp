@@ -112,9 +112,10 @@ TEST(DiscreteLoop, BumplessTransferIsTheLeastEnergyStateInAnyRealisation) {
     const Eigen::VectorXd dx = warm.state_.head(n) - x0;
     const double cont_w = (C * warm.state_.head(n) - r).norm() / r.norm();
     const double e_dx = dx.dot(W * dx), e_miss = miss.dot(S.ldlt().solve(miss));
-    std::printf("  warm state corrected: |C x - r|/|r| %.1e, correction energy %.6e (closed form %.6e)\n", cont_w, e_dx, e_miss);
+    std::printf("  warm state corrected: |C x - r|/|r| %.1e, correction energy %.6e (closed form %.6e, rel. %.1e)\n",
+                cont_w, e_dx, e_miss, std::abs(e_dx - e_miss) / e_miss);
     EXPECT_LT(cont_w, 5e-13);                 // measured <= 3.6e-14
-    EXPECT_NEAR(e_dx, e_miss, 5e-13 * e_miss);  // measured: 7 digits printed agree
+    EXPECT_NEAR(e_dx, e_miss, 5e-13 * e_miss);  // measured <= 2.8e-13 relative
   }
 }
 

@@ -97,10 +97,10 @@ class DiscreteLoop {
   /// controller's realisation (W transforms as a quadratic form). Computed on first use, by the
   /// null-space method (W is never inverted: it is nearly singular along weakly observable
   /// directions): T = C^+ - N (N^T W N)^+ N^T W C^+, N an orthonormal basis of ker C. Why not the
-  /// minimum-norm state C^+ r alone: in the unbalanced realisations the design writes, C^+ r
-  /// excites directions whose free response grows to 1e4 times |r| some 70 time units after the
-  /// switch (measured on the Re-schedule members, docs/results.md), enough to drive the flow
-  /// nonlinear; this state's grows to at most 1.2 |r|.
+  /// minimum-norm state C^+ r alone: in the unbalanced realisations of full-order controllers,
+  /// C^+ r can excite directions whose free response grows by orders of magnitude after the
+  /// switch, enough to drive the flow nonlinear (bench/bumpless_free_response.py prints both
+  /// states' growth for a family; docs/results.md).
   /// References: Turner & Walker, Linear quadratic bumpless transfer, Automatica 36 (2000)
   /// 1089–1101 (a quadratic cost on the incoming controller's output after the switch).
   const Eigen::MatrixXd& bumpless_map() const;

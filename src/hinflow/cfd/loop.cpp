@@ -169,11 +169,10 @@ void ClosedLoop::switch_member(int j, const Eigen::VectorXd& yin) {
   DiscreteLoop& in = bank_[std::size_t(j)];
   if (transfer_ == ScheduleTransfer::None) in.rest();
   using T = DiscreteLoop::Transfer;
-  const ScheduleTransfer tr = transfer_;
-  in.take_over(loop_, yin, tr == ScheduleTransfer::Bumpless       ? T::Bumpless
-                           : tr == ScheduleTransfer::MinimumNorm  ? T::MinimumNorm
-                           : tr == ScheduleTransfer::WarmBumpless ? T::Correct
-                                                                  : T::Keep);
+  in.take_over(loop_, yin, transfer_ == ScheduleTransfer::Bumpless       ? T::Bumpless
+                           : transfer_ == ScheduleTransfer::MinimumNorm  ? T::MinimumNorm
+                           : transfer_ == ScheduleTransfer::WarmBumpless ? T::Correct
+                                                                         : T::Keep);
   loop_ = in;
   active_ = j;
   switch_t_.push_back(dns_.time());

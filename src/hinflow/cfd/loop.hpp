@@ -53,9 +53,8 @@
 //               the new controller's own free response C_new e^{A_new t} x
 //               (DiscreteLoop::bumpless_map: realisation-independent);
 //     min_norm: the minimum-norm solution of the same equation, for comparison: continuous u, but
-//               in the realisations the design writes its free response can grow 1e4-fold within
-//               about 70 time units (the Re-schedule members), and the downstream family diverged
-//               with it in both drifting runs (docs/results.md);
+//               it depends on the realisation, and in full-order realisations its free response
+//               can grow by orders of magnitude (bench/bumpless_free_response.py, docs/results.md);
 //     warm:     every member runs in parallel on the measured sensor signal all the time (each
 //               advanced exactly like the active one, only the active one's u reaches the pumps),
 //               so the incoming one starts from the state it reached on the measured signal, with

@@ -145,7 +145,9 @@ const io::Section& config_section() {
              "a measured Re (cfd.re or cfd.reynolds_drift.re, times 1 + measurement_error) outside the members' "
              "design Re [first, last]: error (refused, naming the key) or nearest (the nearest member, with a warning "
              "on stderr and in summary.json)");
-    s.string("control.schedule.transfer", schedule_transfer_name(d.schedule.transfer), {"auto", "bumpless", "min_norm", "warm", "warm_bumpless", "none"},
+    std::vector<std::string> transfers;
+    for (const ScheduleTransfer t : kScheduleTransfers) transfers.push_back(schedule_transfer_name(t));
+    s.string("control.schedule.transfer", schedule_transfer_name(d.schedule.transfer), transfers,
              "at a switch: auto (warm_bumpless when every member is stable, bumpless otherwise; summary.json schedule.transfer "
              "says which), bumpless (incoming state: the one with the least free-response output energy among those "
              "with C x + D y = u_old), min_norm (the minimum-norm solution of C x + D y = u_old: depends on the "

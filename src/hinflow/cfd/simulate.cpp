@@ -302,12 +302,8 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
     sc.hysteresis = c.number("control.schedule.hysteresis");
     sc.measurement_error = c.number("control.schedule.measurement_error");
     const std::string tr = c.string("control.schedule.transfer");
-    sc.transfer = tr == "warm"            ? ScheduleTransfer::Warm
-                  : tr == "warm_bumpless" ? ScheduleTransfer::WarmBumpless
-                  : tr == "none"          ? ScheduleTransfer::None
-                  : tr == "min_norm"      ? ScheduleTransfer::MinimumNorm
-                  : tr == "bumpless"      ? ScheduleTransfer::Bumpless
-                                          : ScheduleTransfer::Auto;
+    for (const ScheduleTransfer t : kScheduleTransfers)  // the schema has checked tr is one of the names
+      if (schedule_transfer_name(t) == tr) sc.transfer = t;
     if (sc.files.empty()) c.invalid("control.schedule.files", "type scheduled needs at least one controller file");
     if (sc.re.size() != sc.files.size())
       c.invalid("control.schedule.re", fmt::format("needs one Re per entry of cfd.control.schedule.files ({} given, {} files)",

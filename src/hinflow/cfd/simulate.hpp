@@ -65,9 +65,13 @@ struct ReynoldsDrift {
 
 /// How the incoming member of a scheduled controller starts at a switch (see loop.hpp).
 enum class ScheduleTransfer { Auto, Bumpless, MinimumNorm, Warm, WarmBumpless, None };
-/// Warm and WarmBumpless run every member in parallel on the measured signal.
+/// Every transfer, in the order cfd.control.schedule.transfer lists their names.
+inline constexpr ScheduleTransfer kScheduleTransfers[] = {ScheduleTransfer::Auto,        ScheduleTransfer::Bumpless,
+                                                          ScheduleTransfer::MinimumNorm, ScheduleTransfer::Warm,
+                                                          ScheduleTransfer::WarmBumpless, ScheduleTransfer::None};
 /// The configuration's name of a transfer (cfd.control.schedule.transfer).
 std::string schedule_transfer_name(ScheduleTransfer t);
+/// Warm and WarmBumpless run every member in parallel on the measured signal.
 inline bool runs_warm(ScheduleTransfer t) { return t == ScheduleTransfer::Warm || t == ScheduleTransfer::WarmBumpless; }
 
 /// [cfd.control.schedule]: a family of state-space controllers, member i designed at re[i]
