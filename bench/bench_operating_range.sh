@@ -28,7 +28,11 @@
 #      all run in parallel, corrected to a continuous u at the switch), bumpless, warm, and the
 #      minimum-norm state (min_norm, the old bumpless rule, for comparison), and
 #      the same drift over t = 0..2000 (slow against the flow's transit time), there also the
-#      member of Re = 1e4 alone (no switching), to tell the switching from the members.
+#      member of Re = 1e4 alone (no switching), to tell the switching from the members; the two
+#      dense families also interpolated (cfd.control.schedule.method = "interpolate", kinds *_interp);
+#   5. between the dense families' members (Re = 8250, 9250, 10250, 11250, 11750, where switching
+#      runs one neighbour and interpolation the mean of both), switching against interpolation, and
+#      the interpolated controller's gamma on the neighbours' plants (schedule_interpolation_gamma.py).
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
@@ -123,6 +127,8 @@ args_of() {
     scheduled_fine_down) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
                          --set "cfd.control.schedule.files=[${files_fine_down%, }]" --set "cfd.control.schedule.re=[${res_fine%, }]") ;;
     scheduled_fine_bumpless) args_of scheduled_fine; A+=(--set 'cfd.control.schedule.transfer="bumpless"') ;;
+    scheduled_fine_interp) args_of scheduled_fine; A+=(--set 'cfd.control.schedule.method="interpolate"') ;;
+    scheduled_fine_down_interp) args_of scheduled_fine_down; A+=(--set 'cfd.control.schedule.method="interpolate"') ;;
     scheduled_warm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
     scheduled_down_warm) args_of scheduled_down; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
     scheduled_min_norm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="min_norm"') ;;
@@ -165,18 +171,35 @@ for re in 8000 9000 10000 11000 12000; do
 done
 run drift_open open "${drift[@]}"
 pids=()
-for k in "${kinds[@]}" scheduled_warm scheduled_down_warm scheduled_bumpless scheduled_fine_bumpless scheduled_down_bumpless scheduled_min_norm scheduled_down_min_norm; do
+for k in "${kinds[@]}" scheduled_warm scheduled_down_warm scheduled_bumpless scheduled_fine_bumpless scheduled_down_bumpless scheduled_min_norm scheduled_down_min_norm \
+         scheduled_fine_interp scheduled_fine_down_interp; do
   run "drift_$k" "$k" "${drift[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done
 [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 run slow_open open "${slow[@]}"
 pids=()
-for k in "${kinds[@]}" scheduled_warm scheduled_down_warm scheduled_bumpless scheduled_fine_bumpless scheduled_down_bumpless scheduled_min_norm scheduled_down_min_norm member; do
+for k in "${kinds[@]}" scheduled_warm scheduled_down_warm scheduled_bumpless scheduled_fine_bumpless scheduled_down_bumpless scheduled_min_norm scheduled_down_min_norm member \
+         scheduled_fine_interp scheduled_fine_down_interp; do
   run "slow_$k" "$k" "${slow[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done
 [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
+# between the dense families' members (each Re a switching point, 250 from both neighbours):
+# switching (the member of the lower Re runs there) against interpolation (the two neighbours' mean)
+for re in 8250 9250 10250 11250 11750; do
+  run "mid${re}_open" open --set cfd.re=$re.0
+  pids=()
+  for k in nominal scheduled_fine scheduled_fine_interp scheduled_fine_down scheduled_fine_down_interp; do
+    run "mid${re}_$k" "$k" --set cfd.re=$re.0 --set "cfd.output.reference=\"$OUT/runs/mid${re}_open\"" & pids+=($!)
+    [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
+  done
+  [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
+done
+# the interpolated dense families' frozen-Re guarantee between the members (gamma of the
+# neighbours' weighted sum on each neighbour's generalised plant)
+[ -f "$OUT/interpolation_gamma.json" ] || /usr/bin/python3 "$SRC/bench/schedule_interpolation_gamma.py" "$HF" \
+  "$OUT/interpolation_gamma.json" fine:"$files_fine" fine_down:"$files_fine_down"
 /usr/bin/python3 "$SRC/bench/operating_range_table.py" "$OUT"
 # why min_norm diverges with the downstream family: the members' free response after a switch
 /usr/bin/python3 "$SRC/bench/bumpless_free_response.py" "$OUT"/schedule_down/points/p00{0,1,2,3,4} \

@@ -83,7 +83,8 @@ for key, pre in (("fixed_re", "re"), ("packet", "pk")):
             table[key][k][str(re)] = reductions(run, f"{pre}{re}_open", 1) if have else None
 table["slow_drift"] = {}
 DRIFT_KINDS = KINDS + ["scheduled_warm", "scheduled_down_warm", "scheduled_bumpless", "scheduled_fine_bumpless",
-                       "scheduled_down_bumpless", "scheduled_min_norm", "scheduled_down_min_norm"]
+                       "scheduled_down_bumpless", "scheduled_min_norm", "scheduled_down_min_norm",
+                       "scheduled_fine_interp", "scheduled_fine_down_interp"]
 for k in DRIFT_KINDS + ["member"]:
     for key, pre in (("drift", "drift"), ("slow_drift", "slow")):
         run = f"{pre}_{k}"
@@ -137,6 +138,19 @@ for name, (folder, count) in {"nominal": ("nominal", 1), **FAMILIES}.items():
     dirs = [OUT / "nominal"] if name == "nominal" else sorted((OUT / folder / "points").glob("p*"))
     if len(dirs) == count and all((d / "design.json").exists() for d in dirs):
         table["certificates"][name] = certificates(dirs)
+# between the dense families' members: switching against interpolation
+MID = [8250, 9250, 10250, 11250, 11750]
+MID_KINDS = ["nominal", "scheduled_fine", "scheduled_fine_interp", "scheduled_fine_down", "scheduled_fine_down_interp"]
+table["between_members"] = {}
+for k in MID_KINDS:
+    table["between_members"][k] = {}
+    for re in MID:
+        run = f"mid{re}_{k}"
+        have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"mid{re}_open" / "simulation.h5").exists()
+        table["between_members"][k][str(re)] = reductions(run, f"mid{re}_open", 1) if have else None
+if (OUT / "interpolation_gamma.json").exists():
+    table["interpolation_gamma"] = json.load(open(OUT / "interpolation_gamma.json"))
+
 robust = json.load(open(OUT / "robust_32.json"))
 table["robust_gamma"] = {"start": [p["gamma_start"] for p in robust["plants"]],
                          "tuned": [p["gamma"] for p in robust["plants"]],
@@ -153,6 +167,21 @@ for key, what in (("fixed_re", "single inlet mode"), ("packet", "wave packet (fi
             cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
             peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
             print(f"{k:<20} {label:<10} {cells}   {peak:.2e}")
+print("Between the dense families' members (single inlet mode, last quarter): switching runs the member of the lower "
+      "Re, interpolation the mean of both neighbours")
+print(f"{'controller':<28} {'point':<10} " + " ".join(f"{re:>8}" for re in MID) + "   peak |v_w|")
+for k in MID_KINDS:
+    for label in POINTS:
+        row = [table["between_members"][k][str(re)] for re in MID]
+        cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
+        peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
+        print(f"{k:<28} {label:<10} {cells}   {peak:.2e}")
+for fam, rows in table.get("interpolation_gamma", {}).items():
+    print(f"interpolated {fam}: gamma of (1 - l) K_i + l K_(i+1) on P_i at l = 0, 0.25, 0.5 | on P_(i+1) at l = 0.5, 0.75, 1")
+    for r in rows:
+        lo, up = r["lower"], r["upper"]
+        print(f"  {r['re'][0]:>6.0f} / {r['re'][1]:<6.0f} {lo['0.0']:7.4f} {lo['0.25']:7.3f} {lo['0.5']:7.3f} | "
+              f"{up['0.5']:7.3f} {up['0.75']:7.3f} {up['1.0']:7.4f}  {'certified' if r['certified'] else 'not certified'}")
 for key, span in (("drift", 600), ("slow_drift", 2000)):
     print(f"Re drifting 8000 -> 12000 -> 8000 over t = 0..{span}: reduction per quarter of the run, peak |v_w|")
     for k in DRIFT_KINDS + ["member"]:
@@ -233,8 +262,9 @@ def running_rms(t, y, width):
 
 
 fig, axes = plt.subplots(2, 1, figsize=(10, 8.5))
-# the controllers of the fixed-Re table (default transfer), and one other transfer to show what it costs
-DRAWN = KINDS + ["scheduled_bumpless", "scheduled_down_min_norm"]
+# the controllers of the fixed-Re table (default transfer), the interpolated dense downstream family, and
+# other transfers to show what they cost
+DRAWN = KINDS + ["scheduled_bumpless", "scheduled_down_min_norm", "scheduled_fine_down_interp"]
 period = 2 * np.pi / 0.247  # the inlet mode's period at Re(0) = 8000 (omega 0.247)
 col = POINTS["far probe"]
 for ax, (key, pre, span) in zip(axes, (("drift", "drift", 600), ("slow_drift", "slow", 2000))):
@@ -247,7 +277,8 @@ for ax, (key, pre, span) in zip(axes, (("drift", "drift", 600), ("slow_drift", "
         if table[key].get(k):
             tk, yk, _, _ = series(f"{pre}_{k}")
             lab = k + (" (diverged)" if table[key][k].get("diverged") else "")
-            ax.semilogy(*running_rms(tk, yk[:, col], period), lw=1, color=f"C{c}", label=lab,
+            color = "k" if k.endswith("_interp") else f"C{c}"  # C7 is grey, like the uncontrolled line
+            ax.semilogy(*running_rms(tk, yk[:, col], period), lw=1, color=color, label=lab,
                         ls="--" if k in ("scheduled_bumpless", "scheduled_down_min_norm") else "-")
     ax.set_xlabel("t")
     ax.set_ylabel("rms shear, far probe (one period)")

@@ -7,7 +7,10 @@
 //   4. a drifting, switching run stopped half way and restarted from its checkpoint equals the
 //      straight run bit for bit (series, Re history, active member, switch times, final state);
 //   5. at a switch the pump input u is continuous with bumpless transfer (and with warm_bumpless)
-//      and jumps without it.
+//      and jumps without it;
+//   6. interpolated (method "interpolate"): at a member's design Re it is that member (type
+//      statespace with its file), and while Re drifts across the members u has no step that stands
+//      out from its neighbours; it restarts bit for bit (in 4).
 // Tiny grids (96 x 25); deterministic (no random input).
 #include <gtest/gtest.h>
 
@@ -96,6 +99,10 @@ std::string scheduled(const fs::path& dir, const std::string& transfer) {
   return "[cfd.control]\ntype = \"scheduled\"\n[cfd.control.schedule]\nfiles = [\"" + (dir / "K0.mat").string() +
          "\", \"" + (dir / "K1.mat").string() + "\"]\nre = [9000.0, 11000.0]\noutside = \"nearest\"\ntransfer = \"" +
          transfer + "\"\n";  // the drift runs 8000 .. 12000: outside the members, the nearest runs
+}
+
+std::string interpolated(const fs::path& dir) {
+  return scheduled(dir, "auto") + "method = \"interpolate\"\n";
 }
 
 // Largest |a - b| over the datasets of two HDF5 files (-1: a shape differs or a dataset is missing).
@@ -237,16 +244,17 @@ TEST(ScheduledControl, OneMemberEqualsStatespace) {
 // 4. Stop half way, restart, compare: the drift (operators, inlet modes, implicit coupling) and the
 // scheduler (active member, switch history, the members' states) are restored exactly.
 TEST(ScheduledControl, DriftingSwitchingRunRestartsBitIdentically) {
-  for (const std::string transfer : {"bumpless", "warm"}) {
+  for (const std::string transfer : {"bumpless", "warm", "interpolate"}) {
     const auto dir = test_dir("restart_" + transfer);
     controller_files(dir);
+    const bool interp = transfer == "interpolate";
+    const std::string ctl = interp ? interpolated(dir) : scheduled(dir, transfer);
     // 8000 -> 12000 -> 8000 over 8 time units: switches up near t = 2.1 (Re > 10000 (1 + 1 %)) and down near t = 6.1
     const std::string drift = "[cfd.reynolds_drift]\ntimes = [0.0, 4.0, 8.0]\nre = [8000.0, 12000.0, 8000.0]\n";
     const std::string out = "[cfd.output]\nseries_every = 1\nwall_times = [3.0, 8.0]\nfield_times = []\n";
-    const DriftRun straight = run(dir / "straight", "t_end = 8.0\n" + drift + scheduled(dir, transfer) + out);
-    const DriftRun half = run(dir / "half", "t_end = 4.0\n" + drift + scheduled(dir, transfer) + out);
-    const DriftRun cont = run(dir / "cont", "t_end = 8.0\n" + drift + scheduled(dir, transfer) + out,
-                         (half.dir / "checkpoint.h5").string());
+    const DriftRun straight = run(dir / "straight", "t_end = 8.0\n" + drift + ctl + out);
+    const DriftRun half = run(dir / "half", "t_end = 4.0\n" + drift + ctl + out);
+    const DriftRun cont = run(dir / "cont", "t_end = 8.0\n" + drift + ctl + out, (half.dir / "checkpoint.h5").string());
     std::vector<std::string> names = kSeries;
     names.push_back("/series/active_member");
     const double ds = max_diff(straight.dir / "simulation.h5", cont.dir / "simulation.h5", names);
@@ -261,6 +269,12 @@ TEST(ScheduledControl, DriftingSwitchingRunRestartsBitIdentically) {
     std::printf("; operator updates %ld\n", long(straight.summary["reynolds"]["operator_updates"]));
     EXPECT_EQ(ds, 0.0);
     EXPECT_EQ(dk, 0.0);
+    if (interp) {
+      EXPECT_EQ(sw.size(), 0u);  // nothing switches
+      EXPECT_EQ(straight.summary["schedule"]["method"].get<std::string>(), "interpolate");
+      fs::remove_all(dir);
+      continue;
+    }
     ASSERT_EQ(sw.size(), 2u);  // up once, down once
     EXPECT_TRUE(double(sw[0]) < 4.0 && double(sw[1]) > 4.0);  // one before the restart, one after
     EXPECT_EQ(straight.summary["schedule"]["switch_times"], cont.summary["schedule"]["switch_times"]);
@@ -315,5 +329,60 @@ TEST(ScheduledControl, BumplessTransferKeepsThePumpInputContinuous) {
   // warm, corrected at the switch: continuous again
   EXPECT_LT(ratio[3], 2.0);  // measured 1.035 (these members' C is square: the same state as bumpless)
   EXPECT_EQ(jump[4], jump[3]);  // auto is warm_bumpless, bit for bit
+  fs::remove_all(dir);
+}
+
+// 6. Interpolation between the members: at a member's design Re the run is that member's (type
+// statespace with its file: the same controller to rounding, since the interpolated loop sums the
+// same terms in another order); while Re drifts from 8000 to 12000 across both members (9000,
+// 11000) no step of u stands out: every |du| at most twice the largest of the 20 steps around it
+// (with switching and a cold start the switch step is 26 times them, test 5).
+TEST(ScheduledControl, InterpolationIsEachMemberAtItsReAndContinuousBetween) {
+  const auto dir = test_dir("interp");
+  const std::string k0 = controller_files(dir);
+  const std::string out = "[cfd.output]\nseries_every = 1\nwall_times = [4.0]\nfield_times = []\n";
+  const std::string at9000 = "[cfd.reynolds_drift]\ntimes = [0.0]\nre = [9000.0]\n";  // constant: Re = 9000 (test 2)
+  const DriftRun a = run(dir / "a", "t_end = 4.0\n" + at9000 + out + "[cfd.control]\ntype = \"statespace\"\nfile = \"" + k0 + "\"\n");
+  const DriftRun b = run(dir / "b", "t_end = 4.0\n" + at9000 + out + interpolated(dir));
+  io::H5Reader sa((a.dir / "simulation.h5").string()), sb((b.dir / "simulation.h5").string());
+  double du = 0, umax = 0;
+  {
+    const auto ua = sa.read("/series/u"), ub = sb.read("/series/u");
+    ASSERT_EQ(ua.size(), ub.size());
+    for (std::size_t i = 0; i < ua.size(); ++i) du = std::max(du, std::abs(ua[i] - ub[i])), umax = std::max(umax, std::abs(ua[i]));
+  }
+  const double dq = max_diff(a.dir / "simulation.h5", b.dir / "simulation.h5", {"/series/q", "/series/sensor_shear"});
+  std::printf("interpolated at member 0's Re against type statespace: max |du| %.3e (max |u| %.3e), q and sensors %.3e\n",
+              du, umax, dq);
+  EXPECT_LT(du, 1e-12 * umax);  // measured 0: bit for bit on this case
+  EXPECT_GT(umax, 0.0);
+  // the drift: u continuous across the members (weights change at every operator update)
+  const std::string drift = "[cfd.reynolds_drift]\ntimes = [0.0, 4.0]\nre = [8000.0, 12000.0]\n";
+  const DriftRun c = run(dir / "c", "t_end = 4.0\n" + drift + interpolated(dir) + out);
+  io::H5Reader sc((c.dir / "simulation.h5").string());
+  const auto u = sc.read("/series/u"), mem = sc.read("/series/active_member");
+  const std::size_t na = 2, nt = u.size() / na;
+  auto step = [&](std::size_t i) {
+    double d = 0;
+    for (std::size_t k = 0; k < na; ++k) d = std::max(d, std::abs(u[i * na + k] - u[(i - 1) * na + k]));
+    return d;
+  };
+  double worst = 0;
+  std::size_t at = 0;
+  for (std::size_t i = 11; i + 10 < nt; ++i) {  // against the 20 steps around it, as test 5 does at a switch
+    double around = 0;
+    for (std::size_t j = i - 10; j <= i + 10; ++j)
+      if (j != i) around = std::max(around, step(j));
+    const double r = step(i) / around;
+    if (r > worst) worst = r, at = i;
+  }
+  std::printf("interpolated, Re 8000 -> 12000: operator updates %ld, largest |du| against the 20 steps around it %.3f (sample "
+              "%zu of %zu); member of the largest weight %g at the start, %g at the end\n",
+              long(c.summary["reynolds"]["operator_updates"]), worst, at, nt, mem.front(), mem.back());
+  EXPECT_GT(long(c.summary["reynolds"]["operator_updates"]), 20);
+  EXPECT_LT(worst, 2.0);  // measured 1.055 (switching with a cold start: 26)
+  EXPECT_EQ(mem.front(), 0.0);
+  EXPECT_EQ(mem.back(), 1.0);
+  EXPECT_EQ(c.summary["schedule"]["switch_times"].size(), 0u);
   fs::remove_all(dir);
 }

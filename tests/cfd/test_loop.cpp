@@ -119,6 +119,84 @@ TEST(DiscreteLoop, BumplessTransferIsTheLeastEnergyStateInAnyRealisation) {
   }
 }
 
+// Interpolation of a schedule's members: the loop assembled from the members' own discretisations
+// (DiscreteLoop::interpolated, no new exponential) against a second method, the exact discretisation
+// of the parallel controller sum_i w_i K_i built directly; and at a member's weight e_i it runs
+// exactly like that member alone. Random stable members (seed 23) of different orders, random
+// sensor samples, the implicit step with a random sensor response R.
+TEST(DiscreteLoop, InterpolatedLoopIsTheLoopOfTheWeightedSum) {
+  std::mt19937 gen(23);
+  std::normal_distribution<double> nd;
+  auto rnd = [&](int r, int c) { return Eigen::MatrixXd(Eigen::MatrixXd::NullaryExpr(r, c, [&] { return nd(gen); })); };
+  const int m = 2, p = 3, orders[3] = {4, 5, 3};
+  const double dt = 0.025;
+  std::vector<control::StateSpace> ks;
+  std::vector<cfd::DiscreteLoop> members;
+  for (int n : orders) {
+    Eigen::MatrixXd A = 0.5 * rnd(n, n);
+    A -= (A.eigenvalues().real().maxCoeff() + 0.2) * Eigen::MatrixXd::Identity(n, n);
+    ks.emplace_back(A, rnd(n, p), rnd(m, n), 1e-2 * rnd(m, p));
+    members.emplace_back(ks.back(), cfd::PumpModel{}, dt);
+  }
+  const Eigen::MatrixXd R = 1e-3 * rnd(p, m);
+  std::vector<Eigen::VectorXd> ys;
+  for (int k = 0; k < 400; ++k) ys.push_back(rnd(p, 1));
+  // runs a loop over the samples (implicit step, y^{n+1} = y0 + R q), returns the largest |q| and
+  // the history of q and u
+  auto drive = [&](cfd::DiscreteLoop l, std::vector<Eigen::VectorXd>& hist) {
+    hist.clear();
+    for (std::size_t k = 0; k + 1 < ys.size(); ++k) {
+      const Eigen::VectorXd q = l.solve_implicit(ys[k], ys[k + 1], R);
+      const Eigen::VectorXd y1 = ys[k + 1] + R * q;
+      l.commit(y1);
+      Eigen::VectorXd h(2 * m);
+      h << q, l.pump_input(y1);
+      hist.push_back(h);
+    }
+  };
+  auto max_rel = [](const std::vector<Eigen::VectorXd>& a, const std::vector<Eigen::VectorXd>& b) {
+    double d = 0, s = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) d = std::max(d, (a[k] - b[k]).cwiseAbs().maxCoeff()), s = std::max(s, a[k].cwiseAbs().maxCoeff());
+    return d / s;
+  };
+  std::vector<Eigen::VectorXd> ha, hb;
+  // a member alone: weight e_i
+  double worst_member = 0;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<double> w(3, 0.0);
+    w[std::size_t(i)] = 1.0;
+    drive(cfd::DiscreteLoop::interpolated(members, w), ha);
+    drive(members[std::size_t(i)], hb);
+    worst_member = std::max(worst_member, max_rel(hb, ha));
+  }
+  // between members: the weighted sum as one controller, discretised by its own exponential
+  double worst_blend = 0;
+  for (const double l : {0.25, 0.5, 0.8}) {
+    const std::vector<double> w{0.0, 1.0 - l, l};
+    const int n = orders[0] + orders[1] + orders[2];
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), B(n, p), C(m, n), D = Eigen::MatrixXd::Zero(m, p);
+    int o = 0;
+    for (int i = 0; i < 3; ++i) {
+      const int ni = orders[i];
+      A.block(o, o, ni, ni) = ks[std::size_t(i)].A;
+      B.middleRows(o, ni) = ks[std::size_t(i)].B;
+      C.middleCols(o, ni) = w[std::size_t(i)] * ks[std::size_t(i)].C;
+      D += w[std::size_t(i)] * ks[std::size_t(i)].D;
+      o += ni;
+    }
+    drive(cfd::DiscreteLoop::interpolated(members, w), ha);
+    drive(cfd::DiscreteLoop(control::StateSpace(A, B, C, D), cfd::PumpModel{}, dt), hb);
+    worst_blend = std::max(worst_blend, max_rel(hb, ha));
+  }
+  std::printf("interpolated loop (seed 23): a member's weight against the member alone %.1e, weights (0, 1-l, l) against "
+              "the weighted sum's own discretisation %.1e (relative to max |q|, |u| over 399 steps)\n",
+              worst_member, worst_blend);
+  // rounding only (the same numbers summed in another order), amplified over the run by the random
+  // members' non-normal transients: the error grows from 1e-16 at the first steps
+  EXPECT_LT(worst_member, 3e-12);  // measured 3.7e-13
+  EXPECT_LT(worst_blend, 1e-11);   // measured 2.0e-12 (the exponentials of different matrices)
+}
+
 TEST(DiscreteLoop, ImplicitCouplingIsConsistentWithTheFlow) {
   cfd::DnsOptions o;
   o.re = 1e4, o.dt = 0.05, o.nx = 96, o.ny = 25, o.length = 10 * kPi, o.fringe.length = 4 * kPi;

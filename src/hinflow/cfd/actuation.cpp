@@ -167,6 +167,50 @@ const Eigen::MatrixXd& DiscreteLoop::bumpless_map() const {
   return bumpless_map_;
 }
 
+DiscreteLoop DiscreteLoop::interpolated(const std::vector<DiscreteLoop>& members, const std::vector<double>& w) {
+  require(!members.empty() && w.size() == members.size(), "cfd.control.schedule.files: one weight per member");
+  const DiscreteLoop& f = members.front();
+  DiscreteLoop l;
+  l.m_ = f.m_;
+  l.pc_ = f.pc_;
+  const int p = f.inputs();
+  l.nk_ = 0;
+  for (const auto& k : members) {
+    require(k.m_ == f.m_ && k.inputs() == p, "cfd.control.schedule.files: the members must have the same inputs and outputs");
+    l.nk_ += k.nk_;
+  }
+  const int n = l.nk_ + l.m_, m = l.m_;
+  l.ak_ = Eigen::MatrixXd::Zero(l.nk_, l.nk_);
+  l.bk_ = Eigen::MatrixXd::Zero(l.nk_, p);
+  l.ck_ = Eigen::MatrixXd::Zero(m, l.nk_);
+  l.dk_ = Eigen::MatrixXd::Zero(m, p);
+  l.phi_ = Eigen::MatrixXd::Zero(n, n);
+  l.gam0_ = Eigen::MatrixXd::Zero(n, p);
+  l.gam1_ = Eigen::MatrixXd::Zero(n, p);
+  l.phi_.bottomRightCorner(m, m) = f.phi_.bottomRightCorner(m, m);  // the pumps' own e^{a dt}, the same in every member
+  int o = 0;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const DiscreteLoop& k = members[i];
+    const int nk = k.nk_;
+    if (nk > 0) {
+      l.ak_.block(o, o, nk, nk) = k.ak_;
+      l.bk_.middleRows(o, nk) = k.bk_;
+      l.ck_.middleCols(o, nk) = w[i] * k.ck_;
+      l.phi_.block(o, o, nk, nk) = k.phi_.topLeftCorner(nk, nk);
+      l.phi_.block(l.nk_, o, m, nk) = w[i] * k.phi_.bottomLeftCorner(m, nk);
+      l.gam0_.middleRows(o, nk) = k.gam0_.topRows(nk);
+      l.gam1_.middleRows(o, nk) = k.gam1_.topRows(nk);
+    }
+    l.dk_ += w[i] * k.dk_;
+    l.gam0_.bottomRows(m) += w[i] * k.gam0_.bottomRows(m);
+    l.gam1_.bottomRows(m) += w[i] * k.gam1_.bottomRows(m);
+    o += nk;
+  }
+  l.state_ = Eigen::VectorXd::Zero(n);
+  l.y_prev_ = Eigen::VectorXd::Zero(p);
+  return l;
+}
+
 Eigen::VectorXd DiscreteLoop::q() const { return pc_ * state_.tail(m_); }
 
 Eigen::VectorXd DiscreteLoop::pump_input(const Eigen::VectorXd& y) const {

@@ -106,6 +106,16 @@ class DiscreteLoop {
   const Eigen::MatrixXd& bumpless_map() const;
   /// s - alpha(A) for an unstable controller (1 / time unit): its growth discounted with a margin.
   static constexpr double kBumplessDiscountMargin = 1e-2;
+  /// Scheduled control by interpolation (loop.hpp): the loop of the controller
+  ///   K(w) = sum_i w_i K_i   (parallel connection: x = [x_0; ...; x_{n-1}], A = blockdiag(A_i),
+  ///                           B = [B_i], C = [w_0 C_0 ... w_{n-1} C_{n-1}], D = sum_i w_i D_i)
+  /// in series with the common pumps, assembled from the members' own discretisations without a
+  /// new matrix exponential: over a step the controller rows do not depend on (C, D), and the pump
+  /// rows are linear in them, so they are the w-weighted sums of the members' pump rows (exact
+  /// for the same pumps and dt). The state is at rest. Members: loops built with the same pump
+  /// model and dt, the same inputs and outputs; w: one weight per member.
+  /// Errors: InputError ("cfd.control.schedule.files") when the sizes differ.
+  static DiscreteLoop interpolated(const std::vector<DiscreteLoop>& members, const std::vector<double>& w);
   /// Pump input u at the current state for sensor sample y (for output).
   Eigen::VectorXd pump_input(const Eigen::VectorXd& y) const;
   Eigen::VectorXd q() const;
@@ -122,6 +132,7 @@ class DiscreteLoop {
   Eigen::MatrixXd phi_, gam0_, gam1_;
   Eigen::VectorXd pending_a_;
   double pc_;
+  DiscreteLoop() = default;
 };
 
 // The proportional law of eq. (33), v_w = -k tau (tau = lower-wall shear perturbation).

@@ -103,14 +103,20 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
       const double r = ks.back().A.eigenvalues().real().maxCoeff();
       if (worst.empty() || r > rmax) rmax = r, worst = f;
     }
+    interpolate_ = cfg_.schedule.method == ScheduleMethod::Interpolate;
     transfer_ = cfg_.schedule.transfer;
     if (transfer_ == ScheduleTransfer::Auto)  // warm where every member can run open loop
       transfer_ = rmax < 0 ? ScheduleTransfer::WarmBumpless : ScheduleTransfer::Bumpless;
-    if (runs_warm(transfer_))
+    if (interpolate_)
+      require(rmax < 0, fmt::format("cfd.control.schedule.method: \"interpolate\" runs every member on the measured "
+                                    "signal and needs stable members; {} has an eigenvalue with real part {:.3g}",
+                                    worst, rmax));
+    else if (runs_warm(transfer_))
       require(rmax < 0, fmt::format("cfd.control.schedule.transfer: \"{}\" runs the inactive members open loop and "
                                     "needs stable members; {} has an eigenvalue with real part {:.3g}",
                                     schedule_transfer_name(transfer_), worst, rmax));
     for (const auto& k : ks) bank_.emplace_back(k, cfg_.pump, cfg_.dns.dt);
+    if (interpolate_) interpolate_at(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error));
   }
   if (cfg_.control == ControlType::Proportional) prop_ = std::make_unique<ProportionalLoop>(dns_, cfg_.proportional);
   if (cfg_.control == ControlType::Fxlms) setup_fxlms();
@@ -154,6 +160,40 @@ void ClosedLoop::update_reynolds(double re, bool timed) {
     ++re_timed_;
     re_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
+}
+
+// Method interpolate: the weights of the members at the measured Re (hat functions on the design
+// Re: they sum to 1, at most two are nonzero, member i alone at Re_i; the nearest member outside
+// the range), and the loop of their weighted sum with the state carried over (loop.hpp).
+std::vector<double> ClosedLoop::schedule_weights(double re_m) const {
+  const auto& r = cfg_.schedule.re;
+  std::vector<double> w(r.size(), 0.0);
+  if (re_m <= r.front()) {
+    w.front() = 1;
+  } else if (re_m >= r.back()) {
+    w.back() = 1;
+  } else {
+    std::size_t i = 0;
+    while (re_m > r[i + 1]) ++i;
+    const double l = (re_m - r[i]) / (r[i + 1] - r[i]);
+    w[i] = 1 - l;
+    w[i + 1] = l;
+  }
+  return w;
+}
+
+void ClosedLoop::interpolate_at(double re_m) {
+  if (re_m == interp_re_) return;
+  interp_re_ = re_m;
+  weights_ = schedule_weights(re_m);
+  DiscreteLoop l = DiscreteLoop::interpolated(bank_, weights_);
+  if (loop_.state_.size() == l.state_.size()) {  // continuous: only the output rows change
+    l.state_ = loop_.state_;
+    l.y_prev_ = loop_.y_prev_;
+    l.have_prev_ = loop_.have_prev_;
+  }
+  loop_ = std::move(l);
+  active_ = int(std::max_element(weights_.begin(), weights_.end()) - weights_.begin());
 }
 
 int ClosedLoop::schedule_target(double re_m, int i) const {
@@ -377,7 +417,9 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
       if (std::abs(re_new - re_op) > cfg_.drift.tolerance * re_op) update_reynolds(re_new, true);
     }
   }
-  if (!bank_.empty()) {
+  if (interpolate_) {
+    interpolate_at(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error));
+  } else if (!bank_.empty()) {
     const int j = schedule_target(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error), active_);
     if (j != active_ && active) {
       switch_member(j, yin);
@@ -400,7 +442,7 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
     dns_.add_wall_correction(dg);
     const Eigen::VectorXd y1 = y0 + r * q_;
     loop_.commit(y1);
-    if (runs_warm(transfer_) && !bank_.empty()) {
+    if (runs_warm(transfer_) && !bank_.empty() && !interpolate_) {
       // the inactive members on the same sensor signal (linear over the step, y^n to y^{n+1})
       const Eigen::MatrixXd none = Eigen::MatrixXd::Zero(r.rows(), r.cols());
       for (int k = 0; k < int(bank_.size()); ++k)
@@ -450,7 +492,10 @@ void ClosedLoop::reset(const std::vector<double>* phases) {
     dns_.restore(s);
   }
   for (auto& b : bank_) b.rest();
-  if (!bank_.empty()) {
+  if (interpolate_) {
+    interp_re_ = -1;
+    interpolate_at(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error));
+  } else if (!bank_.empty()) {
     active_ = initial_member_;
     loop_ = bank_[std::size_t(active_)];
     switch_t_.clear();
@@ -620,7 +665,12 @@ void ClosedLoop::read_state(const io::H5Reader& r, const std::string& path) {
       bank_[k].have_prev_ = r.read_scalar(g + "/have_prev") != 0;
     }
     active_ = int(a);
-    loop_ = bank_[std::size_t(active_)];  // sizes for the check below; the state follows
+    if (interpolate_) {  // the weights at the restored operators' Re; the state follows
+      interp_re_ = -1;
+      interpolate_at(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error));
+    } else {
+      loop_ = bank_[std::size_t(active_)];  // sizes for the check below; the state follows
+    }
     switch_t_ = r.exists("/schedule/switch_t") ? r.read("/schedule/switch_t") : std::vector<double>{};
     const auto to = r.exists("/schedule/switch_to") ? r.read("/schedule/switch_to") : std::vector<double>{};
     if (to.size() != switch_t_.size()) throw bad("/schedule/switch_t and /schedule/switch_to differ in length");

@@ -66,7 +66,23 @@
 //               correction that makes u continuous (DiscreteLoop::Transfer::Correct):
 //               x = x_w + T (u_old - D_new y - C_new x_w), T = DiscreteLoop::bumpless_map;
 //     none:     its state at rest (cold start), for comparison: u jumps to D_new y.
-//   Why the scheduled loop stays stable while Re drifts slowly. For a frozen Re in member i's
+//   Interpolation (cfd.control.schedule.method = "interpolate") instead of switching: every member
+//   runs on the measured sensor signal (stable members only, checked), and the pumps get
+//     u = (1 - l) u_i + l u_{i+1},  Re_i <= Re_m <= Re_{i+1},  l = (Re_m - Re_i) / (Re_{i+1} - Re_i)
+//   (member 0 below Re_0, the last above its Re). That is ONE controller in a common realisation,
+//   K(Re) = (A, B, C(Re), D(Re)) with A = blockdiag(A_i), B = [B_i] fixed and C, D piecewise linear
+//   in Re (DiscreteLoop::interpolated), equal to member i at Re_i. Nothing is switched: when Re_m
+//   changes (at an operator update) only the output rows change, the state runs on, and u moves by
+//   (dC x + dD y), proportional to the change of Re. Its frozen-Re guarantee is not a member's: at Re
+//   between Re_i and Re_{i+1}, K(Re) is guaranteed where gamma(P_j, K(Re)) < 1 on the generalised
+//   plant of the member j whose sub-interval holds Re (bench/schedule_interpolation_gamma.py
+//   computes it on a grid of l; for the bench's dense families it is finite, so the frozen loop
+//   with the nominal plant is stable, but above 1 between the members: no robustness certificate
+//   there, docs/results.md). Slowly varying: with every frozen loop exponentially stable and
+//   K(Re) Lipschitz in Re, the loop is exponentially stable for |dRe/dt| below a bound
+//   (slowly varying systems; Desoer 1969, Ilchmann, Owens & Pratzel-Wolters 1987); no dwell-time
+//   condition arises, since nothing jumps.
+//   Why the switched loop stays stable while Re drifts slowly. For a frozen Re in member i's
 //   interval, the loop with K_i is exponentially stable (each member is designed to stabilise the
 //   plant near its design Re, and its robustness margin covers the interval, by design of the
 //   family), so it has a quadratic Lyapunov function V_i with
@@ -91,6 +107,9 @@
 //   Baramov, Tutty & Rogers, IEEE TCST 12(5), 2004, Section III-C, eqs. (18)–(20), (27)–(33).
 //   Hespanha & Morse, Stability of switched systems with average dwell-time, Proc. 38th IEEE CDC,
 //   1999, 2655–2660.
+//   Desoer, Slowly varying system x' = A(t) x, IEEE TAC 14 (1969) 780–781; Ilchmann, Owens &
+//   Pratzel-Wolters, Sufficient conditions for stability of linear time-varying systems, Systems &
+//   Control Letters 9 (1987) 157–163.
 #include <memory>
 #include <optional>
 #include <string>
@@ -150,6 +169,8 @@ class ClosedLoop {
   const std::vector<double>& switch_times() const { return switch_t_; }
   /// The state transfer at a switch (cfg.schedule.transfer with Auto resolved).
   ScheduleTransfer transfer() const { return transfer_; }
+  /// Method interpolate: the members' weights now (empty otherwise).
+  const std::vector<double>& member_weights() const { return weights_; }
   const std::vector<int>& switch_members() const { return switch_to_; }
 
   /// Sensor shears du'/dy at every cfd.sensors.x, at the current state.
@@ -190,6 +211,8 @@ class ClosedLoop {
   void build_responses(bool sbdf1);
   void update_reynolds(double re, bool timed);
   int schedule_target(double re_measured, int current) const;
+  std::vector<double> schedule_weights(double re_measured) const;
+  void interpolate_at(double re_measured);
   void switch_member(int j, const Eigen::VectorXd& yin);
 
   SimulationConfig cfg_;
@@ -219,6 +242,9 @@ class ClosedLoop {
   std::vector<DiscreteLoop> bank_;
   int active_ = -1, initial_member_ = -1;
   ScheduleTransfer transfer_ = ScheduleTransfer::Bumpless;
+  bool interpolate_ = false;        // cfd.control.schedule.method = "interpolate"
+  double interp_re_ = -1;           // the measured Re loop_'s weights were computed at
+  std::vector<double> weights_;     // the members' weights there
   std::vector<double> switch_t_;
   std::vector<int> switch_to_;
   long re_updates_ = 0, re_timed_ = 0;

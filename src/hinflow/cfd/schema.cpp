@@ -131,7 +131,15 @@ const io::Section& config_section() {
              "scheduled: a family of statespace controllers switched on the measured Re (cfd.control.schedule)");
     s.number("control.start_time", d.control_start, "the controller is switched on at this time");
     s.string("control.file", d.control_file, {}, "type statespace: the controller .mat file (A, B, C, D), as hinflow design writes it");
-    s.table("control.schedule", "type scheduled: controller files designed at increasing Re, switched at the midpoints");
+    s.table("control.schedule", "type scheduled: controller files designed at increasing Re, switched at the midpoints "
+                                "or interpolated between neighbours");
+    s.string("control.schedule.method", d.schedule.method == ScheduleMethod::Interpolate ? "interpolate" : "switch",
+             {"switch", "interpolate"},
+             "switch: one member at a time, member i between the midpoints of its neighbours' design Re, with a state "
+             "transfer at the switch (cfd.control.schedule.transfer); interpolate: every member runs on the measured "
+             "signal and the pump input is u = (1 - l) u_i + l u_(i+1) for Re_i <= Re <= Re_(i+1), "
+             "l = (Re - Re_i) / (Re_(i+1) - Re_i): one controller whose output matrices are piecewise linear in Re "
+             "(stable members only; hysteresis and transfer are not used)");
     s.strings("control.schedule.files", d.schedule.files, "the members' .mat files (A, B, C, D), as for type statespace");
     s.numbers("control.schedule.re", d.schedule.re, "the Re each member was designed at, increasing (one per file)").above(0);
     s.number("control.schedule.hysteresis", d.schedule.hysteresis,

@@ -301,6 +301,7 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
     sc.re = c.numbers("control.schedule.re");
     sc.hysteresis = c.number("control.schedule.hysteresis");
     sc.measurement_error = c.number("control.schedule.measurement_error");
+    sc.method = c.string("control.schedule.method") == "interpolate" ? ScheduleMethod::Interpolate : ScheduleMethod::Switch;
     const std::string tr = c.string("control.schedule.transfer");
     for (const ScheduleTransfer t : kScheduleTransfers)  // the schema has checked tr is one of the names
       if (schedule_transfer_name(t) == tr) sc.transfer = t;
@@ -666,13 +667,17 @@ void drift_summary(io::Json& j, const SimulationConfig& cfg, const Series& ser, 
       const int most = int(std::max_element(frac.begin(), frac.end()) - frac.begin());
       quarters.push_back({{"t_begin", ser.t[a]}, {"t_end", ser.t[std::min(b, nt) - 1]}, {"active", most}, {"fraction", frac}});
     }
+    const bool interp = cfg.schedule.method == ScheduleMethod::Interpolate;
     j["schedule"] = {{"design_re", cfg.schedule.re},
-                     {"hysteresis", cfg.schedule.hysteresis},
+                     {"method", interp ? "interpolate" : "switch"},
                      {"measurement_error", cfg.schedule.measurement_error},
-                     {"transfer", res.schedule_transfer},
                      {"switch_times", res.switch_t},
                      {"switch_to", res.switch_to},
                      {"active_per_quarter", quarters}};
+    if (!interp) {  // interpolation moves no state and needs no hysteresis
+      j["schedule"]["hysteresis"] = cfg.schedule.hysteresis;
+      j["schedule"]["transfer"] = res.schedule_transfer;
+    }
   }
 }
 

@@ -74,11 +74,16 @@ std::string schedule_transfer_name(ScheduleTransfer t);
 /// Warm and WarmBumpless run every member in parallel on the measured signal.
 inline bool runs_warm(ScheduleTransfer t) { return t == ScheduleTransfer::Warm || t == ScheduleTransfer::WarmBumpless; }
 
+/// How a scheduled controller follows the measured Re (loop.hpp): switch between members at the
+/// midpoints of their design Re (with a state transfer), or interpolate between neighbouring members.
+enum class ScheduleMethod { Switch, Interpolate };
+
 /// [cfd.control.schedule]: a family of state-space controllers, member i designed at re[i]
-/// (increasing), switched on the measured Reynolds number (loop.hpp).
+/// (increasing), switched or interpolated on the measured Reynolds number (loop.hpp).
 struct ScheduleOptions {
   std::vector<std::string> files;
   std::vector<double> re;
+  ScheduleMethod method = ScheduleMethod::Switch;
   double hysteresis = 0.01;         ///< relative half-width of the band around each switching Re
   double measurement_error = 0.0;   ///< the scheduler sees Re (1 + measurement_error)
   ScheduleTransfer transfer = ScheduleTransfer::Auto;  ///< Auto: warm_bumpless if every member is stable, else bumpless
