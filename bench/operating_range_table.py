@@ -177,11 +177,13 @@ for k in MID_KINDS:
         peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
         print(f"{k:<28} {label:<10} {cells}   {peak:.2e}")
 for fam, rows in table.get("interpolation_gamma", {}).items():
-    print(f"interpolated {fam}: gamma of (1 - l) K_i + l K_(i+1) on P_i at l = 0, 0.25, 0.5 | on P_(i+1) at l = 0.5, 0.75, 1")
+    print(f"interpolated {fam}: gamma of (1 - l) K_i + l K_(i+1) on P_i at l = 0, 0.25, 0.5 | on P_(i+1) at l = 0.5, "
+          "0.75, 1 | K_(i+1) on P_i, K_i on P_(i+1)")
     for r in rows:
         lo, up = r["lower"], r["upper"]
         print(f"  {r['re'][0]:>6.0f} / {r['re'][1]:<6.0f} {lo['0.0']:7.4f} {lo['0.25']:7.3f} {lo['0.5']:7.3f} | "
-              f"{up['0.5']:7.3f} {up['0.75']:7.3f} {up['1.0']:7.4f}  {'certified' if r['certified'] else 'not certified'}")
+              f"{up['0.5']:7.3f} {up['0.75']:7.3f} {up['1.0']:7.4f} | {r['cross'][0]:6.3f} {r['cross'][1]:6.3f}  "
+              f"{'certified' if r['certified'] else 'not certified'}")
 for key, span in (("drift", 600), ("slow_drift", 2000)):
     print(f"Re drifting 8000 -> 12000 -> 8000 over t = 0..{span}: reduction per quarter of the run, peak |v_w|")
     for k in DRIFT_KINDS + ["member"]:

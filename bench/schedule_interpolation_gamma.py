@@ -14,7 +14,8 @@ other half when gamma(P_{i+1}, K(l)) < 1 for l in [1/2, 1]. This prints, for eve
 pair, gamma at l = 0, 0.25 and 0.5 on P_i and at l = 0.5, 0.75 and 1 on P_{i+1} (the closed loop
 formed here, its norm by `HINFLOW hinfnorm`); l = 0 and 1 are the members themselves, whose gamma
 their design.json also reports (printed beside: the check of the closed loop formed here). A grid
-of l, not a proof over the continuum.
+of l, not a proof over the continuum. Beside them, each member on its neighbour's plant ("cross"):
+a member whose guarantee does not reach the neighbour's model set.
 """
 import json
 import pathlib
@@ -93,7 +94,9 @@ with tempfile.TemporaryDirectory() as t:
             row = {"re": [re[i], re[i + 1]], "orders": [ks[i]["A"].shape[0], ks[i + 1]["A"].shape[0]],
                    "gamma_members": [own_gamma(files[i]), own_gamma(files[i + 1])],
                    "lower": {str(l): gamma(p0, blend(ks[i], ks[i + 1], l), tmp) for l in (0.0, 0.25, 0.5)},
-                   "upper": {str(l): gamma(p1, blend(ks[i], ks[i + 1], l), tmp) for l in (0.5, 0.75, 1.0)}}
+                   "upper": {str(l): gamma(p1, blend(ks[i], ks[i + 1], l), tmp) for l in (0.5, 0.75, 1.0)},
+                   # each member on the other's plant (outside its own sub-interval, for comparison)
+                   "cross": [gamma(p0, ks[i + 1], tmp), gamma(p1, ks[i], tmp)]}
             worst = max(list(row["lower"].values()) + list(row["upper"].values()))
             row["certified"] = bool(worst < 1)
             rows.append(row)
@@ -101,7 +104,8 @@ with tempfile.TemporaryDirectory() as t:
             print(f"{name}: members {re[i]:.0f} / {re[i + 1]:.0f} (design.json gamma {row['gamma_members'][0]:.4f} / "
                   f"{row['gamma_members'][1]:.4f}): on P_{re[i]:.0f} at l = 0, 0.25, 0.5: {lo['0.0']:.4f}, "
                   f"{lo['0.25']:.3f}, {lo['0.5']:.3f}; on P_{re[i + 1]:.0f} at l = 0.5, 0.75, 1: {up['0.5']:.3f}, "
-                  f"{up['0.75']:.3f}, {up['1.0']:.4f}  {'certified' if row['certified'] else 'NOT certified'}", flush=True)
+                  f"{up['0.75']:.3f}, {up['1.0']:.4f}  {'certified' if row['certified'] else 'NOT certified'}; K_{re[i + 1]:.0f} on "
+                  f"P_{re[i]:.0f} {row['cross'][0]:.3f}, K_{re[i]:.0f} on P_{re[i + 1]:.0f} {row['cross'][1]:.3f}", flush=True)
         table[name] = rows
         print(f"{name}: {sum(r['certified'] for r in rows)} of {len(rows)} intervals between members keep gamma < 1 "
               "on the grid of l")
