@@ -36,8 +36,9 @@
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
-# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 130 min on 2 cores; finished steps are
-#        skipped when run again: the study restarts, runs with a summary.json are kept)
+# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 130 min on 2 cores, 40 min more with
+#        HINFLOW_BENCH_PAPER=1; finished steps are skipped when run again: the study restarts, runs
+#        with a summary.json are kept)
 set -euo pipefail
 HF=$1
 OUT=$2
@@ -138,13 +139,14 @@ args_of() {
     fxlms) A=("$SRC/examples/cfd_fxlms.toml" --set "cfd.control.fxlms.plant=\"$OUT/nominal/plant.mat\"") ;;
   esac
 }
-# run NAME KIND ARGS...: one run unless it finished before
+# run NAME KIND ARGS...: one run unless it finished before, on the grid and times of `grid`
+grid=("${common[@]}")
 run() {
   local name=$1 kind=$2 dir="$OUT/runs/$1" A rc=0; shift 2
   [ -f "$dir/summary.json" ] && return 0
   mkdir -p "$OUT/runs"
   args_of "$kind"
-  OMP_NUM_THREADS=1 "$HF" -q simulate "${A[@]}" --out "$dir" "${common[@]}" "$@" > "$dir.log" 2>&1 || rc=$?
+  OMP_NUM_THREADS=1 "$HF" -q simulate "${A[@]}" --out "$dir" "${grid[@]}" "$@" > "$dir.log" 2>&1 || rc=$?
   [ $rc = 0 ] || echo "bench_operating_range: $name exited with status $rc (see $dir.log)" >&2
 }
 kinds=(nominal scheduled scheduled_fine scheduled_down scheduled_fine_down robust fxlms)
@@ -196,6 +198,28 @@ for re in 8250 9250 10250 11250 11750; do
   done
   [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 done
+# 6. (HINFLOW_BENCH_PAPER=1, about 40 min more) the paper's setting, 1536 x 65, dt = 0.025,
+# t = 0..2000, at the ends of the range, where the nominal controller is weakest: uncontrolled,
+# nominal and the dense downstream family (at a member's Re the switched and the interpolated
+# family are that member)
+if [ "${HINFLOW_BENCH_PAPER:-0}" = 1 ]; then
+  paper=(--set cfd.t_end=2000.0 --set "cfd.output.wall_times=[2000.0]" --set "cfd.output.field_times=[]"
+         --set cfd.output.checkpoint_every=500.0 --set cfd.threads=1
+         --set "cfd.sensors.x=[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]"
+         --set "cfd.control.sensor_order=[0, 1, 2, 3, 4]")
+  grid=("${paper[@]}")  # the file's defaults: the paper's grid and time step
+  pids=()
+  for re in 8000 12000; do run "paper${re}_open" open --set cfd.re=$re.0 & pids+=($!); done
+  wait "${pids[@]}"
+  pids=()
+  for re in 8000 12000; do
+    for k in nominal scheduled_fine_down; do
+      run "paper${re}_$k" "$k" --set cfd.re=$re.0 --set "cfd.output.reference=\"$OUT/runs/paper${re}_open\"" & pids+=($!)
+      [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
+    done
+  done
+  [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
+fi
 # the interpolated dense families' frozen-Re guarantee between the members (gamma of the
 # neighbours' weighted sum on each neighbour's generalised plant)
 [ -f "$OUT/interpolation_gamma.json" ] || /usr/bin/python3 "$SRC/bench/schedule_interpolation_gamma.py" "$HF" \

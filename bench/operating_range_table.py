@@ -148,6 +148,15 @@ for k in MID_KINDS:
         run = f"mid{re}_{k}"
         have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"mid{re}_open" / "simulation.h5").exists()
         table["between_members"][k][str(re)] = reductions(run, f"mid{re}_open", 1) if have else None
+# the paper's setting (1536 x 65, t = 0..2000) at the ends of the range (HINFLOW_BENCH_PAPER=1)
+PAPER_RE, PAPER_KINDS = [8000, 12000], ["nominal", "scheduled_fine_down"]
+table["paper_setting"] = {}
+for k in PAPER_KINDS:
+    table["paper_setting"][k] = {}
+    for re in PAPER_RE:
+        run = f"paper{re}_{k}"
+        have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"paper{re}_open" / "simulation.h5").exists()
+        table["paper_setting"][k][str(re)] = reductions(run, f"paper{re}_open", 1) if have else None
 if (OUT / "interpolation_gamma.json").exists():
     table["interpolation_gamma"] = json.load(open(OUT / "interpolation_gamma.json"))
 
@@ -176,6 +185,15 @@ for k in MID_KINDS:
         cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
         peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
         print(f"{k:<28} {label:<10} {cells}   {peak:.2e}")
+if any(r for k in PAPER_KINDS for r in table["paper_setting"][k].values()):
+    print("The paper's setting (1536 x 65, dt = 0.025, t = 0..2000), single inlet mode, last quarter")
+    print(f"{'controller':<28} {'point':<10} " + " ".join(f"{re:>8}" for re in PAPER_RE) + "   peak |v_w|")
+    for k in PAPER_KINDS:
+        for label in POINTS:
+            row = [table["paper_setting"][k][str(re)] for re in PAPER_RE]
+            cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
+            peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
+            print(f"{k:<28} {label:<10} {cells}   {peak:.2e}")
 for fam, rows in table.get("interpolation_gamma", {}).items():
     print(f"interpolated {fam}: gamma of (1 - l) K_i + l K_(i+1) on P_i at l = 0, 0.25, 0.5 | on P_(i+1) at l = 0.5, "
           "0.75, 1 | K_(i+1) on P_i, K_i on P_(i+1)")

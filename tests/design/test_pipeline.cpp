@@ -668,6 +668,67 @@ TEST(DesignPipeline, FxlmsReducesTheShearInTheNonlinearLoop) {
   EXPECT_GT(rms[6], 3.0);          // the probe 20 pi past it, not fed back (measured 7.9)
 }
 
+// Every controller kind at an off-design Re (the operating-range issue): Re = 11500 in the main job's
+// shortened setting (768 x 49, t = 600, single inlet mode, the probes 10 pi and 20 pi past sensor 4):
+// the nominal controller (the paper design, Re = 1e4), FXLMS (secondary path from its plant), and a
+// two-member family scheduled on the Re: the paper design and a member designed here at 12000 by
+// the family rule of examples/study_schedule.toml (its model set covering 11500), switched (the
+// member of 12000 runs: 11500 lies past the midpoint 11000) and interpolated (l = 0.75). Asserted:
+// the rms shear at sensor 4 and at the far probe over the last quarter, uncontrolled / controlled.
+TEST(DesignPipeline, EveryControllerKindReducesTheShearOffDesign) {
+  const auto& P = paper();
+  channel::ModelParameters chan = P.chan;
+  chan.re = 12000;
+  design::DesignParameters p = P.p;
+  p.cover_re = {11500};
+  const design::DesignResult m = design::run_design(chan, p, channel::paper_frequencies(), false);
+  const fs::path member = P.dir / "member12000";
+  design::write_design(member.string(), m, "[design]\n");
+  std::printf("member of Re 12000 (model set covering 11500): gamma %.4f, guaranteed %d, %d states\n",
+              m.gamma(), int(m.guaranteed), m.controller.states());
+  ASSERT_TRUE(m.guaranteed);
+  const std::string probes = "[66.4956, 79.0620, 85.3452, 91.6284, 97.9115, 129.3274, 160.7434]";
+  auto run = [&](const std::string& example, const std::string& name, std::vector<std::string> extra) {
+    extra.push_back("cfd.re=11500.0");
+    return shortened_run(P, example, name, 600.0, probes, extra);
+  };
+  const std::string open = run("cfd_single_mode.toml", "off_open", {});
+  const std::string ref = "cfd.output.reference=\"" + open + "\"";
+  const std::string family = "cfd.control.schedule.files=[\"" + (P.dir / "controller.mat").string() + "\", \"" +
+                             (member / "controller.mat").string() + "\"]";
+  struct Kind {
+    std::string name;
+    std::vector<std::string> keys;
+    double sensor4, far;  // asserted lower bounds, about a third of the measured reduction
+  };
+  const std::vector<Kind> kinds = {
+      // measured 60.8x / 84.9x
+      {"nominal", {"cfd.control.file=\"" + (P.dir / "controller.mat").string() + "\""}, 20, 25},
+      // measured 18.9x / 24.1x (the member of 12000 runs)
+      {"scheduled", {"cfd.control.type=\"scheduled\"", family, "cfd.control.schedule.re=[10000.0, 12000.0]"}, 6, 8},
+      // measured 49.5x / 147x
+      {"interpolated",
+       {"cfd.control.type=\"scheduled\"", family, "cfd.control.schedule.re=[10000.0, 12000.0]",
+        "cfd.control.schedule.method=\"interpolate\""},
+       15, 45},
+      // measured 13.7x / 7.9x
+      {"fxlms",
+       {"cfd.control.type=\"fxlms\"", "cfd.control.fxlms.plant=\"" + (P.dir / "plant.mat").string() + "\"",
+        "cfd.control.fxlms.error_sensors=[1, 2, 3, 4]"},
+       4, 2.5}};
+  for (const auto& k : kinds) {
+    std::vector<std::string> keys = k.keys;
+    keys.push_back(ref);
+    const io::Json s = io::read_json(run("cfd_controller.toml", "off_" + k.name, keys) + "/summary.json");
+    const auto rms = s.at("/reduction_against_reference/measured/rms"_json_pointer).get<std::vector<double>>();
+    ASSERT_EQ(rms.size(), 7u);
+    std::printf("Re = 11500, %-12s: sensor 4 %.1fx, far probe %.1fx, max |v_w| over the last quarter %.3e\n", k.name.c_str(), rms[4], rms[6],
+                s.at("max_abs_wall_velocity_last_quarter").get<double>());
+    EXPECT_GT(rms[4], k.sensor4) << k.name;
+    EXPECT_GT(rms[6], k.far) << k.name;
+  }
+}
+
 // Cascaded blocks in the nonlinear loop ([cfd.blocks], issue on cascades): the paper design's
 // controller in block 1 and, 20 pi downstream, in a copy of block 1 ("two"), against block 1 alone
 // ("one") and the uncontrolled channel, at the shortened resolution (768 x 49) to t = 1200 (the
