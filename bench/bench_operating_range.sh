@@ -36,7 +36,7 @@
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
-# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 130 min on 2 cores, 40 min more with
+# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 130 min on 2 cores, 15 min more with
 #        HINFLOW_BENCH_PAPER=1; finished steps are skipped when run again: the study restarts, runs
 #        with a summary.json are kept)
 set -euo pipefail
@@ -198,7 +198,7 @@ for re in 8250 9250 10250 11250 11750; do
   done
   [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 done
-# 6. (HINFLOW_BENCH_PAPER=1, about 40 min more) the paper's setting, 1536 x 65, dt = 0.025,
+# 6. (HINFLOW_BENCH_PAPER=1, about 15 min more) the paper's setting, 1536 x 65, dt = 0.025,
 # t = 0..2000, at the ends of the range, where the nominal controller is weakest: uncontrolled,
 # nominal and the dense downstream family (at a member's Re the switched and the interpolated
 # family are that member)
