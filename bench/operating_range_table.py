@@ -6,8 +6,11 @@ Every number comes from OUT/runs/<name>/simulation.h5 (the series of the sensors
 wall velocity) and OUT/robust_32.json (the robust controller's gamma on each plant): the rms wall
 shear at sensor 4 (column 4 of cfd.sensors.x) and at the far probe (column 6, 20 pi past sensor 4),
 uncontrolled / controlled, over the last quarter of a fixed-Re run and over each quarter of the
-drifting run; the peak |v_w| over the whole run. Writes OUT/operating_range.json,
-OUT/operating_range.png (reduction against Re) and OUT/operating_range_drift.png.
+drifting run; the peak |v_w| over the whole run; likewise between the dense families' members
+(OUT/runs/mid<Re>_*, switched and interpolated) and at the paper's setting (OUT/runs/paper<Re>_*,
+when HINFLOW_BENCH_PAPER=1 ran them); the interpolated families' gamma between the members from
+OUT/interpolation_gamma.json. Writes OUT/operating_range.json, OUT/operating_range.png (reduction
+against Re, the between-members runs as open squares / crosses) and OUT/operating_range_drift.png.
 
 The certificates come from the designs' design.json "reynolds_robustness" (OUT/nominal and every
 member of OUT/schedule, OUT/schedule_fine, OUT/schedule_down, OUT/schedule_fine_down): on the 17-point grid 8000, 8250, ..., 12000, the
@@ -249,7 +252,7 @@ print("robust controller (hinflow tune over the members' plants): gamma start ->
       ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(table["robust_gamma"]["start"], table["robust_gamma"]["tuned"])))
 
 # ---- figures ----
-fig, axes = plt.subplots(2, 2, figsize=(10, 8.5), sharey=True, sharex=True)
+fig, axes = plt.subplots(2, 2, figsize=(10, 9.5), sharey=True, sharex=True)
 for row, (key, what) in zip(axes, (("fixed_re", "single mode"), ("packet", "wave packet"))):
     for ax, label in zip(row, POINTS):
         for c, k in enumerate(KINDS):
@@ -262,6 +265,14 @@ for row, (key, what) in zip(axes, (("fixed_re", "single mode"), ("packet", "wave
                 xr = [re for re in FINE if cert[str(re)]]
                 ax.semilogy(xr, [cert[str(re)]["reduction_far_ts"] for re in xr], "-", color=f"C{c}", lw=1,
                             label=k + " (linear)")
+        if key == "fixed_re":  # between the dense families' members: squares switched, crosses interpolated
+            for k in MID_KINDS:
+                base = k.removesuffix("_interp")
+                xs = [re for re in MID if table["between_members"][k][str(re)]]
+                if xs:
+                    ax.semilogy(xs, [table["between_members"][k][str(re)][label][0] for re in xs],
+                                "x" if k.endswith("_interp") else "s", mfc="none", color=f"C{KINDS.index(base)}",
+                                label=k.replace("_interp", " interpolated") + " (between members)")
         ax.axhline(30, color="0.5", ls="--", lw=1)
         ax.set_title(f"{what}: rms wall shear reduction, {label}", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
@@ -269,8 +280,8 @@ for row, (key, what) in zip(axes, (("fixed_re", "single mode"), ("packet", "wave
 for ax in axes[1]:
     ax.set_xlabel("Re")
 handles, labels = axes[0][1].get_legend_handles_labels()  # every controller, nonlinear and linear
-fig.tight_layout(rect=(0, 0.12, 1, 1))
-fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
+fig.tight_layout(rect=(0, 0.19, 1, 1))
+fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8)
 fig.savefig(OUT / "operating_range.png", dpi=120)
 
 def running_rms(t, y, width):
