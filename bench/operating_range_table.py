@@ -76,14 +76,31 @@ def reductions(run, ref, parts):
     return out
 
 
-table = {"fixed_re": {}, "packet": {}, "drift": {}}
-for key, pre in (("fixed_re", "re"), ("packet", "pk")):
-    for k in KINDS:
-        table[key][k] = {}
-        for re in RES:
+def fixed_re_table(pre, kinds, res):
+    """{kind: {Re: last-quarter reductions}} of the runs OUT/runs/<pre><Re>_<kind> against <pre><Re>_open."""
+    out = {}
+    for k in kinds:
+        out[k] = {}
+        for re in res:
             run = f"{pre}{re}_{k}"
             have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"{pre}{re}_open" / "simulation.h5").exists()
-            table[key][k][str(re)] = reductions(run, f"{pre}{re}_open", 1) if have else None
+            out[k][str(re)] = reductions(run, f"{pre}{re}_open", 1) if have else None
+    return out
+
+
+def print_fixed_re(title, tab, kinds, res, width):
+    """One row per kind and point: the reduction at each Re (div: diverged, -: not run) and the peak |v_w|."""
+    print(title)
+    print(f"{'controller':<{width}} {'point':<10} " + " ".join(f"{re:>8}" for re in res) + "   peak |v_w|")
+    for k in kinds:
+        for label in POINTS:
+            row = [tab[k][str(re)] for re in res]
+            cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
+            peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
+            print(f"{k:<{width}} {label:<10} {cells}   {peak:.2e}")
+
+
+table = {"fixed_re": fixed_re_table("re", KINDS, RES), "packet": fixed_re_table("pk", KINDS, RES), "drift": {}}
 table["slow_drift"] = {}
 DRIFT_KINDS = KINDS + ["scheduled_warm", "scheduled_down_warm", "scheduled_bumpless", "scheduled_fine_bumpless",
                        "scheduled_down_bumpless", "scheduled_min_norm", "scheduled_down_min_norm",
@@ -144,22 +161,10 @@ for name, (folder, count) in {"nominal": ("nominal", 1), **FAMILIES}.items():
 # between the dense families' members: switching against interpolation
 MID = [8250, 9250, 10250, 11250, 11750]
 MID_KINDS = ["nominal", "scheduled_fine", "scheduled_fine_interp", "scheduled_fine_down", "scheduled_fine_down_interp"]
-table["between_members"] = {}
-for k in MID_KINDS:
-    table["between_members"][k] = {}
-    for re in MID:
-        run = f"mid{re}_{k}"
-        have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"mid{re}_open" / "simulation.h5").exists()
-        table["between_members"][k][str(re)] = reductions(run, f"mid{re}_open", 1) if have else None
+table["between_members"] = fixed_re_table("mid", MID_KINDS, MID)
 # the paper's setting (1536 x 65, t = 0..2000) at the ends of the range (HINFLOW_BENCH_PAPER=1)
 PAPER_RE, PAPER_KINDS = [8000, 12000], ["nominal", "scheduled_fine_down"]
-table["paper_setting"] = {}
-for k in PAPER_KINDS:
-    table["paper_setting"][k] = {}
-    for re in PAPER_RE:
-        run = f"paper{re}_{k}"
-        have = (OUT / "runs" / run / "simulation.h5").exists() and (OUT / "runs" / f"paper{re}_open" / "simulation.h5").exists()
-        table["paper_setting"][k][str(re)] = reductions(run, f"paper{re}_open", 1) if have else None
+table["paper_setting"] = fixed_re_table("paper", PAPER_KINDS, PAPER_RE)
 if (OUT / "interpolation_gamma.json").exists():
     table["interpolation_gamma"] = json.load(open(OUT / "interpolation_gamma.json"))
 
@@ -171,32 +176,13 @@ json.dump(table, open(OUT / "operating_range.json", "w"), indent=2)
 
 # ---- printed table ----
 for key, what in (("fixed_re", "single inlet mode"), ("packet", "wave packet (five modes)")):
-    print(f"Reduction of the rms wall shear (uncontrolled / controlled, last quarter), {what}, 768 x 49, t = 0..600")
-    print(f"{'controller':<20} {'point':<10} " + " ".join(f"{re:>8}" for re in RES) + "   peak |v_w|")
-    for k in KINDS:
-        for label in POINTS:
-            row = [table[key][k][str(re)] for re in RES]
-            cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
-            peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
-            print(f"{k:<20} {label:<10} {cells}   {peak:.2e}")
-print("Between the dense families' members (single inlet mode, last quarter): switching runs the member of the lower "
-      "Re, interpolation the mean of both neighbours")
-print(f"{'controller':<28} {'point':<10} " + " ".join(f"{re:>8}" for re in MID) + "   peak |v_w|")
-for k in MID_KINDS:
-    for label in POINTS:
-        row = [table["between_members"][k][str(re)] for re in MID]
-        cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
-        peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
-        print(f"{k:<28} {label:<10} {cells}   {peak:.2e}")
+    print_fixed_re(f"Reduction of the rms wall shear (uncontrolled / controlled, last quarter), {what}, 768 x 49, t = 0..600",
+                   table[key], KINDS, RES, 20)
+print_fixed_re("Between the dense families' members (single inlet mode, last quarter): switching runs the member of the "
+               "lower Re, interpolation the mean of both neighbours", table["between_members"], MID_KINDS, MID, 28)
 if any(r for k in PAPER_KINDS for r in table["paper_setting"][k].values()):
-    print("The paper's setting (1536 x 65, dt = 0.025, t = 0..2000), single inlet mode, last quarter")
-    print(f"{'controller':<28} {'point':<10} " + " ".join(f"{re:>8}" for re in PAPER_RE) + "   peak |v_w|")
-    for k in PAPER_KINDS:
-        for label in POINTS:
-            row = [table["paper_setting"][k][str(re)] for re in PAPER_RE]
-            cells = " ".join(f"{r[label][0]:8.1f}" if r and not r.get("diverged") else f"{'div' if r else '-':>8}" for r in row)
-            peak = max((r["peak_wall_velocity"] for r in row if r and not r.get("diverged")), default=float("nan"))
-            print(f"{k:<28} {label:<10} {cells}   {peak:.2e}")
+    print_fixed_re("The paper's setting (1536 x 65, dt = 0.025, t = 0..2000), single inlet mode, last quarter",
+                   table["paper_setting"], PAPER_KINDS, PAPER_RE, 28)
 for fam, rows in table.get("interpolation_gamma", {}).items():
     print(f"interpolated {fam}: gamma of (1 - l) K_i + l K_(i+1) on P_i at l = 0, 0.25, 0.5 | on P_(i+1) at l = 0.5, "
           "0.75, 1 | K_(i+1) on P_i, K_i on P_(i+1)")
