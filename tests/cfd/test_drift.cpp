@@ -384,5 +384,19 @@ TEST(ScheduledControl, InterpolationIsEachMemberAtItsReAndContinuousBetween) {
   EXPECT_EQ(mem.front(), 0.0);
   EXPECT_EQ(mem.back(), 1.0);
   EXPECT_EQ(c.summary["schedule"]["switch_times"].size(), 0u);
+  // a blend zone of half the interval (cfd.control.schedule.blend = 0.5: 9500 .. 10500): at 9400
+  // member 0 runs alone, at the midpoint the zone's weights are those of the whole-interval blend
+  const std::string half = "blend = 0.5\n";
+  const std::string at9400 = "[cfd.reynolds_drift]\ntimes = [0.0]\nre = [9400.0]\n";
+  const std::string at10000 = "[cfd.reynolds_drift]\ntimes = [0.0]\nre = [10000.0]\n";
+  const DriftRun d = run(dir / "d", "t_end = 4.0\n" + at9400 + out + "[cfd.control]\ntype = \"statespace\"\nfile = \"" + k0 + "\"\n");
+  const DriftRun e = run(dir / "e", "t_end = 4.0\n" + at9400 + out + interpolated(dir) + half);
+  const DriftRun f = run(dir / "f", "t_end = 4.0\n" + at10000 + out + interpolated(dir));
+  const DriftRun g = run(dir / "g", "t_end = 4.0\n" + at10000 + out + interpolated(dir) + half);
+  const double dde = max_diff(d.dir / "simulation.h5", e.dir / "simulation.h5", kSeries);
+  const double dfg = max_diff(f.dir / "simulation.h5", g.dir / "simulation.h5", kSeries);
+  std::printf("blend 0.5: at 9400 against member 0 alone %.3e, at the midpoint against blend 1 %.3e\n", dde, dfg);
+  EXPECT_EQ(dde, 0.0);
+  EXPECT_EQ(dfg, 0.0);
   fs::remove_all(dir);
 }

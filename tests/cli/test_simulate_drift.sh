@@ -4,7 +4,7 @@
 #      drift times not increasing, a drift Re <= 0, schedule files and re of different lengths,
 #      schedule re not increasing or <= 0, no member files, an unknown transfer, a measured Re
 #      (cfd.re, the drift, with the measurement error) outside the members' design Re, warm
-#      transfer or interpolation with an unstable member, an unknown method; with
+#      transfer or interpolation with an unstable member, an unknown method, a blend outside (0, 1]; with
 #      cfd.control.schedule.outside = "nearest" that run goes on with the nearest member and a
 #      warning on stderr and in summary.json;
 #   2. a short drifting run 8000 -> 12000 with two scheduled members at 8000 and 12000 (tiny grid) writes the Re
@@ -69,7 +69,9 @@ bad "cfd.control.schedule.method: \"interpolate\" runs every member on the measu
     --set "cfd.control.schedule.files=[\"$T/K0.mat\",\"$T/Ku.mat\"]" --set 'cfd.control.schedule.re=[9000.0,11000.0]' \
     --set cfd.re=9000.0 --set cfd.control.schedule.method=interpolate
 bad cfd.control.schedule.method "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' --set cfd.control.schedule.method=blend
-echo "bad input: exit 2 naming the key (16 cases)"
+bad cfd.control.schedule.blend "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' --set cfd.control.schedule.blend=0.0
+bad cfd.control.schedule.blend "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' --set cfd.control.schedule.blend=1.5
+echo "bad input: exit 2 naming the key (18 cases)"
 # ... or, with outside = "nearest", the nearest member runs, with a warning on stderr and in summary.json
 "$HF" simulate "$CFG" --out "$T/near" "${SMALL[@]}" "${SCHED[@]}" --set 'cfd.control.schedule.re=[9000.0,11000.0]' \
   --set cfd.re=7000.0 --set cfd.control.schedule.outside=nearest > /dev/null 2> "$T/near.err"

@@ -175,7 +175,9 @@ std::vector<double> ClosedLoop::schedule_weights(double re_m) const {
   } else {
     std::size_t i = 0;
     while (re_m > r[i + 1]) ++i;
-    const double l = (re_m - r[i]) / (r[i + 1] - r[i]);
+    // the blend zone [mid - b d / 2, mid + b d / 2] (cfd.control.schedule.blend = b); b = 1: [Re_i, Re_(i+1)]
+    const double d = r[i + 1] - r[i], lo = 0.5 * (r[i] + r[i + 1]) - 0.5 * cfg_.schedule.blend * d;
+    const double l = std::clamp((re_m - lo) / (cfg_.schedule.blend * d), 0.0, 1.0);
     w[i] = 1 - l;
     w[i + 1] = l;
   }

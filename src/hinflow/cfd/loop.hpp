@@ -69,7 +69,9 @@
 //   Interpolation (cfd.control.schedule.method = "interpolate") instead of switching: every member
 //   runs on the measured sensor signal (stable members only, checked), and the pumps get
 //     u = (1 - l) u_i + l u_{i+1},  Re_i <= Re_m <= Re_{i+1},  l = (Re_m - Re_i) / (Re_{i+1} - Re_i)
-//   (member 0 below Re_0, the last above its Re). That is ONE controller in a common realisation,
+//   (member 0 below Re_0, the last above its Re; with cfd.control.schedule.blend = b < 1, l goes from
+//   0 to 1 across the zone of width b (Re_{i+1} - Re_i) centred on the midpoint, and each member
+//   runs alone on the rest of its interval). That is ONE controller in a common realisation,
 //   K(Re) = (A, B, C(Re), D(Re)) with A = blockdiag(A_i), B = [B_i] fixed and C, D piecewise linear
 //   in Re (DiscreteLoop::interpolated), equal to member i at Re_i. Nothing is switched: when Re_m
 //   changes (at an operator update) only the output rows change, the state runs on, and u moves by
@@ -78,7 +80,9 @@
 //   plant of the member j whose sub-interval holds Re (bench/schedule_interpolation_gamma.py
 //   computes it on a grid of l; for the bench's dense families it is finite, so the frozen loop
 //   with the nominal plant is stable, but above 1 between the members: no robustness certificate
-//   there, docs/results.md). Slowly varying: with every frozen loop exponentially stable and
+//   there, docs/results.md); with blend b < 1 the members run alone outside the blend zones,
+//   where their own certificates hold, so the uncertified part shrinks to the zones (a fraction b
+//   of the range). Slowly varying: with every frozen loop exponentially stable and
 //   K(Re) Lipschitz in Re, the loop is exponentially stable for |dRe/dt| below a bound
 //   (slowly varying systems; Desoer 1969, Ilchmann, Owens & Pratzel-Wolters 1987); no dwell-time
 //   condition arises, since nothing jumps.

@@ -140,6 +140,13 @@ const io::Section& config_section() {
              "signal and the pump input is u = (1 - l) u_i + l u_(i+1) for Re_i <= Re <= Re_(i+1), "
              "l = (Re - Re_i) / (Re_(i+1) - Re_i): one controller whose output matrices are piecewise linear in Re "
              "(stable members only; hysteresis and transfer are not used)");
+    s.number("control.schedule.blend", d.schedule.blend,
+             "method interpolate: the fraction of each interval between neighbouring design Re over which the members "
+             "are blended, centred on its midpoint: l goes from 0 to 1 across [mid - b d / 2, mid + b d / 2] "
+             "(d = Re_(i+1) - Re_i); 1: linear over the whole interval; below 1 each member runs alone on the rest of its "
+             "own half, where its certificate holds")
+        .above(0)
+        .at_most(1);
     s.strings("control.schedule.files", d.schedule.files, "the members' .mat files (A, B, C, D), as for type statespace");
     s.numbers("control.schedule.re", d.schedule.re, "the Re each member was designed at, increasing (one per file)").above(0);
     s.number("control.schedule.hysteresis", d.schedule.hysteresis,

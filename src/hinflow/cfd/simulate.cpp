@@ -302,6 +302,7 @@ SimulationConfig read_simulation_config(io::Config& cfg) {
     sc.hysteresis = c.number("control.schedule.hysteresis");
     sc.measurement_error = c.number("control.schedule.measurement_error");
     sc.method = c.string("control.schedule.method") == "interpolate" ? ScheduleMethod::Interpolate : ScheduleMethod::Switch;
+    sc.blend = c.number("control.schedule.blend");
     const std::string tr = c.string("control.schedule.transfer");
     for (const ScheduleTransfer t : kScheduleTransfers)  // the schema has checked tr is one of the names
       if (schedule_transfer_name(t) == tr) sc.transfer = t;

@@ -84,6 +84,10 @@ struct ScheduleOptions {
   std::vector<std::string> files;
   std::vector<double> re;
   ScheduleMethod method = ScheduleMethod::Switch;
+  /// method interpolate: the fraction of each interval between neighbouring design Re over which
+  /// the members are blended, centred on its midpoint (1: linear over the whole interval; below 1
+  /// each member runs alone on the rest of its own half, where its certificate holds)
+  double blend = 1.0;
   double hysteresis = 0.01;         ///< relative half-width of the band around each switching Re
   double measurement_error = 0.0;   ///< the scheduler sees Re (1 + measurement_error)
   ScheduleTransfer transfer = ScheduleTransfer::Auto;  ///< Auto: warm_bumpless if every member is stable, else bumpless
