@@ -336,12 +336,14 @@ TEST(ScheduledControl, BumplessTransferKeepsThePumpInputContinuous) {
 // statespace with its file: the same controller to rounding, since the interpolated loop sums the
 // same terms in another order); while Re drifts from 8000 to 12000 across both members (9000,
 // 11000) no step of u stands out: every |du| at most twice the largest of the 20 steps around it
-// (with switching and a cold start the switch step is 26 times them, test 5).
+// (the measure test 5 applies at a switch, where a cold start fails it).
 TEST(ScheduledControl, InterpolationIsEachMemberAtItsReAndContinuousBetween) {
   const auto dir = test_dir("interp");
   const std::string k0 = controller_files(dir);
   const std::string out = "[cfd.output]\nseries_every = 1\nwall_times = [4.0]\nfield_times = []\n";
-  const std::string at9000 = "[cfd.reynolds_drift]\ntimes = [0.0]\nre = [9000.0]\n";  // constant: Re = 9000 (test 2)
+  // a drift of one point holds Re constant (test 2)
+  auto constant_re = [](const std::string& re) { return "[cfd.reynolds_drift]\ntimes = [0.0]\nre = [" + re + "]\n"; };
+  const std::string at9000 = constant_re("9000.0");
   const DriftRun a = run(dir / "a", "t_end = 4.0\n" + at9000 + out + "[cfd.control]\ntype = \"statespace\"\nfile = \"" + k0 + "\"\n");
   const DriftRun b = run(dir / "b", "t_end = 4.0\n" + at9000 + out + interpolated(dir));
   io::H5Reader sa((a.dir / "simulation.h5").string()), sb((b.dir / "simulation.h5").string());
@@ -380,15 +382,14 @@ TEST(ScheduledControl, InterpolationIsEachMemberAtItsReAndContinuousBetween) {
               "%zu of %zu); member of the largest weight %g at the start, %g at the end\n",
               long(c.summary["reynolds"]["operator_updates"]), worst, at, nt, mem.front(), mem.back());
   EXPECT_GT(long(c.summary["reynolds"]["operator_updates"]), 20);
-  EXPECT_LT(worst, 2.0);  // measured 1.055 (switching with a cold start: 26)
+  EXPECT_LT(worst, 2.0);  // measured 1.055
   EXPECT_EQ(mem.front(), 0.0);
   EXPECT_EQ(mem.back(), 1.0);
   EXPECT_EQ(c.summary["schedule"]["switch_times"].size(), 0u);
   // a blend zone of half the interval (cfd.control.schedule.blend = 0.5: 9500 .. 10500): at 9400
   // member 0 runs alone, at the midpoint the zone's weights are those of the whole-interval blend
   const std::string half = "blend = 0.5\n";
-  const std::string at9400 = "[cfd.reynolds_drift]\ntimes = [0.0]\nre = [9400.0]\n";
-  const std::string at10000 = "[cfd.reynolds_drift]\ntimes = [0.0]\nre = [10000.0]\n";
+  const std::string at9400 = constant_re("9400.0"), at10000 = constant_re("10000.0");
   const DriftRun d = run(dir / "d", "t_end = 4.0\n" + at9400 + out + "[cfd.control]\ntype = \"statespace\"\nfile = \"" + k0 + "\"\n");
   const DriftRun e = run(dir / "e", "t_end = 4.0\n" + at9400 + out + interpolated(dir) + half);
   const DriftRun f = run(dir / "f", "t_end = 4.0\n" + at10000 + out + interpolated(dir));

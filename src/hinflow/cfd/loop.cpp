@@ -116,7 +116,7 @@ ClosedLoop::ClosedLoop(const SimulationConfig& cfg)
                                     "needs stable members; {} has an eigenvalue with real part {:.3g}",
                                     schedule_transfer_name(transfer_), worst, rmax));
     for (const auto& k : ks) bank_.emplace_back(k, cfg_.pump, cfg_.dns.dt);
-    if (interpolate_) interpolate_at(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error));
+    if (interpolate_) interpolate_at(measured_re());
   }
   if (cfg_.control == ControlType::Proportional) prop_ = std::make_unique<ProportionalLoop>(dns_, cfg_.proportional);
   if (cfg_.control == ControlType::Fxlms) setup_fxlms();
@@ -184,18 +184,19 @@ std::vector<double> ClosedLoop::schedule_weights(double re_m) const {
   return w;
 }
 
+double ClosedLoop::measured_re() const { return dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error); }
+
 void ClosedLoop::interpolate_at(double re_m) {
-  if (re_m == interp_re_) return;
   interp_re_ = re_m;
-  weights_ = schedule_weights(re_m);
-  DiscreteLoop l = DiscreteLoop::interpolated(bank_, weights_);
+  const std::vector<double> w = schedule_weights(re_m);
+  DiscreteLoop l = DiscreteLoop::interpolated(bank_, w);
   if (loop_.state_.size() == l.state_.size()) {  // continuous: only the output rows change
     l.state_ = loop_.state_;
     l.y_prev_ = loop_.y_prev_;
     l.have_prev_ = loop_.have_prev_;
   }
   loop_ = std::move(l);
-  active_ = int(std::max_element(weights_.begin(), weights_.end()) - weights_.begin());
+  active_ = int(std::max_element(w.begin(), w.end()) - w.begin());
 }
 
 int ClosedLoop::schedule_target(double re_m, int i) const {
@@ -420,9 +421,9 @@ void ClosedLoop::step(const Eigen::VectorXd& y) {
     }
   }
   if (interpolate_) {
-    interpolate_at(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error));
+    if (measured_re() != interp_re_) interpolate_at(measured_re());  // Re changes only at operator updates
   } else if (!bank_.empty()) {
-    const int j = schedule_target(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error), active_);
+    const int j = schedule_target(measured_re(), active_);
     if (j != active_ && active) {
       switch_member(j, yin);
     } else if (j != active_) {  // before the controller starts every member is at rest: no transfer
@@ -495,8 +496,7 @@ void ClosedLoop::reset(const std::vector<double>* phases) {
   }
   for (auto& b : bank_) b.rest();
   if (interpolate_) {
-    interp_re_ = -1;
-    interpolate_at(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error));
+    interpolate_at(measured_re());
   } else if (!bank_.empty()) {
     active_ = initial_member_;
     loop_ = bank_[std::size_t(active_)];
@@ -668,8 +668,7 @@ void ClosedLoop::read_state(const io::H5Reader& r, const std::string& path) {
     }
     active_ = int(a);
     if (interpolate_) {  // the weights at the restored operators' Re; the state follows
-      interp_re_ = -1;
-      interpolate_at(dns_.reynolds() * (1.0 + cfg_.schedule.measurement_error));
+      interpolate_at(measured_re());
     } else {
       loop_ = bank_[std::size_t(active_)];  // sizes for the check below; the state follows
     }

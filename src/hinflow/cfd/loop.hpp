@@ -173,8 +173,6 @@ class ClosedLoop {
   const std::vector<double>& switch_times() const { return switch_t_; }
   /// The state transfer at a switch (cfg.schedule.transfer with Auto resolved).
   ScheduleTransfer transfer() const { return transfer_; }
-  /// Method interpolate: the members' weights now (empty otherwise).
-  const std::vector<double>& member_weights() const { return weights_; }
   const std::vector<int>& switch_members() const { return switch_to_; }
 
   /// Sensor shears du'/dy at every cfd.sensors.x, at the current state.
@@ -215,7 +213,10 @@ class ClosedLoop {
   void build_responses(bool sbdf1);
   void update_reynolds(double re, bool timed);
   int schedule_target(double re_measured, int current) const;
+  /// Type scheduled: the Re the scheduler sees (the operators' Re with cfd.control.schedule.measurement_error).
+  double measured_re() const;
   std::vector<double> schedule_weights(double re_measured) const;
+  /// Method interpolate: loop_ becomes the members' weighted sum at re_measured, its state kept.
   void interpolate_at(double re_measured);
   void switch_member(int j, const Eigen::VectorXd& yin);
 
@@ -248,7 +249,6 @@ class ClosedLoop {
   ScheduleTransfer transfer_ = ScheduleTransfer::Bumpless;
   bool interpolate_ = false;        // cfd.control.schedule.method = "interpolate"
   double interp_re_ = -1;           // the measured Re loop_'s weights were computed at
-  std::vector<double> weights_;     // the members' weights there
   std::vector<double> switch_t_;
   std::vector<int> switch_to_;
   long re_updates_ = 0, re_timed_ = 0;
