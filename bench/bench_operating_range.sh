@@ -31,7 +31,7 @@
 #      member of Re = 1e4 alone (no switching), to tell the switching from the members; the two
 #      dense families also interpolated (cfd.control.schedule.method = "interpolate", kinds *_interp),
 #      the downstream one also with blend zones of a quarter and a half of each interval (*_blend25,
-#      *_blend50: each member alone, and certified, outside them);
+#      *_blend50: each member alone, and certified, outside them), the other with a half;
 #   5. between the dense families' members (Re = 8250, 9250, 10250, 11250, 11750, where switching
 #      runs one neighbour and interpolation the mean of both), switching against interpolation, and
 #      the interpolated controller's gamma on the neighbours' plants (schedule_interpolation_gamma.py).
@@ -134,6 +134,7 @@ args_of() {
     scheduled_fine_down_interp) args_of scheduled_fine_down; A+=(--set 'cfd.control.schedule.method="interpolate"') ;;
     scheduled_fine_down_blend25) args_of scheduled_fine_down_interp; A+=(--set cfd.control.schedule.blend=0.25) ;;
     scheduled_fine_down_blend50) args_of scheduled_fine_down_interp; A+=(--set cfd.control.schedule.blend=0.5) ;;
+    scheduled_fine_blend50) args_of scheduled_fine_interp; A+=(--set cfd.control.schedule.blend=0.5) ;;
     scheduled_warm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
     scheduled_down_warm) args_of scheduled_down; A+=(--set 'cfd.control.schedule.transfer="warm"') ;;
     scheduled_min_norm) args_of scheduled; A+=(--set 'cfd.control.schedule.transfer="min_norm"') ;;
@@ -178,7 +179,7 @@ done
 run drift_open open "${drift[@]}"
 pids=()
 for k in "${kinds[@]}" scheduled_warm scheduled_down_warm scheduled_bumpless scheduled_fine_bumpless scheduled_down_bumpless scheduled_min_norm scheduled_down_min_norm \
-         scheduled_fine_interp scheduled_fine_down_interp scheduled_fine_down_blend25 scheduled_fine_down_blend50; do
+         scheduled_fine_interp scheduled_fine_down_interp scheduled_fine_down_blend25 scheduled_fine_down_blend50 scheduled_fine_blend50; do
   run "drift_$k" "$k" "${drift[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done
@@ -186,7 +187,7 @@ done
 run slow_open open "${slow[@]}"
 pids=()
 for k in "${kinds[@]}" scheduled_warm scheduled_down_warm scheduled_bumpless scheduled_fine_bumpless scheduled_down_bumpless scheduled_min_norm scheduled_down_min_norm member \
-         scheduled_fine_interp scheduled_fine_down_interp scheduled_fine_down_blend25 scheduled_fine_down_blend50; do
+         scheduled_fine_interp scheduled_fine_down_interp scheduled_fine_down_blend25 scheduled_fine_down_blend50 scheduled_fine_blend50; do
   run "slow_$k" "$k" "${slow[@]}" & pids+=($!)
   [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
 done

@@ -105,7 +105,7 @@ table["slow_drift"] = {}
 DRIFT_KINDS = KINDS + ["scheduled_warm", "scheduled_down_warm", "scheduled_bumpless", "scheduled_fine_bumpless",
                        "scheduled_down_bumpless", "scheduled_min_norm", "scheduled_down_min_norm",
                        "scheduled_fine_interp", "scheduled_fine_down_interp", "scheduled_fine_down_blend25",
-                       "scheduled_fine_down_blend50"]
+                       "scheduled_fine_down_blend50", "scheduled_fine_blend50"]
 for k in DRIFT_KINDS + ["member"]:
     for key, pre in (("drift", "drift"), ("slow_drift", "slow")):
         run = f"{pre}_{k}"
