@@ -39,8 +39,11 @@ Register reg("design", "robust H-infinity design from the channel's frequency da
                                           (fs::path(a->out) / "design.json").string(), a->out});
     }
     if (a->json) print_json(design::design_report(r));
-    for (const auto& w : r.warnings) std::fprintf(stderr, "hinflow: design: warning: %s\n", w.c_str());
-    if (!r.guaranteed) {
+    // An amplification that fails the design is said once, as its status (the first warning).
+    const bool failed_downstream = r.guaranteed && !r.succeeded();
+    for (std::size_t i = failed_downstream ? 1 : 0; i < r.warnings.size(); ++i)
+      std::fprintf(stderr, "hinflow: design: warning: %s\n", r.warnings[i].c_str());
+    if (!r.succeeded()) {
       // the outputs are written (for diagnosis), but the design failed its purpose
       std::fprintf(stderr, "hinflow: design: %s (outputs in %s)\n", r.status.c_str(), a->out.c_str());
       return 5;

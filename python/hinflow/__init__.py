@@ -134,8 +134,9 @@ def freqresp(config=None, *, omega=None, method: str | None = None, out=None, pr
 def design(config=None, *, out=None, progress: bool = True, overrides=None, **keywords):
     """The robust design of Sections II-B to III-B (`hinflow design`), in memory.
 
-    The result has gamma, guaranteed, status, plant and controller (physical units, as the .mat
-    files), nmeas, ncon, reduced (a list of dicts: order, method, gamma, controller), warnings and
+    The result has gamma, guaranteed, amplifies (the shear grows downstream of the last sensor
+    somewhere in the growth band), succeeded (what `hinflow design` exits 0 for), status, plant and
+    controller (physical units, as the .mat files), nmeas, ncon, reduced (a list of dicts: order, method, gamma, controller), warnings and
     report (design.json as a dict); out: also write the design folder (result.write(dir) later).
     """
     return _core.design(_config(config), _overrides(overrides, keywords), _os.fspath(out) if out else "", progress)

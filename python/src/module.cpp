@@ -391,6 +391,8 @@ void bind_design(py::module_& m) {
                              [](const DesignRun& d) { return d.result.gamma(); })
       .def_property_readonly("guaranteed", [](const DesignRun& d) { return d.result.guaranteed; })
       .def_property_readonly("status", [](const DesignRun& d) { return d.result.status; })
+      .def_property_readonly("amplifies", [](const DesignRun& d) { return d.result.amplifies; })
+      .def_property_readonly("succeeded", [](const DesignRun& d) { return d.result.succeeded(); })
       .def_property_readonly("warnings", [](const DesignRun& d) { return d.result.warnings; })
       .def_property_readonly("plant", [](const DesignRun& d) { return d.result.plant; })
       .def_property_readonly("controller", [](const DesignRun& d) { return d.result.controller; })

@@ -58,6 +58,7 @@ def test_design_equals_the_cli(designs):
     with open(d / "cli" / "design.json") as f:
         j = json.load(f)
     assert py.guaranteed and py.gamma < 1
+    assert py.succeeded == j["succeeded"] and py.amplifies == (not j["reduced_downstream"])
     assert py.gamma == j["synthesis"]["gamma"]
     assert py.report["synthesis"]["rho"] == j["synthesis"]["rho"]
     k = hinflow.read_statespace(d / "cli" / "controller.mat")

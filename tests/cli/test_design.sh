@@ -10,7 +10,8 @@
 #     (design units: 1/Re; the pump dropped: |100/(1 + j omega)|) or transposed blocks fail it by O(1);
 #   - every .h5 model equals its .mat twin entry for entry (two readers: h5py, scipy.io);
 #   - a design without the robust-stability guarantee exits 5 with one message that says why;
-#   - a design that keeps the guarantee but amplifies the shear downstream warns, naming the cause;
+#   - a design that keeps the guarantee but amplifies the shear downstream of the last sensor fails with exit 5, naming
+#     where and the cause (design.analysis.amplification = "warn" only warns: tests/cli/test_study.sh);
 #   - bad input: one clear message naming the culprit, exit 2.
 # $1 = path of the hinflow executable, $2 = source dir.
 set -euo pipefail
@@ -26,16 +27,38 @@ grep -q "robust stability guaranteed" "$tmp/out.txt"
 if grep -q "warning" "$tmp/err.txt"; then cat "$tmp/err.txt"; exit 1; fi
 /usr/bin/python3 -c "import json; w = json.load(open('$tmp/d/design.json'))['warnings']; assert w == [], w"
 
-# 6 pairs with 4 sensors: the guarantee holds (exit 0) but the last two pairs reach past the last
-# sensor and the downstream shear is amplified (0.13x in examples/study_configurations.toml):
-# one warning on stderr and in design.json, naming the cause
+# 6 pairs with 4 sensors: the guarantee holds but the last two pairs reach past the last sensor
+# and the downstream shear is amplified (0.084x at last sensor + 10 pi, examples/study_configurations.toml):
+# the design fails (design.analysis.amplification = "fail", the default) with exit 5 and one message
+# naming where and the cause (after any warning), every output written, design.json saying so
+rc=0
 "$HINFLOW" -q design "$SRC/examples/paper.toml" --out "$tmp/d6" --no-figures "${fast[@]}" --set design.pairs=6 \
-  > "$tmp/out6.txt" 2> "$tmp/err6.txt"
+  > "$tmp/out6.txt" 2> "$tmp/err6.txt" || rc=$?
 cat "$tmp/err6.txt"
-grep -q "robust stability guaranteed" "$tmp/out6.txt"
-grep -q "hinflow: design: warning: the controller amplifies the shear downstream" "$tmp/err6.txt"
+[ "$rc" = 5 ] || { echo "6 pairs: exit $rc, expected 5"; exit 1; }
+# the failure last, after the warning about the fed-back sensors (sensor 1 at 0.82 in the band)
+tail -1 "$tmp/err6.txt" | grep -q "hinflow: design: the design fails downstream (design.analysis.amplification = \"fail\"): the controller amplifies the shear downstream of the last sensor"
+grep -q "last sensor + 20 pi (x - x0 = 28.3 pi)" "$tmp/err6.txt"
 grep -q "2 of the 6 pairs reach past the last sensor" "$tmp/err6.txt"
-/usr/bin/python3 -c "import json; w = json.load(open('$tmp/d6/design.json'))['warnings']; assert len(w) == 1, w"
+test -f "$tmp/d6/controller.mat" && test -f "$tmp/d6/closedloop.h5"
+/usr/bin/python3 - "$tmp/d6/design.json" "$tmp/err6.txt" <<'PYEOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["robust_stability_guaranteed"] and not d["reduced_downstream"] and not d["succeeded"], d["status"]
+assert d["warnings"] and d["warnings"][0] in d["status"], (d["warnings"], d["status"])
+assert open(sys.argv[2]).read().count("hinflow: design: warning:") == len(d["warnings"]) - 1
+# the far probes' worst reduction in the growth band, as the message says (below 1)
+far = [p for p in d["closed_loop_analysis"]["probes"]["points"] if not p["fed_back"]]
+assert all(p["reduction_min_in_growth_band"] < 1 for p in far), far
+print("6 pairs: far probes' worst reduction in the band", [round(p["reduction_min_in_growth_band"], 4) for p in far])
+PYEOF
+# design.analysis.amplification = "warn": the same design succeeds (exit 0), the message a warning
+"$HINFLOW" -q design "$SRC/examples/paper.toml" --out "$tmp/d6w" --no-figures "${fast[@]}" --set design.pairs=6 \
+  --set 'design.analysis.amplification="warn"' > "$tmp/out6w.txt" 2> "$tmp/err6w.txt"
+grep -q "robust stability guaranteed" "$tmp/out6w.txt"
+[ "$(wc -l < "$tmp/err6w.txt")" = "$(grep -c "hinflow: design: warning: the controller amplifies" "$tmp/err6w.txt")" ]
+head -1 "$tmp/err6w.txt" | grep -q "hinflow: design: warning: the controller amplifies the shear downstream of the last sensor"
+/usr/bin/python3 -c "import json; d = json.load(open('$tmp/d6w/design.json')); assert d['succeeded'] and d['status'] == 'ok' and not d['reduced_downstream'], d['status']"
 "$HINFLOW" -q freqresp "$SRC/examples/paper.toml" --omega 0.1,0.17,0.22,0.27,0.35 --out "$tmp/fr.h5" > /dev/null
 /usr/bin/python3 - "$tmp/d" "$tmp/fr.h5" <<'PYEOF'
 import sys, json, h5py, numpy as np, scipy.io as sio
@@ -145,6 +168,7 @@ expect_error() {  # expect_error "<message part>" args...
 expect_error "design.weights.control_penalty" --set design.pairs=3 --set 'design.weights.control_penalty=[1e-4, 1e-4]'
 expect_error "design.row_orders" --set design.sensors=3 --set 'design.row_orders=[8, 10]'
 expect_error "design.gamma_target" --set design.gamma_target=1.5
+expect_error "design.analysis.amplification" --set 'design.analysis.amplification="ignore"'
 expect_error "design.weigths" --set design.weigths.q2=1.0
 expect_error "no_such.toml" "$tmp/no_such.toml"
 echo "ok"

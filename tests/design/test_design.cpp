@@ -313,40 +313,100 @@ TEST(DesignParameters, PerChannelValuesAndBadInput) {
   bad("[design]\nobjective_weight = 0.0\n", "design.objective_weight");
 }
 
-// downstream_warnings: a design that keeps the guarantee but amplifies the shear
-// downstream says so, and names pairs reaching past the last sensor as the cause when there are any.
+// downstream_check: a design that keeps the guarantee but amplifies the shear downstream of the
+// last sensor somewhere in the growth band says where (every such point) and names the cause:
+// pairs reaching past the last sensor, the sensor objective's blindness downstream, the downstream
+// objective's weight. A fed-back sensor amplified is a warning only; the upstream sensor is not checked.
 TEST(DesignWarnings, AmplificationDownstreamIsReportedWithItsCause) {
   design::DesignParameters p;  // the paper's geometry: sensors 2.3 pi .. 8.3 pi, pairs 0 .. 6 pi
   auto g = design::design_geometry(p);
   design::ClosedLoopAnalysis a;
+  a.band = {0.17, 0.27, 0.22};
   a.downstream_x = g.sensors.back() + p.analysis_downstream;
-  a.reduction_022 = 46.4, a.reduction_min = 5.8;  // the paper design (design.json)
-  EXPECT_TRUE(design::downstream_warnings(a, g, p, M_PI).empty());
+  const auto probe = [](std::string name, double x, bool fed_back, double min, double omega) {
+    design::ProbeReduction r;
+    r.name = std::move(name), r.x = x, r.fed_back = fed_back, r.min_in_band = min, r.omega_of_min = omega;
+    return r;
+  };
+  // the paper design's worst reductions in the band (design.json); the upstream sensor at 0.98
+  const auto sensors = [&](double s1) {
+    return std::vector<design::ProbeReduction>{probe("upstream sensor", -1.7 * M_PI, true, 0.98, 0.18),
+                                               probe("sensor 1", 2.3 * M_PI, true, s1, 0.18),
+                                               probe("sensor 4", 8.3 * M_PI, true, 8.1, 0.17)};
+  };
+  a.probes = sensors(3.6);
+  a.probes.push_back(probe("last sensor + 20 pi", a.downstream_x, false, 6.9, 0.17));
+  a.reduction_min = 6.9;
+  auto c = design::downstream_check(a, g, p, M_PI);
+  EXPECT_FALSE(c.amplifies);
+  EXPECT_TRUE(c.messages.empty());
 
-  a.reduction_022 = 0.13;  // 6 pairs with 4 sensors (examples/study_configurations.toml)
+  // 6 pairs with 4 sensors (examples/study_configurations.toml): far probe 0.0842 at 0.232
+  a.probes.back().min_in_band = a.reduction_min = 0.0842, a.probes.back().omega_of_min = 0.232;
   p.pairs = 6;
   g = design::design_geometry(p);
-  auto w = design::downstream_warnings(a, g, p, M_PI);
+  c = design::downstream_check(a, g, p, M_PI);
+  EXPECT_TRUE(c.amplifies);
+  auto w = c.messages;
   ASSERT_EQ(w.size(), 1u);
   std::printf("warning: %s\n", w[0].c_str());
-  EXPECT_NE(w[0].find("7.69-fold at omega = 0.22"), std::string::npos) << w[0];  // 1 / 0.13
+  EXPECT_NE(w[0].find("downstream of the last sensor in the growth band [0.17, 0.27]: at last sensor + 20 pi (x - x0 = 28.3 pi) 11.9-fold at "
+                      "omega = 0.232 (reduction factor 0.0842)"),
+            std::string::npos) << w[0];  // 1 / 0.0842
   EXPECT_NE(w[0].find("2 of the 6 pairs reach past the last sensor"), std::string::npos) << w[0];  // x0 8 pi, 10 pi
+  EXPECT_EQ(w[0].find("upstream"), std::string::npos) << w[0];  // 0.98 there, but upstream of every pair
 
-  a.reduction_022 = 2.1, a.reduction_min = 0.4;  // 3 sensors: reduced at 0.22, amplified in the band
+  // 3 sensors: the last pair (x0 = 6 pi, panels to 7 pi) reaches past the last sensor (6.3 pi);
+  // the far point listed without a probe there (design.analysis.probes = [])
   p.pairs = 4, p.sensors = 3;
   g = design::design_geometry(p);
-  w = design::downstream_warnings(a, g, p, M_PI);
+  a.downstream_x = g.sensors.back() + p.analysis_downstream;
+  a.probes = sensors(3.6);
+  a.probes.pop_back();  // no sensor 4
+  a.reduction_min = 0.4, a.reduction_min_omega = 0.25;
+  c = design::downstream_check(a, g, p, M_PI);
+  w = c.messages;
   ASSERT_EQ(w.size(), 1u);
-  EXPECT_NE(w[0].find("in part of the growth band (smallest reduction factor 0.4 < 1"), std::string::npos) << w[0];
-  // the last pair (x0 = 6 pi, panels to 7 pi) reaches past the last sensor (6.3 pi)
+  EXPECT_NE(w[0].find("at last sensor + 20 pi (x - x0 = 26.3 pi) 2.5-fold at omega = 0.25"), std::string::npos) << w[0];
   EXPECT_NE(w[0].find("1 of the 4 pairs reaches past the last sensor (x - x0 = 6.3 pi; a pair's panels end 1 pi after"),
             std::string::npos) << w[0];
-  // the paper's geometry with a small reduction in the band: the general cause
+  // the paper's geometry: the general cause; and with the downstream objective, its weight
   p.sensors = 4;
   g = design::design_geometry(p);
-  w = design::downstream_warnings(a, g, p, M_PI);
+  a.downstream_x = g.sensors.back() + p.analysis_downstream;
+  c = design::downstream_check(a, g, p, M_PI);
+  w = c.messages;
   ASSERT_EQ(w.size(), 1u);
   EXPECT_NE(w[0].find("the objective weighs the shear at the sensors only (Fig. 7)"), std::string::npos) << w[0];
+  p.objective = design::Objective::Downstream;
+  c = design::downstream_check(a, g, p, M_PI);
+  w = c.messages;
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("a larger design.objective_weight"), std::string::npos) << w[0];
+
+  // fed-back sensors amplified, the far field reduced (sensor 1 at 0.814 with 6 pairs and the
+  // downstream objective, examples/study_configurations.toml): a warning that lists them, no failure
+  a.reduction_min = 6.9;
+  a.probes = sensors(0.814);
+  a.probes[2].min_in_band = 0.968;
+  a.probes.push_back(probe("last sensor + 20 pi", a.downstream_x, false, 11.0, 0.17));
+  c = design::downstream_check(a, g, p, M_PI);
+  EXPECT_FALSE(c.amplifies);
+  w = c.messages;
+  ASSERT_EQ(w.size(), 1u);
+  std::printf("warning: %s\n", w[0].c_str());
+  EXPECT_NE(w[0].find("at a fed-back sensor in the growth band [0.17, 0.27]: at sensor 1 (x - x0 = 2.3 pi) 1.23-fold "
+                      "at omega = 0.18 (reduction factor 0.814), sensor 4 (x - x0 = 8.3 pi) 1.03-fold"),
+            std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("downstream of the last sensor the shear is reduced throughout the band"), std::string::npos) << w[0];
+  // both: the far field first (the failure), then the sensors
+  a.probes.back().min_in_band = 0.5;
+  c = design::downstream_check(a, g, p, M_PI);
+  EXPECT_TRUE(c.amplifies);
+  ASSERT_EQ(c.messages.size(), 2u);
+  EXPECT_NE(c.messages[0].find("downstream of the last sensor in the growth band"), std::string::npos) << c.messages[0];
+  EXPECT_NE(c.messages[1].find("at a fed-back sensor"), std::string::npos) << c.messages[1];
+  EXPECT_EQ(c.messages[1].find("reduced throughout the band"), std::string::npos) << c.messages[1];
 }
 
 // unconverged_fits: an unconverged row fit is called harmless only when Theorem 1 holds on the
@@ -415,6 +475,52 @@ std::vector<double> every_4th_frequency() {
 // far-point response through the fit and the extended cascade of eq. (26), the guarantee holds,
 // and the shear at the far point is reduced at least as much over the growth band as by the
 // sensors-only design of the same configuration.
+// The disturbance model F(s) of eq. (26) at a spacing that is not a whole number of F_2pi stages
+// (1.5 pi, examples/study_configurations.toml): against a second method, the data of the wave over
+// each whole distance from the upstream sensor (G(x + d_i) / G(x) far downstream, where the TS
+// wave alone is left, with d_i = 4 pi + 1.5 pi (i - 1)), not the product of fitted stages. The
+// paper's reading, F_2pi stages only, misplaces the phase by 0.5 pi alpha per sensor there; and at
+// the paper's geometry the chain is the F_2pi cascade itself.
+TEST(DesignDisturbance, ChainHasTheWavesPhaseAtEverySensor) {
+  channel::ModelParameters chan;
+  design::DesignParameters p;
+  p.sensor_spacing = p.pair_spacing = 1.5 * M_PI;
+  const auto omega = every_4th_frequency();
+  const auto data = design::channel_data(chan, p, omega, false);
+  const auto d = design::disturbance_model(data.pair, p, omega);
+  ASSERT_EQ(d.other_stages.size(), 1u);
+  EXPECT_NEAR(d.other_stages[0].distance, 1.5 * M_PI, 1e-12);
+  const double x = d.x;
+  double worst = 0, worst_f2pi_only = 0;
+  for (std::size_t q = 0; q < omega.size(); ++q) {
+    if (omega[q] < d.band_lo || omega[q] > d.band_hi) continue;
+    const auto F = d.F.eval({0.0, omega[q]});
+    const auto f2 = d.fit.model.eval({0.0, omega[q]})(0, 0);
+    for (int i = 0; i < p.sensors; ++i) {
+      const std::complex<double> wave =
+          data.pair.at(static_cast<int>(q), x + 4 * M_PI + 1.5 * M_PI * i) / data.pair.at(static_cast<int>(q), x);
+      worst = std::max(worst, std::abs(F(i, 0) / wave - 1.0));
+      worst_f2pi_only = std::max(worst_f2pi_only, std::abs(std::pow(f2, 2 + i) / wave - 1.0));
+    }
+  }
+  std::printf("1.5 pi spacing, growth band: F(s) against the wave's data, worst relative error %.3g; F_2pi stages "
+              "only %.3g; F_1.5pi fit error %.3g\n",
+              worst, worst_f2pi_only, d.other_stages[0].fit.relative_error_in(d.fit_lo, d.fit_hi));
+  EXPECT_LT(worst, 0.02);           // reached: 6.0e-3
+  EXPECT_GT(worst_f2pi_only, 0.5);  // the phase misplaced
+
+  design::DesignParameters paper;  // 4 pi and 2 pi: F_2pi stages only, row i = F_2pi^(i + 1)
+  const auto dp = design::disturbance_model(data.pair, paper, omega);
+  EXPECT_TRUE(dp.other_stages.empty());
+  double err = 0;
+  for (double w : {0.17, 0.22, 0.27}) {
+    const auto F = dp.F.eval({0.0, w});
+    const auto f2 = dp.fit.model.eval({0.0, w})(0, 0);
+    for (int i = 0; i < paper.sensors; ++i) err = std::max(err, std::abs(F(i, 0) - std::pow(f2, 2 + i)));
+  }
+  EXPECT_LT(err, 1e-12);
+}
+
 TEST(DesignObjective, DownstreamRowsAreTheFarPointResponses) {
   channel::ModelParameters chan;
   design::DesignParameters p;

@@ -103,3 +103,18 @@ TEST(StudyAdapter, NoGuaranteeCarriesTheDesignsReason) {
   EXPECT_TRUE(std::isnan(e.far_reduction_band_min));  // no probes
   EXPECT_TRUE(e.reduced_orders.empty());
 }
+
+TEST(StudyAdapter, AmplificationDownstreamIsItsOwnStatusUnlessOnlyWarned) {
+  auto r = result(0.9, true);
+  r.amplifies = true;
+  r.warnings = {"the controller amplifies the shear past pair 1 ..."};
+  r.status = "the design fails downstream: " + r.warnings.front();
+  const auto a = study::design_numbers(r);
+  EXPECT_EQ(a.status, "amplifies");
+  EXPECT_EQ(a.note, r.status);
+  r.parameters.amplification_fails = false;  // design.analysis.amplification = "warn"
+  r.status = "ok";
+  const auto b = study::design_numbers(r);
+  EXPECT_EQ(b.status, "ok");
+  EXPECT_EQ(b.warnings, r.warnings.front());
+}

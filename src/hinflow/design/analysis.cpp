@@ -138,7 +138,7 @@ ClosedLoopAnalysis closed_loop_analysis(const PairResponse& pa, const Geometry& 
   for (int q = 0; q < nw; ++q) {
     if (wa[static_cast<std::size_t>(q)] < band.lo || wa[static_cast<std::size_t>(q)] > band.hi) continue;
     const double f = std::abs(r.Zu(q, id)) / std::abs(r.Zc(q, id));
-    r.reduction_min = std::min(r.reduction_min, f);
+    if (f < r.reduction_min) r.reduction_min = f, r.reduction_min_omega = wa[static_cast<std::size_t>(q)];
     r.reduction_max = std::max(r.reduction_max, f);
   }
   r.probes = probe_reductions(r, g, p, band);

@@ -16,24 +16,30 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
 
-// The disturbance model F(s) of eq. (26): a cascade of copies of F_2pi with a tap after each of
-// the given stage counts (increasing or not): row r is the shear after taps[r] copies of F_2pi.
-StateSpace cascade_taps(const StateSpace& f, const std::vector<int>& taps) {
-  const int n = f.states(), stages = *std::max_element(taps.begin(), taps.end());
+// The disturbance model F(s) of eq. (26): a cascade of SISO stages (stages[0] first, from the
+// upstream sensor down) with a tap after each of the given stage counts (increasing or not): row
+// r is the shear after taps[r] stages.
+StateSpace cascade_taps(const std::vector<StateSpace>& stages, const std::vector<int>& taps) {
+  const int ns = *std::max_element(taps.begin(), taps.end());
+  int n = 0;
+  for (int i = 0; i < ns; ++i) n += stages[static_cast<std::size_t>(i)].states();
   const int nt = static_cast<int>(taps.size());
-  MatrixXd A = MatrixXd::Zero(n * stages, n * stages), B = MatrixXd::Zero(n * stages, 1);
-  MatrixXd C = MatrixXd::Zero(nt, n * stages), D = MatrixXd::Zero(nt, 1);
-  MatrixXd Cs = MatrixXd::Zero(1, n * stages);
+  MatrixXd A = MatrixXd::Zero(n, n), B = MatrixXd::Zero(n, 1);
+  MatrixXd C = MatrixXd::Zero(nt, n), D = MatrixXd::Zero(nt, 1);
+  MatrixXd Cs = MatrixXd::Zero(1, n);  // the shear after the stages so far: Cs x + Ds w
   double Ds = 1.0;
-  const double d = f.D(0, 0);
-  for (int i = 0; i < stages; ++i) {
-    A.block(i * n, i * n, n, n) += f.A;
-    A.middleRows(i * n, n) += f.B * Cs;
-    B.middleRows(i * n, n) += f.B * Ds;
+  for (int i = 0, o = 0; i < ns; ++i) {
+    const StateSpace& f = stages[static_cast<std::size_t>(i)];
+    const int ni = f.states();
+    const double d = f.D(0, 0);
+    A.block(o, o, ni, ni) += f.A;
+    A.middleRows(o, ni) += f.B * Cs;
+    B.middleRows(o, ni) += f.B * Ds;
     MatrixXd Cn = d * Cs;
-    Cn.block(0, i * n, 1, n) += f.C;
+    Cn.block(0, o, 1, ni) += f.C;
     Cs = Cn;
     Ds *= d;
+    o += ni;
     for (int r = 0; r < nt; ++r)
       if (taps[static_cast<std::size_t>(r)] == i + 1) {
         C.row(r) = Cs;
@@ -41,14 +47,6 @@ StateSpace cascade_taps(const StateSpace& f, const std::vector<int>& taps) {
       }
   }
   return {A, B, C, D};
-}
-
-// eq. (26) for the sensors: taps after the first_tap-th .. stage (sensors 1..k are 2, 3, ... steps
-// of 2 pi downstream of the upstream one).
-StateSpace cascade(const StateSpace& f, int first_tap, int taps) {
-  std::vector<int> t;
-  for (int i = 0; i < taps; ++i) t.push_back(first_tap + i);
-  return cascade_taps(f, t);
 }
 
 double round_to_grid(double x, double step) { return std::round(x / step) * step; }
@@ -167,21 +165,55 @@ DisturbanceModel disturbance_model(const PairResponse& pair, const DesignParamet
   r.fit_hi = p.disturbance_hi * shift;
   r.fit = control::fit_siso(omega, r.f2pi, std::vector<double>(omega.size(), 1.0), p.disturbance_order, r.fit_lo,
                             r.fit_hi);
-  r.F = cascade(r.fit.model, 2, p.sensors);  // eq. (26)
+  // eq. (26): the wave from the upstream sensor to sensor 1 (design.upstream_sensor) and from each
+  // sensor to the next (design.sensor_spacing), each distance as whole F_2pi stages and, for what
+  // is left of it (the paper's 4 pi and 2 pi leave nothing), one stage F_r fitted like F_2pi from
+  // the data between x and x + r (eq. (25) with r for 2 pi), so that the model's wave has the
+  // phase the data has at every sensor.
+  std::vector<StateSpace> chain;
+  const auto stage_of = [&](double rest) -> const StateSpace& {
+    for (const auto& st : r.other_stages)
+      if (std::abs(st.distance - rest) < 1e-9) return st.fit.model;
+    const double xr = round_to_grid(x + rest, pair.step);
+    if (std::abs(xr - (x + rest)) > 1e-6 * (1 + std::abs(x)))
+      throw InputError("design: the disturbance model needs the wave over " + number_text(rest / M_PI, 6) +
+                       " pi, which is not a multiple of the response grid's step (design.upstream_sensor, "
+                       "design.sensor_spacing)");
+    DisturbanceModel::Stage st;
+    st.distance = rest;
+    for (std::size_t q = 0; q < omega.size(); ++q)
+      st.data.push_back(pair.at(static_cast<int>(q), xr) / pair.at(static_cast<int>(q), x));
+    st.fit = control::fit_siso(omega, st.data, std::vector<double>(omega.size(), 1.0), p.disturbance_order, r.fit_lo,
+                               r.fit_hi);
+    r.other_stages.push_back(std::move(st));
+    return r.other_stages.back().fit.model;
+  };
+  const auto advance = [&](double d) {  // the stages over a distance d > 0
+    const double n = std::floor(d / (2 * M_PI) + 1e-9), rest = d - n * 2 * M_PI;
+    for (int i = 0; i < static_cast<int>(n); ++i) chain.push_back(r.fit.model);
+    if (rest > 1e-9 * (1 + d)) chain.push_back(stage_of(rest));
+  };
+  r.other_stages.reserve(2);  // at most the upstream distance's and the spacing's rests: references stay valid
+  std::vector<int> taps;
+  for (int i = 0; i < p.sensors; ++i) {
+    advance(i == 0 ? p.upstream_sensor : p.sensor_spacing);
+    taps.push_back(static_cast<int>(chain.size()));
+  }
+  r.F = cascade_taps(chain, taps);
   if (p.objective == Objective::Downstream) {
     // Rule (e): a point d past the last sensor is d / 2pi further F_2pi stages down the cascade.
-    std::vector<int> taps;
-    for (int i = 0; i < p.sensors; ++i) taps.push_back(2 + i);
+    const int last = static_cast<int>(chain.size());
     for (double d : p.objective_points) {
       const double n = d / (2 * M_PI);
       if (!(n > 0.5) || std::abs(n - std::round(n)) > 1e-9 * n)
         throw InputError("design.objective_points: each point must be a positive whole multiple of 2 pi past the last "
                          "sensor (a whole number of F_2pi stages of eq. (26)), got " + number_text(d / M_PI, 6) + " pi");
       r.far.distance.push_back(d);
-      r.far.stages.push_back(1 + p.sensors + static_cast<int>(std::lround(n)));
+      r.far.stages.push_back(last + static_cast<int>(std::lround(n)));
       taps.push_back(r.far.stages.back());
     }
-    r.far.F = cascade_taps(r.fit.model, taps);
+    while (static_cast<int>(chain.size()) < *std::max_element(taps.begin(), taps.end())) chain.push_back(r.fit.model);
+    r.far.F = cascade_taps(chain, taps);
   }
   double fpeak = 0, fpeak_w = 0;
   for (std::size_t q = 0; q < omega.size(); ++q)

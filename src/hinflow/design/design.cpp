@@ -53,38 +53,65 @@ control::FrequencyResponse far_point_data(const ChannelData& d, const Disturbanc
 
 }  // namespace
 
-std::vector<std::string> downstream_warnings(const ClosedLoopAnalysis& a, const Geometry& g, const DesignParameters& p,
-                                             double reach) {
-  std::vector<std::string> out;
+DownstreamCheck downstream_check(const ClosedLoopAnalysis& a, const Geometry& g, const DesignParameters& p,
+                                 double reach) {
   const auto fmt = [](double x) { return number_text(x, 3); };
   const auto pi = [](double x) { return number_text(x / M_PI, 3) + " pi"; };
   const double last_sensor = g.sensors.back();
-  // The cause named in the message: the objective (Fig. 7) weighs the shear at the sensors only,
-  // so a pair whose panels reach past the last sensor acts where nothing in the objective sees
-  // its effect.
-  int past = 0;
-  for (double x0 : g.pairs) past += x0 + reach > last_sensor ? 1 : 0;
-  const std::string why =
-      p.objective == Objective::Downstream
-          ? std::string("the downstream objective penalises the shear at design.objective_points past the last sensor, "
-                        "but not enough here: a larger design.objective_weight, more sensors or fewer pairs")
-      : past > 0 ? std::to_string(past) + " of the " + std::to_string(g.pairs.size()) + " pairs reach" +
-                     (past == 1 ? "es" : "") + " past the last sensor (x - x0 = " + pi(last_sensor) +
-                     "; a pair's panels end " + pi(reach) +
-                     " after its x0), where the objective, which weighs the shear at the sensors only, does not see "
-                     "what they do downstream: penalise the shear there (design.objective = \"downstream\"), add "
-                     "sensors past the last pair (design.sensors, design.sensor_spacing) or use fewer pairs"
-               : "the objective weighs the shear at the sensors only (Fig. 7): design.objective = \"downstream\" "
-                 "penalises it past the last sensor too; more sensors, a smaller design.sensor_spacing or a sensor "
-                 "nearer the last pair bring it into the measured rows";
-  if (a.reduction_022 < 1.0)
-    out.push_back("the controller amplifies the shear downstream (x - x0 = " + pi(a.downstream_x) + ", " +
-                  pi(p.analysis_downstream) + " past the last sensor) " + fmt(1.0 / a.reduction_022) +
-                  "-fold at omega = 0.22 (reduction factor " + fmt(a.reduction_022) + " < 1); " + why);
-  else if (a.reduction_min < 1.0)
-    out.push_back("the controller amplifies the shear downstream (x - x0 = " + pi(a.downstream_x) +
-                  ") in part of the growth band (smallest reduction factor " + fmt(a.reduction_min) +
-                  " < 1, at omega = 0.22 " + fmt(a.reduction_022) + "); " + why);
+  // The points whose worst reduction over the growth band is below 1: the unmeasured probes and
+  // the point analysis_downstream past the last sensor (reduction_min, unless a probe sits
+  // there); separately the fed-back sensors 1..k.
+  struct Amplified {
+    std::string name;
+    double x, factor, omega;
+  };
+  std::vector<Amplified> far, fed;
+  bool far_listed = false;
+  for (const auto& pr : a.probes) {
+    if (!pr.fed_back) far_listed = far_listed || std::abs(pr.x - a.downstream_x) < 1e-6;
+    if (pr.x > 0 && pr.min_in_band < 1.0) (pr.fed_back ? fed : far).push_back({pr.name, pr.x, pr.min_in_band, pr.omega_of_min});
+  }
+  if (!far_listed && a.reduction_min < 1.0)
+    far.push_back({"last sensor + " + pi(p.analysis_downstream), a.downstream_x, a.reduction_min, a.reduction_min_omega});
+  const auto where = [&](const std::vector<Amplified>& v) {
+    std::string s;
+    for (const auto& x : v)
+      s += (s.empty() ? "" : ", ") + x.name + " (x - x0 = " + pi(x.x) + ") " + fmt(1.0 / x.factor) +
+           "-fold at omega = " + number_text(x.omega, 3) + " (reduction factor " + fmt(x.factor) + ")";
+    return s;
+  };
+  const std::string band = "in the growth band [" + number_text(a.band.lo, 3) + ", " + number_text(a.band.hi, 3) + "]";
+  DownstreamCheck out;
+  if (!far.empty()) {
+    // The cause named in the message. The sensor objective (Fig. 7) weighs the shear at the
+    // sensors only, so a pair whose panels reach past the last sensor acts where nothing in the
+    // objective sees its effect.
+    int past = 0;
+    for (double x0 : g.pairs) past += x0 + reach > last_sensor ? 1 : 0;
+    std::string why;
+    if (p.objective == Objective::Downstream)
+      why = "the downstream objective penalises the shear at design.objective_points past the last sensor, but not "
+            "enough here: a larger design.objective_weight, more sensors or fewer pairs";
+    else if (past > 0)
+      why = std::to_string(past) + " of the " + std::to_string(g.pairs.size()) + " pairs reach" +
+            (past == 1 ? "es" : "") + " past the last sensor (x - x0 = " + pi(last_sensor) + "; a pair's panels end " +
+            pi(reach) + " after its x0), where the objective, which weighs the shear at the sensors only, does not "
+            "see what they do downstream: penalise the shear there (design.objective = \"downstream\"), add sensors "
+            "past the last pair (design.sensors, design.sensor_spacing) or use fewer pairs";
+    else
+      why = "the objective weighs the shear at the sensors only (Fig. 7): design.objective = \"downstream\" "
+            "penalises it past the last sensor too; more sensors, a smaller design.sensor_spacing or a sensor nearer "
+            "the last pair bring it into the measured rows";
+    out.amplifies = true;
+    out.messages.push_back("the controller amplifies the shear downstream of the last sensor " + band + ": at " +
+                           where(far) + "; " + why);
+  }
+  if (!fed.empty())
+    out.messages.push_back(
+        "the controller amplifies the shear at a fed-back sensor " + band + ": at " + where(fed) +
+        "; z1 of Fig. 7 bounds the weighted shear of all the sensors in one norm, so it may let one sensor's shear "
+        "grow where the others' falls (a sensor above a pair's panels also sees that pair's near field)" +
+        (far.empty() ? "; downstream of the last sensor the shear is reduced throughout the band" : ""));
   return out;
 }
 
@@ -366,8 +393,12 @@ DesignResult run_design(const channel::ModelParameters& chan, const DesignParame
   stage("9/9 closed-loop frequency analysis (Figs. 9-11)");
   const PairResponse pa = analysis_response(chan, data.geometry, p, progress);
   res.analysis = closed_loop_analysis(pa, data.geometry, p, res.controller, res.disturbance.band());
-  res.warnings = downstream_warnings(res.analysis, data.geometry, p,
-                                     chan.actuator == "pair" ? chan.panel_gap + chan.panel_length : 0.0);
+  const auto check = downstream_check(res.analysis, data.geometry, p,
+                                      chan.actuator == "pair" ? chan.panel_gap + chan.panel_length : 0.0);
+  res.warnings = check.messages;
+  res.amplifies = check.amplifies;
+  if (res.guaranteed && res.amplifies && p.amplification_fails)
+    res.status = "the design fails downstream (design.analysis.amplification = \"fail\"): " + res.warnings.front();
   res.reduced_analysis = analyse_reduced(res, pa, p);
   if (!p.analyse_re.empty()) {
     stage("robustness to the Reynolds number (nu-gap certificate, downstream reduction)");

@@ -172,6 +172,9 @@ struct DesignParameters {
   /// Unmeasured probes of the analysis, this far past the last sensor (design.json
   /// "closed_loop_analysis.probes", beside the sensors); each at most analysis_downstream + 10 pi.
   std::vector<double> analysis_probes = {10 * M_PI, 20 * M_PI};
+  /// A controller that amplifies the shear downstream of the last sensor (downstream_check) fails
+  /// the design (exit 5, design.json status) when true, or only warns (design.analysis.amplification).
+  bool amplification_fails = true;
   // ---- robustness to the Reynolds number (optional)
   /// Further Reynolds numbers whose data the model set must also cover (Theorem 1 on all).
   std::vector<double> cover_re;
@@ -252,7 +255,11 @@ struct ReducedAnalysis {
 struct DesignResult {
   DesignParameters parameters;          ///< as used
   bool guaranteed = false;              ///< gamma < 1, closed loop stable: robust stability for (22)
-  std::string status;                   ///< "ok" or why there is no guarantee
+  std::string status;                   ///< "ok", or why there is no guarantee or why the design fails downstream
+  /// The controller amplifies the shear downstream of the last sensor somewhere in the growth band
+  /// (downstream_check; warnings says where and why); with parameters.amplification_fails the
+  /// design has failed.
+  bool amplifies = false;
   double shear_scale = 1;
   control::StateSpace plant;            ///< PHYSICAL units (measurements in du/dy), see stages.hpp
   control::StateSpace controller;       ///< physical units
@@ -275,7 +282,9 @@ struct DesignResult {
   double seconds_total = 0;
   control::FrequencyResponse mimo_data;  ///< the fitted data, design units (design_data.h5)
   Weights weights;
-  std::vector<std::string> warnings;    ///< design.json "warnings": see downstream_warnings
+  std::vector<std::string> warnings;    ///< design.json "warnings": see downstream_check
+  /// The design meets its purpose: the guarantee, and no amplification downstream unless allowed.
+  bool succeeded() const { return guaranteed && !(amplifies && parameters.amplification_fails); }
   /// The verified gamma of the full-order controller.
   double gamma() const { return performance.hinf.gamma; }
   /// Poles of each row fit (the warm start of a neighbouring design).
@@ -302,14 +311,24 @@ struct UnconvergedFits {
 };
 UnconvergedFits unconverged_fits(const RowFits& fits, const UncertaintyModel& u);
 
-/// Warnings about a design that keeps its guarantee but fails its purpose downstream: the
-/// closed-loop analysis (stage 9) finds the controller amplifying the shear past the last sensor
-/// at omega = 0.22 (reduction factor < 1) or somewhere in the growth band. Each message gives
-/// the factor, where, and the likely cause (pairs whose panels reach past the last sensor, where
-/// the objective cannot see them; reach: how far a pair's panels extend downstream of its x0)
-/// with what to change. Empty when the downstream shear is reduced everywhere.
-std::vector<std::string> downstream_warnings(const ClosedLoopAnalysis& analysis, const Geometry& g,
-                                             const DesignParameters& p, double reach);
+/// Whether a design keeps its purpose downstream, from the closed-loop analysis (stage 9): the
+/// worst reduction factor over the growth band at the unmeasured probes past the last sensor
+/// (design.analysis.probes) and at the point design.analysis.downstream past it. Below 1 at any
+/// of them, the controller amplifies the shear downstream of the block: `amplifies`, and a
+/// message giving every such point (factor, where, at which omega) and the likely cause with what
+/// to change (pairs whose panels reach past the last sensor, where the sensor objective cannot see
+/// them, reach being how far a pair's panels extend downstream of its x0; or the downstream
+/// objective's weight). The fed-back sensors 1..k are checked too, but only warned about: they
+/// lie inside the block, where the one norm of z1 may trade one against the others and a sensor
+/// above a pair's panels sees that pair's near field. The upstream sensor, upstream of every
+/// pair, is not checked. The growth band is the frequencies at which the uncontrolled wave grows;
+/// outside it the wave decays and design.json lists the margin without requiring it.
+struct DownstreamCheck {
+  bool amplifies = false;             ///< downstream of the last sensor (fails the design unless "warn")
+  std::vector<std::string> messages;  ///< design.json "warnings"; empty when reduced everywhere
+};
+DownstreamCheck downstream_check(const ClosedLoopAnalysis& analysis, const Geometry& g, const DesignParameters& p,
+                                 double reach);
 
 /// Runs the stages; writes nothing. progress: print stage names to stderr.
 DesignResult run_design(const channel::ModelParameters& channel, const DesignParameters& p,

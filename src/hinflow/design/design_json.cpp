@@ -26,7 +26,14 @@ io::Json loop_json(const LoopNorms& n) {
 }
 
 io::Json disturbance_json(const DisturbanceModel& d) {
+  io::Json stages = io::Json::array();  // F_r where a distance is not whole F_2pi stages (stages.hpp)
+  for (const auto& st : d.other_stages)
+    stages.push_back({{"distance", st.distance},
+                      {"order", st.fit.model.states()},
+                      {"fit_relative_error", st.fit.relative_error_in(d.fit_lo, d.fit_hi)},
+                      {"fit_converged", st.fit.converged}});
   return {{"x", d.x},
+          {"other_stages", stages},
           {"order_F2pi", d.fit.model.states()},
           {"order_F", d.F.states()},
           {"fit_band", {d.fit_lo, d.fit_hi}},
@@ -391,6 +398,9 @@ io::Json design_report(const DesignResult& r) {
   }
   J["status"] = r.status;
   J["robust_stability_guaranteed"] = r.guaranteed;
+  // every point past the last sensor reduced over the growth band (design.hpp, downstream_check)
+  J["reduced_downstream"] = !r.amplifies;
+  J["succeeded"] = r.succeeded();
   io::Json secs = io::Json::object();
   for (const auto& [stage, t] : r.stage_seconds) secs[stage] = t;
   J["seconds"] = secs;

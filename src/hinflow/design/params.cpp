@@ -115,6 +115,7 @@ DesignParameters read_design_parameters(io::Config& cfg) {
   p.analysis_points = r.integer("analysis.points");
   p.analysis_downstream = r.number("analysis.downstream");
   p.analysis_probes = read_lengths(r, "analysis.probes");
+  p.amplification_fails = r.string("analysis.amplification") == "fail";  // "warn": the schema allows no other
   for (double d : p.analysis_probes)
     if (!(d > 0) || d > p.analysis_downstream + 10 * M_PI + 1e-9)
       r.invalid("analysis.probes", "each probe in (0, analysis.downstream + 10 pi] past the last sensor (the analysis range)");

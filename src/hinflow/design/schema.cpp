@@ -146,6 +146,10 @@ const io::Section& config_section() {
     s.strings("analysis.probes", length_texts(d.analysis_probes),
               "unmeasured probes, distances past the last sensor (lengths, e.g. \"10pi\"; multiples of 5 channel.delta, "
               "each at most analysis.downstream + 10 pi): design.json lists the reduction there and at every sensor per omega");
+    s.string("analysis.amplification", d.amplification_fails ? "fail" : "warn", {"fail", "warn"},
+             "a controller that amplifies the shear (reduction factor < 1) somewhere in the growth band downstream of "
+             "the last sensor (at analysis.probes or analysis.downstream): \"fail\": the design fails (exit 5, every "
+             "output written, design.json status says where and why); \"warn\": a warning on stderr and in design.json");
 
     s.table("robustness", "robustness to the Reynolds number (optional)");
     s.numbers("robustness.cover_re", d.cover_re,

@@ -87,6 +87,15 @@ struct DisturbanceModel {
   std::vector<std::complex<double>> f2pi;  ///< F_2pi(j omega, x) of eq. (25)
   control::RowFit fit;                     ///< the low-order F_2pi(s)
   control::StateSpace F;                   ///< eq. (26): upstream shear -> shear at sensors 1..k
+  /// The stages of F that are not F_2pi: where design.upstream_sensor or design.sensor_spacing
+  /// is not a whole multiple of 2 pi, the rest r of it as one stage F_r, fitted like F_2pi from
+  /// data[q] = G(x + r) / G(x) (eq. (25) with r for 2 pi). Empty for the paper's geometry.
+  struct Stage {
+    double distance = 0;
+    std::vector<std::complex<double>> data;
+    control::RowFit fit;
+  };
+  std::vector<Stage> other_stages;
   /// F(s) of further configurations (DesignParameters::disturbance_re), each its own disturbance
   /// input of the plant: the controller must handle the wave propagation of every one.
   std::vector<control::StateSpace> F_extra;
@@ -105,7 +114,7 @@ struct DisturbanceModel {
   /// after the row fits, so that every plant of the design (plant_blocks) penalises them.
   struct FarPoints {
     std::vector<double> distance;  ///< past the last sensor (whole multiples of 2 pi)
-    std::vector<int> stages;       ///< F_2pi stages between the upstream sensor and each point
+    std::vector<int> stages;       ///< stages of F (F_2pi and other_stages) between the upstream sensor and each point
     control::StateSpace F;         ///< eq. (26) with further taps: upstream shear -> [sensors 1..k; far points]
     control::StateSpace G;         ///< pump inputs -> shear at the far points (row fits, design units)
     std::vector<double> q;         ///< z1_f = q_f w2(s) y_f
@@ -398,6 +407,7 @@ struct ClosedLoopAnalysis {
   double reduction_022 = 0;       ///< |Zu| / |Zc| at omega = 0.22, analysis_downstream after the last sensor
   double reduction_peak = 0;      ///< the same at the peak of spatial growth
   double reduction_min = 0, reduction_max = 0;  ///< over the growth band
+  double reduction_min_omega = 0;                ///< where reduction_min is
   double downstream_x = 0;
   double peak_effort = 0;         ///< max over omega of max_j |q_j| / |shear at the upstream sensor|
   std::vector<ProbeReduction> probes;

@@ -39,14 +39,14 @@ DesignNumbers design_numbers(const design::DesignResult& r) {
     // "32:performance_smallest" for the others: without the method the entries of two methods at
     // one order could not be told apart.
     n.reduced_orders += std::to_string(red.order);
-    if (!red.primary || red.smallest) n.reduced_orders += ":" + design::method_label(red);
+    if (!red.primary || red.smallest) n.reduced_orders.append(":").append(design::method_label(red));
     n.reduced_gamma += !red.error.empty()               ? std::string("error")
                        : std::isfinite(red.norms.total) ? number_text(red.norms.total, 6)
                                                         : std::string("inf");
   }
   for (const auto& w : r.warnings) n.warnings += (n.warnings.empty() ? "" : "; ") + w;
-  n.status = r.guaranteed ? "ok" : "no_guarantee";
-  if (!r.guaranteed) n.note = r.status;  // why there is no guarantee
+  n.status = !r.guaranteed ? "no_guarantee" : r.succeeded() ? "ok" : "amplifies";
+  if (!r.succeeded()) n.note = r.status;  // why there is no guarantee, or where the shear grows
   return n;
 }
 

@@ -522,7 +522,7 @@ Gathered gather_records(const Plan& plan, RankWork& w, Parallel& par) {
 // study.json: counts, times, ranks and the table's rows (with the resolved configuration).
 io::Json summary_of(const StudySpec& spec, const Plan& plan, const Gathered& g, const fs::path& dir, Parallel& par,
                     double wall_seconds, int stop) {
-  std::map<std::string, int> counts{{"ok", 0}, {"no_guarantee", 0}, {"failed", 0}, {"pending", 0}};
+  std::map<std::string, int> counts{{"ok", 0}, {"no_guarantee", 0}, {"amplifies", 0}, {"failed", 0}, {"pending", 0}};
   for (const auto& r : g.records) counts[r["status"].get<std::string>()]++;
   io::Json summary;
   summary["study"] = spec.source;

@@ -177,7 +177,7 @@ std::vector<int> deal_chains(const std::vector<int>& work, int ranks);
 
 /// The numbers of one design that the study table holds.
 struct DesignNumbers {
-  std::string status;  ///< "ok" or "no_guarantee"
+  std::string status;  ///< "ok", "no_guarantee" or "amplifies" (design.analysis.amplification = "fail")
   std::string note;    ///< why no guarantee
   std::string warnings;  ///< design.json "warnings" joined by "; " (guarantee kept, downstream amplified)
   double gamma = NAN, rho = NAN, rs_norm = NAN, closed_loop_abscissa = NAN, theorem1_ratio = NAN;

@@ -183,7 +183,8 @@ void write_table(const std::string& dir, const StudySpec& spec, const std::vecto
     w.attr("/table", "rows", static_cast<double>(rows.size()));
     w.attr("/table", "description",
            "one row per grid point (id order; the last grid key varies fastest). status: ok (gamma < 1, stable: "
-           "robust stability guaranteed), no_guarantee, failed (error holds the message), pending (not computed yet). "
+           "robust stability guaranteed), no_guarantee, amplifies (guaranteed, but the shear grows downstream: "
+           "design.analysis.amplification), failed (error holds the message), pending (not computed yet). "
            "reduction_022: the design's closed-loop analysis, downstream shear reduction at omega = 0.22; "
            "reduction_nonlinear: rms shear at the most downstream sensor, uncontrolled / controlled, nonlinear solver. "
            "NaN: not available.");

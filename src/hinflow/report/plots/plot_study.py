@@ -12,7 +12,8 @@ study with study.cascade, study_cascade.png (the cascade's reduction at cascade.
 blocks' spacing, linear and nonlinear).
 A linked grid axis (several keys set together) is one category per setting, its points and
 groups named by every key of it that changes. Filled markers: status ok (gamma < 1, robust
-stability guaranteed); open: no_guarantee; failed and
+stability guaranteed); open: no_guarantee or amplifies (guaranteed, but the shear grows
+downstream of the last sensor); failed and
 pending points are listed in the title. Everything plotted is read from the file; each PNG carries
 the version, git revision and the study's configuration in its metadata.
 """
@@ -133,7 +134,7 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
             lab = "; ".join(v for v in g if v) or None
             line, = ax.plot(x[idx], y[idx], "-", lw=1, label=lab)
             for i in idx:
-                if status[i] in ("ok", "no_guarantee") and np.isfinite(y[i]):
+                if status[i] in ("ok", "no_guarantee", "amplifies") and np.isfinite(y[i]):
                     ax.plot(x[i], y[i], "o", color=line.get_color(), mfc=line.get_color() if status[i] == "ok" else "none")
             if quantity == "gamma" and "reduced_orders" in t and "reduced_gamma" in t:
                 reduced_series(ax, t, x, idx, line.get_color(), lab)
