@@ -11,7 +11,7 @@ reduction at omega = 0.22 and, where the nonlinear check ran, the nonlinear redu
 study with study.cascade, study_cascade.png (the cascade's reduction at cascade.x_end against the
 blocks' spacing, linear and nonlinear).
 A linked grid axis (several keys set together) is one category per setting, its points and
-groups named by every key of it that changes. Filled markers: status ok (gamma < 1, robust
+groups named by what each setting changes from the most common value of each of its keys. Filled markers: status ok (gamma < 1, robust
 stability guaranteed); open: no_guarantee or amplifies (guaranteed, but the shear grows
 downstream of the last sensor); failed and
 pending points are listed in the title. Everything plotted is read from the file; each PNG carries
@@ -19,6 +19,7 @@ the version, git revision and the study's configuration in its metadata.
 """
 import json
 import os
+from collections import Counter
 import re
 import sys
 import textwrap
@@ -77,7 +78,9 @@ def reduced_entries(orders_text, gammas_text):
     return out
 
 
-def reduced_series(ax, t, x, idx, color, group_label):
+def reduced_series(ax, t, x, idx, color, group_label, labelled=True):
+    """The reduced controllers' gamma of one group; labelled=False: no legend entries (the caller
+    adds one generic entry per marker where there are many groups)."""
     orders, gammas = text(t["reduced_orders"][()]), text(t["reduced_gamma"][()])
     fixed = {}
     smallest = False
@@ -97,9 +100,11 @@ def reduced_series(ax, t, x, idx, color, group_label):
         ok = np.isfinite(gs)
         missing = len(gs) - int(ok.sum())
         label = prefix + f"{order} states" + (f" ({missing} unstable, not shown)" if missing else "")
-        ax.plot(xs[ok], gs[ok], markers[k % len(markers)] + "--", color=color, mfc="none", lw=0.8, label=label)
-    if smallest:
+        ax.plot(xs[ok], gs[ok], markers[k % len(markers)] + "--", color=color, mfc="none", lw=0.8,
+                label=label if labelled else None)
+    if smallest and labelled:
         ax.plot([], [], "*", color=color, ms=9, label=prefix + "smallest order with gamma < 1")
+    return sorted(fixed, reverse=True), smallest
 
 
 def value_text(t, k):
@@ -107,15 +112,33 @@ def value_text(t, k):
     return text(col) if col.dtype.kind not in "fiu" else [f"{v:g}" for v in col]
 
 
+def setting_names(t, ks, rows):
+    """Each row's setting of the grid axis whose changing keys are ks, named by key=value. A linked
+    axis (several keys) names each setting by what it changes from the most common value of each
+    key over the axis's settings (a configuration axis of one change each: "pairs=6"), so that its
+    names stay short; a setting with every key at its most common value is "the common values"."""
+    vals = {k: value_text(t, k) for k in ks}
+    if len(ks) == 1:
+        return [f"{ks[0].split('.')[-1]}={vals[ks[0]][i]}" for i in range(rows)]
+    settings = list(dict.fromkeys(tuple(vals[k][i] for k in ks) for i in range(rows)))
+    common = {k: Counter(s[j] for s in settings).most_common(1)[0][0] for j, k in enumerate(ks)}
+    names = []
+    for i in range(rows):
+        diff = [f"{k.split('.')[-1]}={vals[k][i]}" for k in ks if vals[k][i] != common[k]]
+        names.append(", ".join(diff) if diff else "the common values")
+    return names
+
+
 def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, extra=None):
     """One panel per grid axis, x = keys[a]; varying[a]: the keys of axis a that change over the
     table (a linked axis sets several: its points and groups are named by all of them)."""
     n = len(keys)
-    fig, axs = plt.subplots(1, n, figsize=(5.2 * n, 4.2), squeeze=False)
     status = text(t["status"][()])
     y = t[quantity][()]
-    names = [[", ".join(f"{k.split('.')[-1]}={value_text(t, k)[i]}" for k in ks) for i in range(len(status))]
-             for ks in varying]
+    names = [setting_names(t, ks, len(status)) for ks in varying]
+    # a panel whose other axes make more than 4 groups has its legend beside it: room for it
+    wide = sum(len({tuple(names[b][i] for b in range(n) if b != a) for i in range(len(status))}) > 4 for a in range(n))
+    fig, axs = plt.subplots(1, n, figsize=(5.2 * n + 3.2 * wide, 4.2), squeeze=False)
     for a, (ax, key) in enumerate(zip(axs[0], keys)):
         if len(varying[a]) > 1:  # a linked axis: one category per setting, named by all its keys
             cats = list(dict.fromkeys(names[a]))
@@ -129,6 +152,7 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
         def order(item):  # numerically where the values are numbers
             return tuple((0, float(v.split("=")[-1]), "") if re.fullmatch(r"[-+0-9.eE]+", v.split("=")[-1]) else (1, 0.0, v)
                          for v in item[0])
+        reduced_orders, any_smallest = set(), False
         for g, idx in sorted(groups.items(), key=order):
             idx = sorted(idx, key=lambda i: x[i])
             lab = "; ".join(v for v in g if v) or None
@@ -137,7 +161,9 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
                 if status[i] in ("ok", "no_guarantee", "amplifies") and np.isfinite(y[i]):
                     ax.plot(x[i], y[i], "o", color=line.get_color(), mfc=line.get_color() if status[i] == "ok" else "none")
             if quantity == "gamma" and "reduced_orders" in t and "reduced_gamma" in t:
-                reduced_series(ax, t, x, idx, line.get_color(), lab)
+                o, sm = reduced_series(ax, t, x, idx, line.get_color(), lab, labelled=len(groups) <= 4)
+                reduced_orders.update(o)
+                any_smallest = any_smallest or sm
             if extra is not None:
                 ye = t[extra][()]
                 if np.isfinite(ye[idx]).any():
@@ -151,10 +177,20 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
         if labels is not None:
             ax.set_xticks(np.arange(len(labels)))
             ax.set_xticklabels(labels, rotation=0 if len(varying[a]) > 1 and len(labels) <= 3 else 30, ha="center" if len(varying[a]) > 1 and len(labels) <= 3 else "right", fontsize=7)
-        ax.set_xlabel(" / ".join(varying[a]) if len(varying[a]) > 1 else key)
+        ax.set_xlabel(textwrap.fill("each setting by what it changes: " + ", ".join(k.split(".")[-1] for k in varying[a]), 60)
+                      if len(varying[a]) > 1 else key)
         ax.set_ylabel(ylabel)
         ax.grid(True, which="both", alpha=0.3)
-        if len(groups) > 1 or ax.get_legend_handles_labels()[0]:
+        if len(groups) > 4:  # one generic entry per reduced-controller marker, in grey
+            markers = "v^<>dph"
+            for k, o in enumerate(sorted(reduced_orders, reverse=True)):
+                ax.plot([], [], markers[k % len(markers)] + "--", color="0.4", mfc="none", lw=0.8, label=f"{o} states")
+            if any_smallest:
+                ax.plot([], [], "*", color="0.4", ms=9, label="smallest order with gamma < 1")
+        handles = ax.get_legend_handles_labels()[0]
+        if len(groups) > 4:  # many groups: beside the panel, so that no data is covered
+            ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        elif len(groups) > 1 or handles:
             ax.legend(fontsize=7)
     bad = [f"{n} {s}" for n, s in zip(text(t["name"][()]), status) if s in ("failed", "pending")]
     wrap = int(70 * n)  # characters that fit the figure's width at this font size
@@ -228,17 +264,19 @@ def main(path, out):
         check_order = int(m.group(1))
     meta = {"Software": f"hinflow {ver} (git {rev})", "Description": cfg, "Source": os.path.abspath(path)}
     panels(t, keys, varying, "gamma", r"$\gamma$ (verified)",
-           f"Design study: gamma against the parameters (circles: full order, filled: ok, open: no guarantee; "
+           f"Design study: gamma against the parameters (circles: full order, filled: ok, open: no guarantee or "
+           f"amplifying downstream; "
            f"triangles and stars: reduced controllers; hinflow git {rev})",
            os.path.join(out, "study_gamma.png"), meta)
     panels(t, keys, varying, "reduction_022", "reduction factor",
-           "Downstream shear reduction: linear analysis of the full-order design at omega = 0.22 (circles), nonlinear check (squares, dashed"
+           "Downstream shear reduction: linear analysis of the full-order design at omega = 0.22 (circles; open: no "
+           "guarantee or amplifying downstream), nonlinear check (squares, dashed"
            + (f", the {check_order}-state controller)" if check_order else ")"),
            os.path.join(out, "study_reduction.png"), meta, logy=True, extra="reduction_nonlinear")
     if "far_reduction_band_min" in t and np.isfinite(t["far_reduction_band_min"][()]).any():
         panels(t, keys, varying, "far_reduction_band_min", "reduction factor",
                "Over the growth band, at the most downstream probe of the design's analysis (linear, full order): "
-               "the worst reduction in the band (circles) and the band-integrated one, a flat-spectrum input "
+               "the worst reduction in the band (circles; open: no guarantee or amplifying downstream) and the band-integrated one, a flat-spectrum input "
                f"(squares, dashed); hinflow git {rev}",
                os.path.join(out, "study_band.png"), meta, logy=True, extra="far_reduction_band_rms")
     if "cascade_blocks" in t:
