@@ -7,6 +7,9 @@
 # and at the two probes, beside the design's linear prediction at the far probe at the same omega.
 # Usage: bench/tradeoff_nonlinear.sh HINFLOW STUDY_DIR OUT [POINT ...]   (default points: all;
 #        about 30 s per run on one core; finished runs are kept)
+#        HINFLOW_BENCH_INPUT=packet: the five-mode wave packet of examples/cfd_packet.toml instead
+#        (runs in OUT/packet): the forced rms at the three points, and at the far probe the
+#        measured reduction at each of the packet's omegas beside the design's prediction there.
 set -euo pipefail
 HF=$1; STUDY=$2; OUT=$3; shift 3
 SRC=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,15 +21,33 @@ common=(--set cfd.grid.nx=768 --set cfd.grid.ny=49 --set cfd.t_end=600.0 --set "
         --set "cfd.control.sensor_order=[0, 1, 2, 3, 4]")
 points=("$@")
 [ ${#points[@]} -gt 0 ] || mapfile -t points < <(ls "$STUDY/points")
-[ -f "$OUT/open/summary.json" ] || "$HF" -q simulate "$SRC/examples/cfd_single_mode.toml" --out "$OUT/open" "${common[@]}" > "$OUT/open.log" 2>&1
+if [ "${HINFLOW_BENCH_INPUT:-mode}" = packet ]; then
+  OUT="$OUT/packet"; mkdir -p "$OUT"
+  open_cfg=("$SRC/examples/cfd_packet.toml"); ctl_cfg=("$SRC/examples/cfd_packet.toml" --set 'cfd.control.type="statespace"')
+else
+  open_cfg=("$SRC/examples/cfd_single_mode.toml"); ctl_cfg=("$SRC/examples/cfd_controller.toml")
+fi
+[ -f "$OUT/open/summary.json" ] || "$HF" -q simulate "${open_cfg[@]}" --out "$OUT/open" "${common[@]}" > "$OUT/open.log" 2>&1
 for p in "${points[@]}"; do
-  [ -f "$OUT/$p/summary.json" ] || "$HF" -q simulate "$SRC/examples/cfd_controller.toml" --out "$OUT/$p" "${common[@]}" \
+  [ -f "$OUT/$p/summary.json" ] || "$HF" -q simulate "${ctl_cfg[@]}" --out "$OUT/$p" "${common[@]}" \
     --set "cfd.control.file=\"$STUDY/points/$p/controller.mat\"" --set "cfd.output.reference=\"$OUT/open\"" > "$OUT/$p.log" 2>&1
 done
-/usr/bin/python3 - "$STUDY" "$OUT" "${points[@]}" <<'PY'
+/usr/bin/python3 - "$STUDY" "$OUT" "${HINFLOW_BENCH_INPUT:-mode}" "${points[@]}" <<'PY'
 import json, sys
 import numpy as np
-study, out, points = sys.argv[1], sys.argv[2], sys.argv[3:]
+study, out, kind, points = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
+if kind == "packet":
+    print("| point | parameters | sensor 4 | probe + 10pi | probe + 20pi | probe + 20pi per omega: measured (predicted) |")
+    print("|---|---|---|---|---|---|")
+    for p in points:
+        m = json.load(open(f"{out}/{p}/summary.json"))["reduction_against_reference"]["measured"]
+        far = json.load(open(f"{study}/points/{p}/design.json"))["closed_loop_analysis"]["probes"]["points"][-1]
+        par = json.load(open(f"{study}/points/{p}/point.json"))["parameters"]
+        f = m["forced_rms"]
+        per = ", ".join(f"{w:.3f}: {r:.3g} ({float(np.interp(w, far['omega'], far['reduction'])):.3g})"
+                        for w, r in zip(m["omega"], m["per_omega"][6]))
+        print(f"| {p} | {', '.join(f'{k.split(chr(46))[-1]}={v}' for k, v in par.items())} | {f[4]:.3g} | {f[5]:.3g} | {f[6]:.3g} | {per} |")
+    sys.exit(0)
 print("| point | parameters | sensor 4 | probe + 10pi | probe + 20pi (predicted) |")
 print("|---|---|---|---|---|")
 for p in points:
