@@ -10,6 +10,9 @@
 #        HINFLOW_BENCH_INPUT=packet: the five-mode wave packet of examples/cfd_packet.toml instead
 #        (runs in OUT/packet): the forced rms at the three points, and at the far probe the
 #        measured reduction at each of the packet's omegas beside the design's prediction there.
+#        HINFLOW_BENCH_INPUT=pair:OMEGA: no inlet mode, the main job's upstream disturbing pair
+#        (pairA: panels pi/2 long, pi apart, x0 = 20 + pi/2, amplitude 1e-4) at OMEGA (runs in
+#        OUT/pair_OMEGA).
 set -euo pipefail
 HF=$1; STUDY=$2; OUT=$3; shift 3
 SRC=$(cd "$(dirname "$0")/.." && pwd)
@@ -24,6 +27,13 @@ points=("$@")
 if [ "${HINFLOW_BENCH_INPUT:-mode}" = packet ]; then
   OUT="$OUT/packet"; mkdir -p "$OUT"
   open_cfg=("$SRC/examples/cfd_packet.toml"); ctl_cfg=("$SRC/examples/cfd_packet.toml" --set 'cfd.control.type="statespace"')
+elif [[ "${HINFLOW_BENCH_INPUT:-mode}" == pair:* ]]; then
+  w=${HINFLOW_BENCH_INPUT#pair:}
+  OUT="$OUT/pair_$w"; mkdir -p "$OUT"
+  pair=(--set "cfd.inflow.amplitude=[0.0]" --set cfd.disturbance_pair.enabled=true --set cfd.disturbance_pair.omega=$w
+        --set cfd.disturbance_pair.panel_length=1.5707963267948966 --set cfd.disturbance_pair.spacing=3.141592653589793
+        --set cfd.disturbance_pair.x0=21.570796326794897 --set cfd.disturbance_pair.amplitude=1e-4)
+  open_cfg=("$SRC/examples/cfd_single_mode.toml" "${pair[@]}"); ctl_cfg=("$SRC/examples/cfd_controller.toml" "${pair[@]}")
 else
   open_cfg=("$SRC/examples/cfd_single_mode.toml"); ctl_cfg=("$SRC/examples/cfd_controller.toml")
 fi
