@@ -84,8 +84,9 @@ Register reg("study", "a grid of robust designs with optional nonlinear checks; 
       std::printf("study: %d points (%d ok, %d no guarantee, %d amplifying downstream, %d failed), %d computed, %d "
                   "skipped, %.1f s on %d rank(s); wrote %s\n",
                   res.summary["points"].get<int>(), c["ok"].get<int>(), c["no_guarantee"].get<int>(),
-                  c["amplifies"].get<int>(), c["failed"].get<int>(), res.summary["computed"].get<int>(), res.summary["skipped"].get<int>(),
-                  res.summary["wall_seconds"].get<double>(), par.size(), res.table_h5.c_str());
+                  c["amplifies"].get<int>(), c["failed"].get<int>(), res.summary["computed"].get<int>(),
+                  res.summary["skipped"].get<int>(), res.summary["wall_seconds"].get<double>(), par.size(),
+                  res.table_h5.c_str());
     }
     return 0;
   };

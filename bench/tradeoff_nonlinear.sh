@@ -58,7 +58,9 @@ if kind == "packet":
                         for w, r in zip(m["omega"], m["per_omega"][6]))
         print(f"| {p} | {', '.join(f'{k.split(chr(46))[-1]}={v}' for k, v in par.items())} | {f[4]:.3g} | {f[5]:.3g} | {f[6]:.3g} | {per} |")
     sys.exit(0)
-print("| point | parameters | sensor 4 | probe + 10pi | probe + 20pi (predicted) |")
+# the design's prediction is for a wave from far upstream: set beside the inlet mode only, not the pair
+pair = kind.startswith("pair:")
+print("| point | parameters | sensor 4 | probe + 10pi | probe + 20pi" + (" |" if pair else " (predicted) |"))
 print("|---|---|---|---|---|")
 for p in points:
     m = json.load(open(f"{out}/{p}/summary.json"))["reduction_against_reference"]["measured"]
@@ -67,5 +69,6 @@ for p in points:
     pred = float(np.interp(w, far["omega"], far["reduction"]))
     par = json.load(open(f"{study}/points/{p}/point.json"))["parameters"]
     f = m["forced_rms"]
-    print(f"| {p} | {', '.join(f'{k.split(chr(46))[-1]}={v}' for k, v in par.items())} | {f[4]:.3g} | {f[5]:.3g} | {f[6]:.3g} ({pred:.3g}) |")
+    last = f"{f[6]:.3g}" if pair else f"{f[6]:.3g} ({pred:.3g})"
+    print(f"| {p} | {', '.join(f'{k.split(chr(46))[-1]}={v}' for k, v in par.items())} | {f[4]:.3g} | {f[5]:.3g} | {last} |")
 PY

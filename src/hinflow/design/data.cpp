@@ -171,7 +171,7 @@ DisturbanceModel disturbance_model(const PairResponse& pair, const DesignParamet
   // the data between x and x + r (eq. (25) with r for 2 pi), so that the model's wave has the
   // phase the data has at every sensor.
   std::vector<StateSpace> chain;
-  const auto stage_of = [&](double rest) -> const StateSpace& {
+  const auto stage_of = [&](double rest) {
     for (const auto& st : r.other_stages)
       if (std::abs(st.distance - rest) < 1e-9) return st.fit.model;
     const double xr = round_to_grid(x + rest, pair.step);
@@ -179,13 +179,12 @@ DisturbanceModel disturbance_model(const PairResponse& pair, const DesignParamet
       throw InputError("design: the disturbance model needs the wave over " + number_text(rest / M_PI, 6) +
                        " pi, which is not a multiple of the response grid's step (design.upstream_sensor, "
                        "design.sensor_spacing)");
-    DisturbanceModel::Stage st;
-    st.distance = rest;
+    std::vector<cd> data;
     for (std::size_t q = 0; q < omega.size(); ++q)
-      st.data.push_back(pair.at(static_cast<int>(q), xr) / pair.at(static_cast<int>(q), x));
-    st.fit = control::fit_siso(omega, st.data, std::vector<double>(omega.size(), 1.0), p.disturbance_order, r.fit_lo,
-                               r.fit_hi);
-    r.other_stages.push_back(std::move(st));
+      data.push_back(pair.at(static_cast<int>(q), xr) / pair.at(static_cast<int>(q), x));
+    r.other_stages.push_back(
+        {rest, control::fit_siso(omega, data, std::vector<double>(omega.size(), 1.0), p.disturbance_order, r.fit_lo,
+                                 r.fit_hi)});
     return r.other_stages.back().fit.model;
   };
   const auto advance = [&](double d) {  // the stages over a distance d > 0
@@ -193,7 +192,6 @@ DisturbanceModel disturbance_model(const PairResponse& pair, const DesignParamet
     for (int i = 0; i < static_cast<int>(n); ++i) chain.push_back(r.fit.model);
     if (rest > 1e-9 * (1 + d)) chain.push_back(stage_of(rest));
   };
-  r.other_stages.reserve(2);  // at most the upstream distance's and the spacing's rests: references stay valid
   std::vector<int> taps;
   for (int i = 0; i < p.sensors; ++i) {
     advance(i == 0 ? p.upstream_sensor : p.sensor_spacing);

@@ -89,10 +89,9 @@ struct DisturbanceModel {
   control::StateSpace F;                   ///< eq. (26): upstream shear -> shear at sensors 1..k
   /// The stages of F that are not F_2pi: where design.upstream_sensor or design.sensor_spacing
   /// is not a whole multiple of 2 pi, the rest r of it as one stage F_r, fitted like F_2pi from
-  /// data[q] = G(x + r) / G(x) (eq. (25) with r for 2 pi). Empty for the paper's geometry.
+  /// G(x + r) / G(x) (eq. (25) with r for 2 pi). Empty for the paper's geometry.
   struct Stage {
-    double distance = 0;
-    std::vector<std::complex<double>> data;
+    double distance = 0;  ///< r
     control::RowFit fit;
   };
   std::vector<Stage> other_stages;

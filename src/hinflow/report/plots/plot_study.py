@@ -11,10 +11,10 @@ reduction at omega = 0.22 and, where the nonlinear check ran, the nonlinear redu
 study with study.cascade, study_cascade.png (the cascade's reduction at cascade.x_end against the
 blocks' spacing, linear and nonlinear).
 A linked grid axis (several keys set together) is one category per setting, its points and
-groups named by what each setting changes from the most common value of each of its keys. Filled markers: status ok (gamma < 1, robust
-stability guaranteed); open: no_guarantee or amplifies (guaranteed, but the shear grows
-downstream of the last sensor); failed and
-pending points are listed in the title. Everything plotted is read from the file; each PNG carries
+groups named by what each setting changes from the most common value of each of its keys.
+Filled markers: status ok (gamma < 1, robust stability guaranteed); open: no_guarantee or
+amplifies (guaranteed, but the shear grows downstream of the last sensor); failed and pending
+points are listed in the title. Everything plotted is read from the file; each PNG carries
 the version, git revision and the study's configuration in its metadata.
 """
 import json
@@ -65,6 +65,10 @@ def save(fig, path, meta):
     plt.close(fig)
 
 
+# one marker per reduced order, in decreasing order
+REDUCED_MARKERS = "v^<>dph"
+
+
 def reduced_entries(orders_text, gammas_text):
     """(order, method, gamma) of one point from its text columns ("32 32:hankel 32:performance_smallest");
     method "" for the primary method."""
@@ -93,14 +97,13 @@ def reduced_series(ax, t, x, idx, color, group_label, labelled=True):
                 ax.plot(x[i], g, "*", color=color, ms=9)
                 ax.annotate(f"{order}", (x[i], g), textcoords="offset points", xytext=(5, -10), fontsize=7, color=color)
     prefix = f"{group_label}: " if group_label else ""
-    markers = "v^<>dph"
     for k, (order, pts) in enumerate(sorted(fixed.items(), reverse=True)):
         xs = np.array([p[0] for p in pts])
         gs = np.array([p[1] for p in pts])
         ok = np.isfinite(gs)
         missing = len(gs) - int(ok.sum())
         label = prefix + f"{order} states" + (f" ({missing} unstable, not shown)" if missing else "")
-        ax.plot(xs[ok], gs[ok], markers[k % len(markers)] + "--", color=color, mfc="none", lw=0.8,
+        ax.plot(xs[ok], gs[ok], REDUCED_MARKERS[k % len(REDUCED_MARKERS)] + "--", color=color, mfc="none", lw=0.8,
                 label=label if labelled else None)
     if smallest and labelled:
         ax.plot([], [], "*", color=color, ms=9, label=prefix + "smallest order with gamma < 1")
@@ -136,8 +139,15 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
     status = text(t["status"][()])
     y = t[quantity][()]
     names = [setting_names(t, ks, len(status)) for ks in varying]
-    # a panel whose other axes make more than 4 groups has its legend beside it: room for it
-    wide = sum(len({tuple(names[b][i] for b in range(n) if b != a) for i in range(len(status))}) > 4 for a in range(n))
+    # per panel a: the rows grouped by the settings of the other axes (one line each)
+    all_groups = []
+    for a in range(n):
+        groups = {}
+        for i in range(len(status)):
+            groups.setdefault(tuple(names[b][i] for b in range(n) if b != a), []).append(i)
+        all_groups.append(groups)
+    # a panel with more than 4 groups has its legend beside it: room for it
+    wide = sum(len(g) > 4 for g in all_groups)
     fig, axs = plt.subplots(1, n, figsize=(5.2 * n + 3.2 * wide, 4.2), squeeze=False)
     for a, (ax, key) in enumerate(zip(axs[0], keys)):
         if len(varying[a]) > 1:  # a linked axis: one category per setting, named by all its keys
@@ -145,10 +155,7 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
             x, labels = np.array([float(cats.index(v)) for v in names[a]]), cats
         else:
             x, labels = axis_values(t[key][()])
-        others = [b for b in range(n) if b != a]
-        groups = {}
-        for i in range(len(status)):
-            groups.setdefault(tuple(names[b][i] for b in others), []).append(i)
+        groups = all_groups[a]
         def order(item):  # numerically where the values are numbers
             return tuple((0, float(v.split("=")[-1]), "") if re.fullmatch(r"[-+0-9.eE]+", v.split("=")[-1]) else (1, 0.0, v)
                          for v in item[0])
@@ -182,9 +189,8 @@ def panels(t, keys, varying, quantity, ylabel, title, path, meta, logy=False, ex
         ax.set_ylabel(ylabel)
         ax.grid(True, which="both", alpha=0.3)
         if len(groups) > 4:  # one generic entry per reduced-controller marker, in grey
-            markers = "v^<>dph"
             for k, o in enumerate(sorted(reduced_orders, reverse=True)):
-                ax.plot([], [], markers[k % len(markers)] + "--", color="0.4", mfc="none", lw=0.8, label=f"{o} states")
+                ax.plot([], [], REDUCED_MARKERS[k % len(REDUCED_MARKERS)] + "--", color="0.4", mfc="none", lw=0.8, label=f"{o} states")
             if any_smallest:
                 ax.plot([], [], "*", color="0.4", ms=9, label="smallest order with gamma < 1")
         handles = ax.get_legend_handles_labels()[0]
