@@ -11,6 +11,10 @@
 #      gamma < 1, else the smallest order that does);
 #      the dense family designed with the downstream objective (scheduled_fine_down, its members
 #      chosen as scheduled_fine's);
+#      the dense downstream family with the far rows weighted over a wider band
+#      (scheduled_fine_wide: design.objective_weight = 1.5, design.weights.bandwidth = 1.75, the
+#      one point of examples/study_tradeoff_weight.toml that met the three linear targets at 1e4;
+#      each member at full order: no 32-state reduction keeps gamma < 1);
 #      and the five-member family designed with the downstream objective (design.objective =
 #      "downstream", rule (e): the shear 10 pi and 20 pi past the last sensor penalised too), each
 #      member at full order (its 32-state reduction does not keep gamma < 1 for every member);
@@ -38,7 +42,7 @@
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
-# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 130 min on 2 cores, 15 min more with
+# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 160 min on 2 cores, 30 min more with
 #        HINFLOW_BENCH_PAPER=1; finished steps are skipped when run again: the study restarts, runs
 #        with a summary.json are kept)
 set -euo pipefail
@@ -60,6 +64,11 @@ fine="[8000.0, 8250.0, 8500.0, 8750.0, 9000.0, 9250.0, 9500.0, 9750.0, 10250.0, 
 [ -f "$OUT/schedule_fine_down/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule_fine.toml" \
   --out "$OUT/schedule_fine_down" --set 'design.objective="downstream"' --set study.check.controller_order=0 \
   > "$OUT/schedule_fine_down.log" 2>&1
+[ -f "$OUT/schedule_fine_wide/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule_fine.toml" \
+  --out "$OUT/schedule_fine_wide" --set 'design.objective="downstream"' --set study.check.controller_order=0 \
+  --set design.objective_weight=1.5 --set design.weights.bandwidth=1.75 --set 'design.reduction.orders=[32]' \
+  --set 'design.reduction.methods=["performance"]' --set design.reduction.smallest_order=false \
+  > "$OUT/schedule_fine_wide.log" 2>&1
 [ -f "$OUT/schedule_down/study.csv" ] || "$HF" -q study "$SRC/examples/study_schedule.toml" --out "$OUT/schedule_down" \
   --set 'design.objective="downstream"' --set study.check.controller_order=0 > "$OUT/schedule_down.log" 2>&1
 # members FAMILY COUNT: the members' folders of a family in the order of their Re, into RES and DIRS
@@ -95,6 +104,9 @@ for i in "${!DIRS[@]}"; do files_fine+="\"$(guaranteed "${DIRS[$i]}")\", "; res_
 members schedule_fine_down 9
 files_fine_down=""
 for i in "${!DIRS[@]}"; do files_fine_down+="\"$(guaranteed "${DIRS[$i]}")\", "; done
+members schedule_fine_wide 9
+files_fine_wide=""
+for i in "${!DIRS[@]}"; do files_fine_wide+="\"${DIRS[$i]}/controller.mat\", "; done
 members schedule_down 5
 files_down=""
 for i in 0 1 2 3 4; do files_down+="\"${DIRS[$i]}/controller.mat\", "; done
@@ -129,6 +141,8 @@ args_of() {
                     --set "cfd.control.schedule.files=[${files_fine%, }]" --set "cfd.control.schedule.re=[${res_fine%, }]") ;;
     scheduled_fine_down) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
                          --set "cfd.control.schedule.files=[${files_fine_down%, }]" --set "cfd.control.schedule.re=[${res_fine%, }]") ;;
+    scheduled_fine_wide) A=("$SRC/examples/cfd_controller.toml" --set 'cfd.control.type="scheduled"' --set 'cfd.control.file=""'
+                         --set "cfd.control.schedule.files=[${files_fine_wide%, }]" --set "cfd.control.schedule.re=[${res_fine%, }]") ;;
     scheduled_fine_bumpless) args_of scheduled_fine; A+=(--set 'cfd.control.schedule.transfer="bumpless"') ;;
     scheduled_fine_interp) args_of scheduled_fine; A+=(--set 'cfd.control.schedule.method="interpolate"') ;;
     scheduled_fine_down_interp) args_of scheduled_fine_down; A+=(--set 'cfd.control.schedule.method="interpolate"') ;;
@@ -154,7 +168,7 @@ run() {
   OMP_NUM_THREADS=1 "$HF" -q simulate "${A[@]}" --out "$dir" "${grid[@]}" "$@" > "$dir.log" 2>&1 || rc=$?
   [ $rc = 0 ] || echo "bench_operating_range: $name exited with status $rc (see $dir.log)" >&2
 }
-kinds=(nominal scheduled scheduled_fine scheduled_down scheduled_fine_down robust fxlms)
+kinds=(nominal scheduled scheduled_fine scheduled_down scheduled_fine_down scheduled_fine_wide robust fxlms)
 for re in 8000 9000 10000 11000 12000; do
   run "re${re}_open" open --set cfd.re=$re.0
   pids=()
@@ -197,16 +211,16 @@ done
 for re in 8250 9250 10250 11250 11750; do
   run "mid${re}_open" open --set cfd.re=$re.0
   pids=()
-  for k in nominal scheduled_fine scheduled_fine_interp scheduled_fine_down scheduled_fine_down_interp; do
+  for k in nominal scheduled_fine scheduled_fine_interp scheduled_fine_down scheduled_fine_down_interp scheduled_fine_wide; do
     run "mid${re}_$k" "$k" --set cfd.re=$re.0 --set "cfd.output.reference=\"$OUT/runs/mid${re}_open\"" & pids+=($!)
     [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
   done
   [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 done
-# 6. (HINFLOW_BENCH_PAPER=1, about 15 min more) the paper's setting, 1536 x 65, dt = 0.025,
-# t = 0..2000, at the ends of the range, where the nominal controller is weakest: uncontrolled,
-# nominal and the dense downstream family (at a member's Re the switched and the interpolated
-# family are that member)
+# 6. (HINFLOW_BENCH_PAPER=1, about 30 min more) the paper's setting, 1536 x 65, dt = 0.025,
+# t = 0..2000, at the ends of the range, where the nominal controller is weakest, and at 1e4:
+# uncontrolled, nominal and the dense downstream families (at a member's Re the switched and the
+# interpolated family are that member)
 if [ "${HINFLOW_BENCH_PAPER:-0}" = 1 ]; then
   paper=(--set cfd.t_end=2000.0 --set "cfd.output.wall_times=[2000.0]" --set "cfd.output.field_times=[]"
          --set cfd.output.checkpoint_every=500.0 --set cfd.threads=1
@@ -214,11 +228,14 @@ if [ "${HINFLOW_BENCH_PAPER:-0}" = 1 ]; then
          --set "cfd.control.sensor_order=[0, 1, 2, 3, 4]")
   grid=("${paper[@]}")  # the file's defaults: the paper's grid and time step
   pids=()
-  for re in 8000 12000; do run "paper${re}_open" open --set cfd.re=$re.0 & pids+=($!); done
-  wait "${pids[@]}"
+  for re in 8000 10000 12000; do
+    run "paper${re}_open" open --set cfd.re=$re.0 & pids+=($!)
+    [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
+  done
+  [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
   pids=()
-  for re in 8000 12000; do
-    for k in nominal scheduled_fine_down; do
+  for re in 8000 10000 12000; do
+    for k in nominal scheduled_fine_down scheduled_fine_wide; do
       run "paper${re}_$k" "$k" --set cfd.re=$re.0 --set "cfd.output.reference=\"$OUT/runs/paper${re}_open\"" & pids+=($!)
       [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
     done

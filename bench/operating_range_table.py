@@ -1,4 +1,5 @@
-"""The table and figures of bench_operating_range.sh, from the stored runs.
+"""The table and figures of bench_operating_range.sh, from the stored runs (a run, a family or the
+robust controller that is not there is left out: "-" in the tables).
 
 Usage: operating_range_table.py OUT [HINFLOW]
 
@@ -13,7 +14,8 @@ OUT/interpolation_gamma.json. Writes OUT/operating_range.json, OUT/operating_ran
 against Re, the between-members runs as open squares / crosses) and OUT/operating_range_drift.png.
 
 The certificates come from the designs' design.json "reynolds_robustness" (OUT/nominal and every
-member of OUT/schedule, OUT/schedule_fine, OUT/schedule_down, OUT/schedule_fine_down): on the 17-point grid 8000, 8250, ..., 12000, the
+member of OUT/schedule, OUT/schedule_fine, OUT/schedule_down, OUT/schedule_fine_down,
+OUT/schedule_fine_wide): on the 17-point grid 8000, 8250, ..., 12000, the
 controller the scheduler runs there (the member nearest in Re; at a switching point both
 neighbours, the worse counted), the Theorem-1 ratio of the data at that Re against its model set
 (<= 1: covered, with gamma < 1 robust stability), and its linear reduction at the far probe at the
@@ -35,9 +37,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 OUT = pathlib.Path(sys.argv[1])
 HINFLOW = sys.argv[2] if len(sys.argv) > 2 else "build/hinflow"
 FINE = [8000 + 250 * i for i in range(17)]
-KINDS = ["nominal", "scheduled", "scheduled_fine", "scheduled_down", "scheduled_fine_down", "robust", "fxlms"]
+KINDS = ["nominal", "scheduled", "scheduled_fine", "scheduled_down", "scheduled_fine_down", "scheduled_fine_wide", "robust",
+         "fxlms"]
 FAMILIES = {"scheduled": ("schedule", 5), "scheduled_fine": ("schedule_fine", 9), "scheduled_down": ("schedule_down", 5),
-            "scheduled_fine_down": ("schedule_fine_down", 9)}
+            "scheduled_fine_down": ("schedule_fine_down", 9), "scheduled_fine_wide": ("schedule_fine_wide", 9)}
 RES = [8000, 9000, 10000, 11000, 12000]
 POINTS = {"sensor 4": 4, "far probe": 6}
 
@@ -161,18 +164,20 @@ for name, (folder, count) in {"nominal": ("nominal", 1), **FAMILIES}.items():
         table["certificates"][name] = certificates(dirs)
 # between the dense families' members: switching against interpolation
 MID = [8250, 9250, 10250, 11250, 11750]
-MID_KINDS = ["nominal", "scheduled_fine", "scheduled_fine_interp", "scheduled_fine_down", "scheduled_fine_down_interp"]
+MID_KINDS = ["nominal", "scheduled_fine", "scheduled_fine_interp", "scheduled_fine_down", "scheduled_fine_down_interp",
+             "scheduled_fine_wide"]
 table["between_members"] = fixed_re_table("mid", MID_KINDS, MID)
-# the paper's setting (1536 x 65, t = 0..2000) at the ends of the range (HINFLOW_BENCH_PAPER=1)
-PAPER_RE, PAPER_KINDS = [8000, 12000], ["nominal", "scheduled_fine_down"]
+# the paper's setting (1536 x 65, t = 0..2000) at the ends of the range and at 1e4 (HINFLOW_BENCH_PAPER=1)
+PAPER_RE, PAPER_KINDS = [8000, 10000, 12000], ["nominal", "scheduled_fine_down", "scheduled_fine_wide"]
 table["paper_setting"] = fixed_re_table("paper", PAPER_KINDS, PAPER_RE)
 if (OUT / "interpolation_gamma.json").exists():
     table["interpolation_gamma"] = json.load(open(OUT / "interpolation_gamma.json"))
 
-robust = json.load(open(OUT / "robust_32.json"))
-table["robust_gamma"] = {"start": [p["gamma_start"] for p in robust["plants"]],
-                         "tuned": [p["gamma"] for p in robust["plants"]],
-                         "plants": [p["plant"] for p in robust["plants"]]}
+if (OUT / "robust_32.json").exists():
+    robust = json.load(open(OUT / "robust_32.json"))
+    table["robust_gamma"] = {"start": [p["gamma_start"] for p in robust["plants"]],
+                             "tuned": [p["gamma"] for p in robust["plants"]],
+                             "plants": [p["plant"] for p in robust["plants"]]}
 json.dump(table, open(OUT / "operating_range.json", "w"), indent=2)
 
 # ---- printed table ----
@@ -218,7 +223,9 @@ if w_drift:
     preds = ([("nominal (Re 1e4)", OUT / "nominal")] + [(f"member {re:.0f}", d) for re, d in members("schedule")]
              + [(f"dense member {re:.0f}", d) for re, d in members("schedule_fine")]
              + [(f"downstream member {re:.0f}", d) for re, d in members("schedule_down")]
-             + [(f"dense downstream member {re:.0f}", d) for re, d in members("schedule_fine_down")])
+             + [(f"dense downstream member {re:.0f}", d) for re, d in members("schedule_fine_down")]
+             + [(f"dense wide member {re:.0f}", d) for re, d in members("schedule_fine_wide")])
+    preds = [(n, d) for n, d in preds if (d / "design.json").exists()]
     table["predicted_far_at_drift_omega"] = {"omega": w_drift, **{n: far_at(d, w_drift) for n, d in preds}}
     print(f"design's linear reduction at the far probe at the drift's omega {w_drift:.4f} (frozen Re of each design): " +
           ", ".join(f"{n} {far_at(d, w_drift):.1f}" for n, d in preds))
@@ -235,8 +242,9 @@ for name, rows in table["certificates"].items():
               f"{'yes' if r['certified'] else 'no ':>3}  {r['reduction_far_ts']:8.1f}")
     got = [r for r in rows.values() if r]
     print(f"  {sum(r['certified'] for r in got)} of {len(got)} analysed Re certified")
-print("robust controller (hinflow tune over the members' plants): gamma start -> tuned: " +
-      ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(table["robust_gamma"]["start"], table["robust_gamma"]["tuned"])))
+if "robust_gamma" in table:
+    print("robust controller (hinflow tune over the members' plants): gamma start -> tuned: " +
+          ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(table["robust_gamma"]["start"], table["robust_gamma"]["tuned"])))
 
 # ---- figures ----
 fig, axes = plt.subplots(2, 2, figsize=(10, 9.5), sharey=True, sharex=True)
