@@ -42,7 +42,7 @@
 # Prints the table (rms shear at sensor 4 and at the far probe 20 pi past it, uncontrolled /
 # controlled, over the last quarter; for the drift per quarter of the run; the peak wall
 # velocity of each run) and writes OUT/operating_range.json and OUT/operating_range.png.
-# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 160 min on 2 cores, 30 min more with
+# Usage: bench/bench_operating_range.sh HINFLOW OUT   (about 160 min on 2 cores, 50 min more with
 #        HINFLOW_BENCH_PAPER=1; finished steps are skipped when run again: the study restarts, runs
 #        with a summary.json are kept)
 set -euo pipefail
@@ -217,10 +217,10 @@ for re in 8250 9250 10250 11250 11750; do
   done
   [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
 done
-# 6. (HINFLOW_BENCH_PAPER=1, about 30 min more) the paper's setting, 1536 x 65, dt = 0.025,
+# 6. (HINFLOW_BENCH_PAPER=1, about 50 min more) the paper's setting, 1536 x 65, dt = 0.025,
 # t = 0..2000, at the ends of the range, where the nominal controller is weakest, and at 1e4:
 # uncontrolled, nominal and the dense downstream families (at a member's Re the switched and the
-# interpolated family are that member)
+# interpolated family are that member), single mode and wave packet
 if [ "${HINFLOW_BENCH_PAPER:-0}" = 1 ]; then
   paper=(--set cfd.t_end=2000.0 --set "cfd.output.wall_times=[2000.0]" --set "cfd.output.field_times=[]"
          --set cfd.output.checkpoint_every=500.0 --set cfd.threads=1
@@ -237,6 +237,22 @@ if [ "${HINFLOW_BENCH_PAPER:-0}" = 1 ]; then
   for re in 8000 10000 12000; do
     for k in nominal scheduled_fine_down scheduled_fine_wide; do
       run "paper${re}_$k" "$k" --set cfd.re=$re.0 --set "cfd.output.reference=\"$OUT/runs/paper${re}_open\"" & pids+=($!)
+      [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
+    done
+  done
+  [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
+  # the wave packet there, for the nominal controller and the family that holds 30x for it on the
+  # shortened setting at every Re (scheduled_fine_wide)
+  pids=()
+  for re in 8000 10000 12000; do
+    run "paperpk${re}_open" open --set cfd.re=$re.0 "${packet[@]}" & pids+=($!)
+    [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
+  done
+  [ ${#pids[@]} = 0 ] || wait "${pids[@]}"
+  pids=()
+  for re in 8000 10000 12000; do
+    for k in nominal scheduled_fine_wide; do
+      run "paperpk${re}_$k" "$k" --set cfd.re=$re.0 "${packet[@]}" --set "cfd.output.reference=\"$OUT/runs/paperpk${re}_open\"" & pids+=($!)
       [ ${#pids[@]} = 2 ] && { wait "${pids[@]}"; pids=(); }
     done
   done

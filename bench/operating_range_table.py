@@ -8,8 +8,8 @@ wall velocity) and OUT/robust_32.json (the robust controller's gamma on each pla
 shear at sensor 4 (column 4 of cfd.sensors.x) and at the far probe (column 6, 20 pi past sensor 4),
 uncontrolled / controlled, over the last quarter of a fixed-Re run and over each quarter of the
 drifting run; the peak |v_w| over the whole run; likewise between the dense families' members
-(OUT/runs/mid<Re>_*, switched and interpolated) and at the paper's setting (OUT/runs/paper<Re>_*,
-when HINFLOW_BENCH_PAPER=1 ran them); the interpolated families' gamma between the members from
+(OUT/runs/mid<Re>_*, switched and interpolated) and at the paper's setting (OUT/runs/paper<Re>_*
+and, the packet, paperpk<Re>_*, when HINFLOW_BENCH_PAPER=1 ran them); the interpolated families' gamma between the members from
 OUT/interpolation_gamma.json. Writes OUT/operating_range.json, OUT/operating_range.png (reduction
 against Re, the between-members runs as open squares / crosses) and OUT/operating_range_drift.png.
 
@@ -170,6 +170,8 @@ table["between_members"] = fixed_re_table("mid", MID_KINDS, MID)
 # the paper's setting (1536 x 65, t = 0..2000) at the ends of the range and at 1e4 (HINFLOW_BENCH_PAPER=1)
 PAPER_RE, PAPER_KINDS = [8000, 10000, 12000], ["nominal", "scheduled_fine_down", "scheduled_fine_wide"]
 table["paper_setting"] = fixed_re_table("paper", PAPER_KINDS, PAPER_RE)
+PAPER_PACKET_KINDS = ["nominal", "scheduled_fine_wide"]
+table["paper_setting_packet"] = fixed_re_table("paperpk", PAPER_PACKET_KINDS, PAPER_RE)
 if (OUT / "interpolation_gamma.json").exists():
     table["interpolation_gamma"] = json.load(open(OUT / "interpolation_gamma.json"))
 
@@ -189,6 +191,9 @@ print_fixed_re("Between the dense families' members (single inlet mode, last qua
 if any(r for k in PAPER_KINDS for r in table["paper_setting"][k].values()):
     print_fixed_re("The paper's setting (1536 x 65, dt = 0.025, t = 0..2000), single inlet mode, last quarter",
                    table["paper_setting"], PAPER_KINDS, PAPER_RE, 28)
+if any(r for k in PAPER_PACKET_KINDS for r in table["paper_setting_packet"][k].values()):
+    print_fixed_re("The paper's setting (1536 x 65, dt = 0.025, t = 0..2000), wave packet (five modes), last quarter",
+                   table["paper_setting_packet"], PAPER_PACKET_KINDS, PAPER_RE, 28)
 for fam, rows in table.get("interpolation_gamma", {}).items():
     print(f"interpolated {fam}: gamma of (1 - l) K_i + l K_(i+1) on P_i at l = 0, 0.25, 0.5 | on P_(i+1) at l = 0.5, "
           "0.75, 1 | K_(i+1) on P_i, K_i on P_(i+1)")
