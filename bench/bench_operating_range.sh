@@ -13,7 +13,8 @@
 #      chosen as scheduled_fine's);
 #      the dense downstream family with the far rows weighted over a wider band
 #      (scheduled_fine_wide: design.objective_weight = 1.5, design.weights.bandwidth = 1.75, the
-#      one point of examples/study_tradeoff_weight.toml that met the three linear targets at 1e4;
+#      point (1.5, 1.75) of examples/study_tradeoff_paper_setting.toml, the one design of the weight
+#      study that met the three linear targets at 1e4;
 #      each member at full order: no 32-state reduction keeps gamma < 1);
 #      and the five-member family designed with the downstream objective (design.objective =
 #      "downstream", rule (e): the shear 10 pi and 20 pi past the last sensor penalised too), each
